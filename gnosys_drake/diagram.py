@@ -1,0 +1,118 @@
+"""The one diagram factory: a Mind wired to a World.
+
+``build_diagram(scenario, world="physical")`` and ``build_diagram(scenario, world="mental")``
+give the same Mind connected to the same World ports (:mod:`gnosys_drake.world.ports`),
+implemented by the physical world (a MultibodyPlant with contact: the true playground) or the
+mental world (the same models used for kinematics only, moved by what the robot learnt). This is
+the ``MakeHardwareStation(scenario, hardware=...)`` pattern of the ``manipulation`` package.
+
+Build a diagram once and reuse it with fresh contexts (:meth:`GnosysDiagram.reset`): Python
+systems are never freed in this Drake version.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+
+from .mind.command_source import CommandSource
+from .world.ports import INPUTS
+from .world.scenario import Scenario
+
+# How often (simulated seconds) the world's supervisor applies grasp and magnet events.
+SUPERVISE_PERIOD = 0.01
+
+
+def make_world(scenario: Scenario, world: str = "physical", **options):
+    if world == "physical":
+        from .world.physical import PhysicalWorld, PhysicalWorldConfig
+
+        return PhysicalWorld(scenario, PhysicalWorldConfig(**options))
+    if world == "mental":
+        from .world.mental import MentalWorld
+
+        return MentalWorld(scenario, **options)
+    raise ValueError(f"world must be 'physical' or 'mental', got {world!r}")
+
+
+@dataclass
+class GnosysDiagram:
+    diagram: object
+    world: object
+    mind: object
+    world_system: object
+    meshcat: object = None
+    visualizers: list = field(default_factory=list)
+    simulator: Simulator = None
+
+    def reset(self):
+        """A fresh context at the scenario's initial state."""
+        self.simulator = Simulator(self.diagram)
+        context = self.simulator.get_mutable_context()
+        self.world.initialize(self.world_context)
+        self.simulator.Initialize()
+        return context
+
+    @property
+    def context(self):
+        return self.simulator.get_mutable_context()
+
+    @property
+    def world_context(self):
+        return self.diagram.GetMutableSubsystemContext(self.world_system, self.simulator.get_mutable_context())
+
+    @property
+    def mind_context(self):
+        return self.diagram.GetMutableSubsystemContext(self.mind, self.simulator.get_mutable_context())
+
+    def command(self, **values) -> None:
+        for name, value in values.items():
+            self.mind.set(self.mind_context, name, value)
+
+    def advance(self, duration: float, until=None) -> float:
+        """Simulate ``duration`` seconds, supervising the world every SUPERVISE_PERIOD.
+
+        ``until(self)`` may end the advance early when it returns True. Returns the time.
+        """
+        sim = self.simulator
+        end = sim.get_context().get_time() + duration
+        while sim.get_context().get_time() < end - 1e-9:
+            self.world.supervise(self.world_context)
+            sim.AdvanceTo(min(end, sim.get_context().get_time() + SUPERVISE_PERIOD))
+            if until is not None and until(self):
+                break
+        self.world.supervise(self.world_context)
+        return sim.get_context().get_time()
+
+    def output(self, name: str) -> np.ndarray:
+        port = self.world_system.GetOutputPort(name)
+        return port.Eval(self.world_context)
+
+    @property
+    def plant(self):
+        return self.world.plant
+
+
+def build_diagram(scenario: Scenario, world="physical", mind=None, meshcat=None, prefix=None, **world_options) -> GnosysDiagram:
+    """Wire ``mind`` (default: a :class:`CommandSource`) to ``world`` ("physical", "mental" or a
+    world object) and, with ``meshcat``, a visualizer under ``prefix`` (default the world's kind)."""
+    builder = DiagramBuilder()
+    w = make_world(scenario, world, **world_options) if isinstance(world, str) else world
+    world_system = builder.AddNamedSystem(f"{w.kind}_world", w.diagram)
+    mind = mind if mind is not None else CommandSource()
+    builder.AddNamedSystem("mind", mind)
+    for name in INPUTS:
+        builder.Connect(mind.GetOutputPort(name), world_system.GetInputPort(name))
+    visualizers = []
+    if meshcat is not None:
+        from .viz.meshcat import add_visualizer
+
+        visualizers.append(add_visualizer(builder, world_system.GetOutputPort("query_object"), meshcat, prefix or w.kind, w.kind == "mental"))
+    diagram = builder.Build()
+    diagram.set_name(f"gnosys_{w.kind}")
+    gd = GnosysDiagram(diagram, w, mind, world_system, meshcat, visualizers)
+    gd.reset()
+    return gd

@@ -1,0 +1,243 @@
+"""The playground as a MultibodyPlant: enclosure, table with traps, mobile base with the KATANA
+arm, and the scenario's objects. Both worlds build their plant here, so the mental world is made
+of the very same models as the physical one.
+
+Model and frame names (the contract in DESIGN.md): model instances ``gnosys_base``, ``katana``,
+``table``, ``enclosure`` and one per object, named like the object; the base's joints
+``base_x``, ``base_y``, ``base_theta``; the arm's ``katana_motor1_pan`` …
+``katana_motor5_wrist_roll`` and fingers ``katana_r_finger``, ``katana_l_finger``; frames
+``katana_base`` and ``katana_tcp``.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import DistanceConstraintParams, MultibodyPlant
+from pydrake.multibody.tree import QuaternionFloatingJoint
+
+from ..models import add_package, package_url
+from .scenario import ObjectSpec, Scenario
+from .sdf_models import enclosure_sdf, object_sdf, table_sdf, trap_intervals_in_table_frame
+
+ARM_JOINTS = (
+    "katana_motor1_pan",
+    "katana_motor2_lift",
+    "katana_motor3_lift",
+    "katana_motor4_lift",
+    "katana_motor5_wrist_roll",
+)
+FINGER_JOINTS = ("katana_r_finger", "katana_l_finger")
+BASE_JOINTS = ("base_x", "base_y", "base_theta")
+# Finger angles (rad): open, and closed on an object. The fingers' limits are −0.44 … 0.30.
+FINGER_OPEN = 0.30
+FINGER_CLOSED = -0.15
+# A rolling ball in point contact has no rolling resistance and would keep its speed; linear
+# damping of its free motion stands in for rolling resistance, so that a pushed ball stops
+# within about a centimetre once the stick stops (docs/decisions.md, "Rolling resistance").
+BALL_TRANSLATIONAL_DAMPING = 0.25  # N s / m
+BALL_ANGULAR_DAMPING = 2e-5  # N m s
+# Grasp: a held object is tied to the gripper by a rigid truss of distance constraints from
+# three gripper points to three object points (docs/decisions.md, "Grasping").
+GRASP_GRIPPER_POINTS = np.array([[0.06, 0.0, 0.0], [0.0, 0.05, 0.0], [0.0, 0.0, 0.05]])
+GRASP_OBJECT_OFFSETS = np.array([[0.12, 0.0, 0.0], [0.05, 0.06, 0.0], [0.05, 0.0, 0.06]])
+
+
+@dataclass
+class MagnetPair:
+    """One way two magnetic sticks can join: end ``end_a`` of ``a`` to end ``end_b`` of ``b``."""
+
+    a: str
+    b: str
+    end_a: int  # −1 or +1: which end (x = end·length/2 in the stick's frame)
+    end_b: int
+    X_AB: RigidTransform  # the pose of b in a's frame when joined
+    constraint: object = None  # MultibodyConstraintId
+
+
+@dataclass
+class PlaygroundPlant:
+    """Handles into a finalized playground plant."""
+
+    plant: MultibodyPlant
+    scenario: Scenario
+    base: object  # ModelInstanceIndex
+    arm: object
+    table: object
+    objects: dict  # name -> ModelInstanceIndex
+    object_bodies: dict  # name -> RigidBody
+    object_joints: dict  # name -> QuaternionFloatingJoint
+    grasp_constraints: list = field(default_factory=list)
+    magnet_pairs: list = field(default_factory=list)
+
+    @property
+    def gripper(self):
+        return self.plant.GetBodyByName("katana_gripper_link", self.arm)
+
+    @property
+    def tcp_frame(self):
+        return self.plant.GetFrameByName("katana_tcp", self.arm)
+
+    def arm_joint_indices(self):
+        return [self.plant.GetJointByName(n, self.arm).position_start() for n in ARM_JOINTS]
+
+    def set_base_pose(self, context, pose) -> None:
+        self.plant.SetPositions(context, self.base, np.asarray(pose, float))
+
+    def base_pose(self, context) -> np.ndarray:
+        return self.plant.GetPositions(context, self.base).copy()
+
+    def set_arm_positions(self, context, q, fingers: float = FINGER_OPEN) -> None:
+        full = np.concatenate([np.asarray(q, float), [fingers, fingers]])
+        self.plant.SetPositions(context, self.arm, full)
+
+    def arm_positions(self, context) -> np.ndarray:
+        return self.plant.GetPositions(context, self.arm)[:5].copy()
+
+    def object_pose(self, context, name: str) -> RigidTransform:
+        return self.object_bodies[name].EvalPoseInWorld(context)
+
+    def set_object_pose(self, context, name: str, X_WO: RigidTransform) -> None:
+        joint = self.object_joints[name]
+        joint.SetPose(context, X_WO)
+        joint.set_translational_velocity(context, np.zeros(3))
+        joint.set_angular_velocity(context, np.zeros(3))
+
+
+def initial_object_pose(scenario: Scenario, spec: ObjectSpec) -> RigidTransform:
+    """Where an object starts: resting on its support (floor, table top or groove floor)."""
+    x, y, yaw = spec.pose
+    support = {"floor": 0.0, "table": scenario.table.height, "groove": scenario.table.groove_floor_z}[spec.place]
+    # 0.5 mm of air, so that nothing starts in contact and the first steps are quiet.
+    z = support + spec.rest_height() + 0.0005
+    return RigidTransform(RollPitchYaw(0.0, 0.0, yaw), [x, y, z])
+
+
+def add_playground(plant: MultibodyPlant, scenario: Scenario, *, grasping: bool = True, before_finalize=None) -> PlaygroundPlant:
+    """Add every model of the scenario to ``plant`` and finalize it.
+
+    ``grasping`` declares the grasp and magnet constraints (SAP only), used by the physical
+    world; the mental world moves held objects kinematically and needs none.
+    ``before_finalize(plant, playground_plant)`` may set what must be set before Finalize
+    (PD gains).
+    """
+    parser = Parser(plant)
+    add_package(parser)
+    (enclosure,) = parser.AddModelsFromString(enclosure_sdf(scenario.playground), "sdf")
+    # Static models are welded to the world at their SDF pose.
+    (table,) = parser.AddModelsFromString(table_sdf(scenario.table, trap_intervals_in_table_frame(scenario)), "sdf")
+    (base,) = parser.AddModelsFromUrl(package_url("gnosys_base.sdf"))
+    (arm,) = parser.AddModelsFromUrl(package_url("katana.sdf"))
+    plant.WeldFrames(plant.GetFrameByName("arm_mount", base), plant.GetFrameByName("katana_base", arm))
+    objects, bodies, joints = {}, {}, {}
+    for spec in scenario.objects:
+        (instance,) = parser.AddModelsFromString(object_sdf(spec), "sdf")
+        body = plant.GetBodyByName(spec.name, instance)
+        damping = (BALL_ANGULAR_DAMPING, BALL_TRANSLATIONAL_DAMPING) if spec.type == "ball" else (0.0, 0.0)
+        joint = plant.AddJoint(
+            QuaternionFloatingJoint(f"{spec.name}_free", plant.world_frame(), body.body_frame(), damping[0], damping[1])
+        )
+        objects[spec.name], bodies[spec.name], joints[spec.name] = instance, body, joint
+    pp = PlaygroundPlant(plant, scenario, base, arm, table, objects, bodies, joints)
+    if grasping:
+        gripper = pp.gripper
+        for _ in range(len(GRASP_GRIPPER_POINTS) * len(GRASP_OBJECT_OFFSETS)):
+            # Placeholders (gripper to world), retargeted at each grasp and inactive until then.
+            pp.grasp_constraints.append(plant.AddDistanceConstraint(gripper, [0.0, 0.0, 0.0], plant.world_body(), [0.0, 0.0, 1.0], 1.0))
+        magnetic = [s for s in scenario.objects if s.type == "stick" and s.magnetic]
+        for sa, sb in itertools.combinations(magnetic, 2):
+            for end_a, end_b in itertools.product((-1, 1), (-1, 1)):
+                pair = _magnet_pair(sa, sb, end_a, end_b)
+                pair.constraint = plant.AddWeldConstraint(bodies[sa.name], RigidTransform(), bodies[sb.name], pair.X_AB.inverse())
+                pp.magnet_pairs.append(pair)
+    for name, instance in objects.items():
+        X = initial_object_pose(scenario, scenario.object(name))
+        joints[name].SetDefaultPose(X)
+    if before_finalize is not None:
+        before_finalize(plant, pp)
+    plant.Finalize()
+    _set_default_robot(pp)
+    return pp
+
+
+def _magnet_pair(sa: ObjectSpec, sb: ObjectSpec, end_a: int, end_b: int) -> MagnetPair:
+    # b continues a beyond a's end `end_a`; b's end `end_b` touches it, so b points away.
+    # b's axis is a's axis if b's touching end is the one facing back (end_b = −end_a),
+    # reversed otherwise.
+    flip = RotationMatrix() if end_b == -end_a else RotationMatrix.MakeZRotation(np.pi)
+    offset = end_a * (sa.length / 2 + sb.length / 2)
+    return MagnetPair(sa.name, sb.name, end_a, end_b, RigidTransform(flip, [offset, 0.0, 0.0]))
+
+
+def _set_default_robot(pp: PlaygroundPlant) -> None:
+    plant = pp.plant
+    x, y, theta = pp.scenario.robot.pose
+    plant.GetJointByName("base_x", pp.base).set_default_translation(x)
+    plant.GetJointByName("base_y", pp.base).set_default_translation(y)
+    plant.GetJointByName("base_theta", pp.base).set_default_angle(theta)
+    for name, q in zip(ARM_JOINTS + FINGER_JOINTS, HOME_POSTURE + (FINGER_OPEN, FINGER_OPEN)):
+        plant.GetJointByName(name, pp.arm).set_default_angle(q)
+
+
+# The arm's resting posture: folded up above the base, clear of the table and of the floor.
+HOME_POSTURE = (0.0, 1.9, -2.0, -1.4, 0.0)
+
+
+def retarget_grasp(pp: PlaygroundPlant, context, name: str) -> None:
+    """Tie object ``name`` rigidly to the gripper at their current relative pose."""
+    plant = pp.plant
+    gripper, body = pp.gripper, pp.object_bodies[name]
+    X_WG = gripper.EvalPoseInWorld(context)
+    X_WO = body.EvalPoseInWorld(context)
+    X_OW = X_WO.inverse()
+    ids = iter(pp.grasp_constraints)
+    for p_G in GRASP_GRIPPER_POINTS:
+        p_W = X_WG @ p_G
+        for offset in GRASP_OBJECT_OFFSETS:
+            q_W = X_WG @ offset
+            params = DistanceConstraintParams(
+                gripper.index(), p_G, body.index(), X_OW @ q_W, float(np.linalg.norm(p_W - q_W)), np.inf, 0.0
+            )
+            cid = next(ids)
+            plant.SetDistanceConstraintParams(context, cid, params)
+            plant.SetConstraintActiveStatus(context, cid, True)
+
+
+def release_grasp(pp: PlaygroundPlant, context) -> None:
+    for cid in pp.grasp_constraints:
+        pp.plant.SetConstraintActiveStatus(context, cid, False)
+
+
+def deactivate_all_constraints(pp: PlaygroundPlant, context) -> None:
+    release_grasp(pp, context)
+    for pair in pp.magnet_pairs:
+        pp.plant.SetConstraintActiveStatus(context, pair.constraint, False)
+
+
+def filter_flat_contacts(pp: PlaygroundPlant, scene_graph) -> None:
+    """Let sticks and cylinders rest on the static surfaces through their support spheres only.
+
+    Their main shape still touches everything else (the ball, the hand, other objects).
+    """
+    from pydrake.geometry import CollisionFilterDeclaration, GeometrySet
+
+    plant = pp.plant
+    inspector = scene_graph.model_inspector()
+    static = []
+    for instance in (pp.table, plant.GetModelInstanceByName("enclosure")):
+        for index in plant.GetBodyIndices(instance):
+            static += plant.GetCollisionGeometriesForBody(plant.get_body(index))
+    flat = []
+    for spec in pp.scenario.objects:
+        if spec.type in ("stick", "cylinder"):
+            for gid in plant.GetCollisionGeometriesForBody(pp.object_bodies[spec.name]):
+                if inspector.GetName(gid).endswith("collision") and "support" not in inspector.GetName(gid):
+                    flat.append(gid)
+    if flat and static:
+        scene_graph.collision_filter_manager().Apply(
+            CollisionFilterDeclaration().ExcludeBetween(GeometrySet(flat), GeometrySet(static))
+        )
