@@ -45,9 +45,35 @@ TCP_RPY = (0.0, PI / 2, 0.0)
 SHOULDER = np.array([0.0, 0.0, 0.2015])
 REACH = 0.19 + 0.139 + 0.1523 + 0.1505
 
-#: A bent, well-conditioned start posture (forearm forward and down, wrist neutral), far from
-#: every joint limit and from the straight-arm singularity of q = 0: the common start of reaches.
-HOME = np.array([0.0, 1.2, -1.4, -0.9, 0.0])
+#: The common start of reaches: upper arm vertical, forearm horizontal and forward, wrist neutral;
+#: far from every joint limit and from the straight-arm singularity of q = 0. Of the starts tried
+#: it left the fewest random targets unreached (docs/decisions.md, "PMP").
+HOME = np.array([0.0, 1.57, -1.57, 0.0, 0.0])
+
+#: The other elbow class (forearm folded back over the shoulder, wrist curled the other way): the
+#: start :func:`~gnosys_drake.pmp.relaxation.reach` retries from when a relaxation from HOME ends
+#: short of a target that may lie in a posture class HOME's flow cannot get to.
+HOME_FOLDED = np.array([0.0, 0.6, 1.2, -1.5, 0.0])
+
+#: Horizontal distance from the pan axis inside which the hand is over the arm's own base column
+#: (and, on the robot, over its own top plate): random "reachable" targets are drawn outside it.
+MIN_TARGET_RADIUS = 0.2
+
+
+def random_reachable_targets(rng: np.random.Generator, count: int, tool=None) -> tuple[np.ndarray, np.ndarray]:
+    """``count`` targets that the arm can reach: FK of joint vectors drawn uniformly inside the
+    limits, keeping those whose controlled point is at least :data:`MIN_TARGET_RADIUS` from the pan
+    axis. Returns (targets (count,3), the joint vectors that reach them (count,5))."""
+    chain = katana_chain()
+    out_x, out_q, have = [], [], 0
+    while have < count:
+        q = chain.random_configurations(rng, 2 * (count - have) + 16)
+        x = chain.point(q, tool)
+        keep = np.hypot(x[:, 0], x[:, 1]) >= MIN_TARGET_RADIUS
+        out_x.append(x[keep])
+        out_q.append(q[keep])
+        have += int(keep.sum())
+    return np.vstack(out_x)[:count], np.vstack(out_q)[:count]
 
 
 @lru_cache(maxsize=1)
