@@ -5,7 +5,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-export DRAKE_ALLOW_NETWORK ?= none
+
 
 .PHONY: setup demo test bench clean
 

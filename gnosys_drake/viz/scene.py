@@ -1,0 +1,42 @@
+"""Showing a scenario's physical world: live in Meshcat, or recorded to a self-contained page."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from ..diagram import build_diagram
+from ..world.scenario import Scenario
+
+
+def _meshcat():
+    from pydrake.geometry import Meshcat
+
+    return Meshcat()
+
+
+def record_scene(scenario: Scenario, out: Path, seconds: float = 1.0, meshcat=None) -> Path:
+    """Simulate ``seconds`` of the physical world and write Meshcat's recording as HTML."""
+    meshcat = meshcat or _meshcat()
+    gd = build_diagram(scenario, "physical", meshcat=meshcat, prefix="real")
+    visualizer = gd.visualizers[0]
+    visualizer.StartRecording(False)
+    gd.advance(seconds)
+    visualizer.StopRecording()
+    visualizer.PublishRecording()
+    out = Path(out)
+    tmp = out.with_name(out.name + ".tmp")
+    tmp.write_text(meshcat.StaticHtml(), encoding="utf-8")
+    tmp.replace(out)
+    return out
+
+
+def serve_scene(scenario: Scenario) -> None:  # pragma: no cover - interactive
+    """Serve the physical world in Meshcat, simulating in real time until interrupted."""
+    meshcat = _meshcat()
+    gd = build_diagram(scenario, "physical", meshcat=meshcat, prefix="real")
+    gd.simulator.set_target_realtime_rate(1.0)
+    print(f"Meshcat: {meshcat.web_url()}  (Ctrl-C to stop)", flush=True)
+    while True:
+        gd.advance(0.1)
+        time.sleep(0.0)
