@@ -12,6 +12,7 @@ import os
 import sys
 from pathlib import Path
 
+from .viz.scene import MeshcatUnavailable
 from .world.scenario import ScenarioError
 
 EXIT_USAGE = 2
@@ -56,7 +57,7 @@ def main(argv=None) -> int:
     ensure_offline_parsing()
     try:
         return {"show": _show, "bench": _bench, "demo": _demo}[args.command](args)
-    except (ScenarioError, UsageError) as exc:
+    except (ScenarioError, UsageError, MeshcatUnavailable) as exc:
         print(f"gnosys-drake: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:

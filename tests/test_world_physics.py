@@ -163,3 +163,25 @@ def test_magnetic_sticks_couple_and_others_do_not(pmr, magnetic):
     else:
         assert b_moved < 1e-3
         assert np.linalg.norm(rel.translation() - [0.302, 0.0, 0.0]) > 0.03
+
+
+def test_base_drives_all_round_the_table(pmr):
+    """A waypoint loop round the table in the physical world: the base fits in every gap."""
+    gd = build_diagram(pmr, "physical")
+    hx, hy = pmr.table.half_extents()
+    cx, cy = 0.33, 0.40  # the gaps to the walls are 0.65 m (ends) and 0.85 m (sides)
+    loop = [(hx + cx, -(hy + cy)), (hx + cx, hy + cy), (-(hx + cx), hy + cy), (-(hx + cx), -(hy + cy)), (0.0, -(hy + cy))]
+    visited = []
+    for wx, wy in loop:
+        for _ in range(200):
+            x, y, _ = gd.output("base_pose")
+            error = np.array([wx - x, wy - y])
+            if np.linalg.norm(error) < 0.03:
+                break
+            v = 1.5 * error
+            v *= min(1.0, 0.45 / np.linalg.norm(v))
+            gd.command(base_velocity=[v[0], v[1], 0.0])
+            gd.advance(0.05)
+        visited.append(gd.output("base_pose")[:2].copy())
+    for (wx, wy), got in zip(loop, visited):
+        assert np.hypot(wx - got[0], wy - got[1]) < 0.05, f"did not get to ({wx:.2f}, {wy:.2f}): {got}"

@@ -9,10 +9,24 @@ from ..diagram import build_diagram
 from ..world.scenario import Scenario
 
 
+class MeshcatUnavailable(RuntimeError):
+    """Meshcat cannot start (DRAKE_ALLOW_NETWORK forbids even its localhost server)."""
+
+
 def _meshcat():
+    import os
+
     from pydrake.geometry import Meshcat
 
-    return Meshcat()
+    try:
+        return Meshcat()
+    except RuntimeError as exc:
+        if "DRAKE_ALLOW_NETWORK" in str(exc):
+            raise MeshcatUnavailable(
+                f"Meshcat is disabled by DRAKE_ALLOW_NETWORK={os.environ.get('DRAKE_ALLOW_NETWORK')!r}; "
+                "set DRAKE_ALLOW_NETWORK=meshcat to allow its localhost server and no downloads"
+            ) from None
+        raise
 
 
 def record_scene(scenario: Scenario, out: Path, seconds: float = 1.0, meshcat=None) -> Path:
