@@ -7,8 +7,6 @@ in the same frame as :mod:`gnosys_drake.pmp.katana`.
 
 from __future__ import annotations
 
-import contextlib
-import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -16,35 +14,14 @@ import numpy as np
 from .katana import JOINT_NAMES
 
 
-@contextlib.contextmanager
-def _package_map_allowed():
-    """Let ``Parser`` build its default package map under ``DRAKE_ALLOW_NETWORK=none``.
-
-    Drake 1.51's default PackageMap registers the remote ``drake_models`` package, and with
-    networking disabled that registration throws unless Drake's download cache already holds the
-    archive, so a ``Parser`` cannot even be constructed on a fresh offline machine. We only ever
-    resolve ``package://gnosys_drake`` (local files), so allowing the package-map noun for the
-    construction alone changes nothing about what is fetched: nothing is.
-    """
-    old = os.environ.get("DRAKE_ALLOW_NETWORK")
-    blocked = old is not None and "package_map" not in old.split(":")
-    if blocked:
-        os.environ["DRAKE_ALLOW_NETWORK"] = "package_map"
-    try:
-        yield
-    finally:
-        if blocked:
-            os.environ["DRAKE_ALLOW_NETWORK"] = old
-
-
 def make_parser(plant):
     """A ``Parser`` for ``plant`` that knows the ``gnosys_drake`` package, offline."""
     from pydrake.multibody.parsing import Parser
 
-    from ..models import add_package
+    from ..models import add_package, ensure_offline_parsing
 
-    with _package_map_allowed():
-        parser = Parser(plant)
+    ensure_offline_parsing()  # the one offline mechanism (gnosys_drake.models)
+    parser = Parser(plant)
     add_package(parser)
     return parser
 
