@@ -1,0 +1,165 @@
+"""Pushing the ball along the groove with a held stick, in the physical world.
+
+The robot stands beside the table facing it and holds a stick in a *pushing grip*: the stick
+slopes down from the hand (at :data:`STICK_TILT`) so that its tip dips into the groove. A push
+is the chapter's motor primitive (Fig. 17.5): put the stick into the groove on one side of the
+ball (``side`` −1: left of it, at smaller x; +1: right of it), slide it along the groove by a
+signed ``displacement``, lift it out. The slide is made by walking the base along the table
+with the arm held still, so the tip sweeps exactly along the groove; a push toward the ball
+moves it about as far as the stick goes, a push away from it leaves it where it is, and a ball
+pushed over a trap falls in. The arm's postures come from the PMP (the robot's own inverse
+model), the motion from the physics engine.
+
+Sensation for the pushing SMS: the ball's place along the groove (fraction 0…1); motor: the
+stick's side and its signed displacement (metres along x).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.math import RigidTransform, RotationMatrix
+
+from ..pmp.katana import HOME, katana_chain
+from ..pmp.relaxation import reach as pmp_reach
+from ..world.ports import object_positions
+
+STICK_TILT = np.deg2rad(50.0)  # the held stick's slope down into the groove
+GRIP_FROM_TIP = 0.35  # the hand holds the stick this far from its tip
+TIP_CLEARANCE = 0.012  # gap between the stick's side and the ball when the stick goes in
+LIFT = 0.07  # how high the tip is raised out of the groove between pushes
+PUSH_SPEED = 0.12  # m/s, the base's speed while pushing
+TRAVEL_SPEED = 0.35  # m/s, the base's speed while repositioning
+SETTLE = 0.35  # s to let the arm settle after a posture change
+
+
+@dataclass
+class PushOutcome:
+    before: float  # ball's groove fraction before the push
+    after: float  # … and after it
+    side: int
+    displacement: float
+    lost: bool  # the ball fell into a trap
+    sim_seconds: float
+
+
+class GroovePusher:
+    """Pushes with a held stick in a physical-world :class:`~gnosys_drake.diagram.GnosysDiagram`."""
+
+    def __init__(self, gd, stick: str, ball: str, stand_y: float | None = None):
+        self.gd = gd
+        self.scenario = gd.world.scenario
+        self.stick = self.scenario.object(stick)
+        self.ball = ball
+        self.ball_index = self.scenario.object_names().index(ball)
+        self.stick_index = self.scenario.object_names().index(stick)
+        table = self.scenario.table
+        # Stand with the chassis 2.5 cm from the table's −y edge, facing +y.
+        self.stand_y = stand_y if stand_y is not None else table.center[1] - table.width / 2 - 0.255 - 0.025
+        self.chain = katana_chain()
+        self.groove_z = table.groove_floor_z
+        self.tip_z = self.groove_z + 0.032  # the tip's centre: at the ball's height
+        d = np.array([0.0, np.cos(STICK_TILT), -np.sin(STICK_TILT)])  # hand → tip
+        self.direction = d
+        self.q_low, self.q_high = self._postures()
+
+    # -- postures ---------------------------------------------------------------------------
+
+    def _arm_frame(self, base_x: float) -> RigidTransform:
+        pp = self.gd.world.pp
+        ctx = pp.plant.CreateDefaultContext()
+        pp.set_base_pose(ctx, [base_x, self.stand_y, np.pi / 2])
+        return pp.plant.GetFrameByName("katana_base", pp.arm).CalcPoseInWorld(ctx)
+
+    def _postures(self):
+        """The arm's joint angles with the tip in the groove, and lifted out of it (PMP reaches of
+        the hand; the pose does not depend on x, since the base carries the arm along)."""
+        X_WA = self._arm_frame(0.0)
+        tip = np.array([0.0, self.scenario.table.center[1], self.tip_z])
+        hand_low = tip - GRIP_FROM_TIP * self.direction
+        hand_high = hand_low + [0.0, 0.0, LIFT]
+        targets = np.array([X_WA.inverse() @ hand_low, X_WA.inverse() @ hand_high])
+        result = pmp_reach(self.chain, HOME, targets)
+        if not np.all(result.reached):
+            raise RuntimeError(f"the pushing grip is out of the arm's reach (residual {result.distance} m)")
+        return result.q[0], result.q[1]
+
+    # -- taking the stick -------------------------------------------------------------------
+
+    def take_stick(self) -> None:
+        """Start the pushing phase with the stick in the pushing grip, the tip lifted, the base at
+        the ball (the phase's initial condition; grasping it from the table is the reach skill's)."""
+        gd = self.gd
+        pp = gd.world.pp
+        ctx = gd.world.plant_context(gd.world_context)
+        x = self.ball_x()
+        pp.set_base_pose(ctx, [x, self.stand_y, np.pi / 2])
+        pp.set_arm_positions(ctx, self.q_low)
+        X_WT_low = pp.tcp_frame.CalcPoseInWorld(ctx)
+        tip = np.array([x, self.scenario.table.center[1], self.tip_z + 0.0])
+        X_WS = self._stick_pose(tip)
+        X_TS = X_WT_low.inverse() @ X_WS
+        pp.set_arm_positions(ctx, self.q_high)
+        pp.set_object_pose(ctx, self.stick.name, pp.tcp_frame.CalcPoseInWorld(ctx) @ X_TS)
+        gd.command(arm_position=self.q_high, gripper=[1.0], grasp=[1.0], base_velocity=[0.0, 0.0, 0.0])
+        gd.world.supervise(gd.world_context)
+        if gd.output("held_object")[0] != self.stick_index:
+            raise RuntimeError("the hand did not close on the stick")
+        gd.advance(SETTLE)
+
+    def _stick_pose(self, tip) -> RigidTransform:
+        x_axis = self.direction
+        z_axis = np.cross(x_axis, [1.0, 0.0, 0.0])
+        z_axis /= np.linalg.norm(z_axis)
+        R = RotationMatrix(np.column_stack([x_axis, np.cross(z_axis, x_axis), z_axis]))
+        # The stick's +x end is the tip.
+        return RigidTransform(R, np.asarray(tip) - (self.stick.length / 2) * x_axis)
+
+    # -- perception -------------------------------------------------------------------------
+
+    def ball_position(self) -> np.ndarray:
+        return object_positions(self.gd.output("object_poses"))[self.ball_index]
+
+    def ball_x(self) -> float:
+        return float(self.ball_position()[0])
+
+    def ball_fraction(self) -> float:
+        return float(self.scenario.table.groove_fraction(self.ball_x()))
+
+    def ball_lost(self) -> bool:
+        return bool(self.ball_position()[2] < self.groove_z - 0.01)
+
+    # -- motion -----------------------------------------------------------------------------
+
+    def _drive_to(self, x: float, speed: float) -> None:
+        gd = self.gd
+        for _ in range(int(20.0 / 0.02)):
+            bx = gd.output("base_pose")[0]
+            error = x - bx
+            if abs(error) < 0.002:
+                break
+            v = np.clip(4.0 * error, -speed, speed)
+            gd.command(base_velocity=[v, 0.0, 0.0])
+            gd.advance(0.02)
+        gd.command(base_velocity=[0.0, 0.0, 0.0])
+
+    def push(self, side: int, displacement: float) -> PushOutcome:
+        """Put the stick in on ``side`` of the ball and slide it by ``displacement`` (m along x)."""
+        gd = self.gd
+        t0 = gd.context.get_time()
+        before = self.ball_fraction()
+        side = -1 if side < 0 else 1
+        offset = self.scenario.object(self.ball).radius + self.stick.thickness / 2 + TIP_CLEARANCE
+        start_x = self.ball_x() + side * offset
+        lo, hi = self.scenario.table.groove_x_range
+        start_x = float(np.clip(start_x, lo + 0.01, hi - 0.01))
+        self._drive_to(start_x, TRAVEL_SPEED)
+        gd.command(arm_position=self.q_low)
+        gd.advance(SETTLE)
+        end_x = float(np.clip(start_x + displacement, lo + 0.005, hi - 0.005))
+        self._drive_to(end_x, PUSH_SPEED)
+        gd.advance(0.2)
+        gd.command(arm_position=self.q_high)
+        gd.advance(SETTLE)
+        return PushOutcome(before, self.ball_fraction(), side, displacement, self.ball_lost(), gd.context.get_time() - t0)
