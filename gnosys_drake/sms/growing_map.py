@@ -510,6 +510,27 @@ class GrowingMap:
         """Forget the previous winner: the next sample does not continue a transition."""
         self._counters[_PREV] = -1
 
+    def remove_edges_longer_than(self, length: float) -> int:
+        """Remove every connection whose neurons are more than ``length`` apart (in sensory
+        space), and neurons left isolated; returns the number removed.
+
+        For a traversal map, a connection longer than a move plus the quantization of both
+        ends cannot stand for one move: it was made while the region was still covered by a
+        few far-apart neurons, and where the robot rarely comes back it is never aged out.
+        """
+        src, dst, _, _ = self.directed()
+        d = np.linalg.norm(self.sensory[src] - self.sensory[dst], axis=1)
+        removed = 0
+        for i, j in zip(src[d > length], dst[d > length]):
+            if i < j:
+                k = np.nonzero(self.neighbors[i] == j)[0]
+                if k.size:
+                    _remove_edge(i, int(k[0]), self.neighbors, self.age, self.active,
+                                 self.error, self._counters, True)
+                    removed += 1
+        self.version += 1
+        return removed
+
     # ---- queries --------------------------------------------------------------------
     @property
     def n_nodes(self) -> int:

@@ -1,0 +1,327 @@
+"""The spatial map: learn where the base can go by random exploration, and navigate with it.
+
+Exploration (section 17.4.1, issue 4): from its start pose the robot makes random moves of
+at most 14 cm and 20° a step; a move whose swept footprint would touch the table or a wall
+is not taken (the robot bumps and stays). The base is moved kinematically with the analytic
+footprint test of :class:`~gnosys_drake.world.free_space.BaseFreeSpace` instead of through
+the full contact dynamics: the exploration is 23,350 steps long, and the question asked of
+physics ("would this move collide with the table?") has an exact geometric answer here.
+
+Choices (docs/decisions.md, "SMS"):
+
+* Sensation S = (x, y), the base position. The motor command M is a 2-D translation, and
+  navigation is to places; a third, angular sensory dimension would spread the chapter's
+  ~900 neurons over a 3-D space (about 10 per axis instead of ~30 per axis) for no use in
+  moving. The heading still varies during exploration (±20° a step), so the map only learns
+  positions the base reached at some heading.
+* Motor M = the commanded translation (dx, dy) in the world frame, recorded also when the
+  move bumped (then S(t+1) = S(t), the winner does not change, and no connection is made:
+  the map learns that the command does nothing there).
+* The map is a :class:`~gnosys_drake.sms.growing_map.GrowingMap` with the traversal rule
+  (connections only between regions the robot moved between) and λ = 25: growth adds one
+  neuron every 25 samples, so 23,350 steps give ~2 + 23,350/25 ≈ 936 neurons minus the few
+  pruned, the chapter's 933 (which suggests the chapter used λ = 25 too).
+* Navigation uses 17.19/17.20 with distance-discounted weights W_ij = γ^(‖s_i − s_j‖/ℓ)
+  (ℓ = 2 cm) instead of the learnt W_ij = 1: the value then falls with the length of a path,
+  not its number of connections, so the greedy path (17.14's k_i) takes the shorter way round
+  the table. The neuron path is then smoothed (the farthest waypoint reachable in a straight
+  free line is taken next) and ends with a straight final approach from the top of the value
+  field to the goal, which is how a discrete map gets within a few per cent of the true
+  shortest path and within millimetres of the goal.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from gnosys_drake.sms.growing_map import GNGParams, GrowingMap
+from gnosys_drake.sms.value_field import DEFAULT_GAMMA, ValueGraph, extract_path, goal_reward
+from gnosys_drake.world.free_space import BaseFreeSpace
+
+CHAPTER_STEPS = 23_350
+CHAPTER_NEURONS = 933
+MAX_MOVE = 0.14
+MAX_TURN = np.deg2rad(20.0)
+BACK_OFF_AFTER = 5
+"""Exploration: consecutive bumps before the base reverses its drive direction."""
+
+SPATIAL_GNG = GNGParams(eps_b=0.2, eps_n=0.006, lam=25, max_age=1000, alpha=0.5, decay=0.995,
+                        max_nodes=2048, eps_m=0.2, edge_rule="traversal", max_degree=32)
+"""Fritzke's rates with λ = 25 (see the module doc) and the traversal rule; max_age = 100
+departures because a traversal map has ~8-12 connections a neuron (a 2-D GNG ~6), so each
+is taken less often."""
+
+
+def explore(free_space: BaseFreeSpace, start_pose, steps: int, rng: np.random.Generator,
+            max_move: float = MAX_MOVE, max_turn: float = MAX_TURN):
+    """Random exploration: returns poses (steps, 3), commands (steps, 2), bumped (steps,).
+
+    Each step the base turns by a random angle in ±max_turn and drives a random distance in
+    [0, max_move] along its new heading, forward or backward as its drive direction says;
+    the drive direction flips after ``BACK_OFF_AFTER`` = 5 bumps in a row (a move whose swept
+    footprint is not free is not taken: the base stays where it was, heading included). A
+    single bump is usually a turn that was too sharp for a narrow passage, and the next
+    random turn goes on; five in a row is a wall ahead, and the base backs off (2, 3 and 8 covered
+    the least visited passage worse over six seeds, measured). This is how a differential-drive
+    base explores (and a bump-and-turn robot vacuum): the walk is persistent, so it goes
+    round the table and through the narrow passages at the table's ends (14 cm of slack for
+    a 0.51 m base in the playground), which it enters aligned with them. A walk with
+    independent directions each step visited one of those passages 18 times in 23,350 steps
+    (measured), too rarely for the map to cover it.
+
+    ``commands[t]`` is the translation (dx, dy) tried after sensing ``poses[t]``, in the world
+    frame: the spatial SMS's 2-D translation motor command.
+    """
+    pose = np.asarray(start_pose, dtype=float).copy()
+    if not free_space.is_free(pose[None])[0]:
+        raise ValueError(f"the start pose {pose.tolist()} is not free")
+    turn = rng.uniform(-max_turn, max_turn, steps)
+    length = rng.uniform(0.0, max_move, steps)
+    poses = np.empty((steps, 3))
+    cmd = np.empty((steps, 2))
+    bumped = np.zeros(steps, dtype=bool)
+    drive = 1.0
+    stuck = 0
+    # Sub-poses of each move: every ~1 cm of a 14 cm move and every ~1.4° of turning.
+    sub = np.linspace(0.0, 1.0, 16)[1:, None]
+    for t in range(steps):
+        poses[t] = pose
+        heading = pose[2] + turn[t]
+        d = drive * length[t]
+        cmd[t] = d * np.cos(heading), d * np.sin(heading)
+        target = np.array([pose[0] + cmd[t, 0], pose[1] + cmd[t, 1], heading])
+        if free_space.is_free(pose + sub * (target - pose)).all():
+            pose = target
+            pose[2] = (pose[2] + np.pi) % (2 * np.pi) - np.pi
+            stuck = 0
+        else:
+            bumped[t] = True
+            stuck += 1
+            if stuck >= BACK_OFF_AFTER:
+                drive, stuck = -drive, 0
+    return poses, cmd, bumped
+
+
+@dataclass
+class Navigation:
+    """Result of :meth:`SpatialMap.navigate`."""
+
+    reachable: bool
+    reason: str
+    neurons: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    motors: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    waypoints: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+
+    @property
+    def length(self) -> float:
+        w = self.waypoints
+        return float(np.sum(np.linalg.norm(np.diff(w, axis=0), axis=1))) if len(w) > 1 else 0.0
+
+
+class SpatialMap:
+    """A learnt spatial map with its navigation (value field + greedy path + smoothing)."""
+
+    def __init__(self, growing_map: GrowingMap, free_space: BaseFreeSpace,
+                 gamma: float = DEFAULT_GAMMA, length_scale: float = 0.02,
+                 sigma_r: float | None = None):
+        self.map = growing_map
+        self.free = free_space
+        self.gamma = gamma
+        self.length_scale = length_scale
+        e = growing_map.edges()
+        lengths = np.linalg.norm(growing_map.sensory[e[:, 0]] - growing_map.sensory[e[:, 1]], axis=1)
+        self.spacing = float(np.median(lengths)) if len(lengths) else 0.1
+        self.sigma_r = sigma_r if sigma_r is not None else 0.5 * self.spacing
+        # How far a goal may lie from the map's nearest neuron and still be approached by
+        # a straight free line from it: two moves (beyond, the place was never explored).
+        self.reach = 2.0 * MAX_MOVE
+        self._graph = None
+        self._version = None
+
+    # ---- learning -------------------------------------------------------------------
+    @classmethod
+    def learn(cls, scenario, steps: int = CHAPTER_STEPS, rng: np.random.Generator | None = None,
+              params: GNGParams = SPATIAL_GNG, capacity: int = 2048, start_pose=None):
+        """Explore ``steps`` random moves from the scenario's start pose and learn the map.
+
+        Returns ``(spatial_map, info)`` with ``info`` = {"steps", "neurons", "bumps",
+        "explore_seconds", "learn_seconds"}.
+        """
+        if rng is None:
+            raise ValueError("pass a seeded numpy.random.Generator (rng=...)")
+        free = BaseFreeSpace(scenario)
+        start = scenario.robot.pose if start_pose is None else start_pose
+        t0 = time.perf_counter()
+        poses, cmd, bumped = explore(free, start, steps, rng)
+        t1 = time.perf_counter()
+        g = GrowingMap(2, 2, capacity, params).fit(poses[:, :2], cmd)
+        # A move is at most 14 cm; with both ends quantized, a true move-connection is
+        # shorter than two moves. Longer ones date from the sparse early map.
+        pruned = g.remove_edges_longer_than(3.0 * MAX_MOVE)
+        t2 = time.perf_counter()
+        info = {"steps": steps, "neurons": g.n_nodes, "bumps": int(bumped.sum()),
+                "long_connections_pruned": pruned,
+                "explore_seconds": t1 - t0, "learn_seconds": t2 - t1}
+        return cls(g, free), info
+
+    # ---- navigation -----------------------------------------------------------------
+    def graph(self) -> ValueGraph:
+        if self._version != self.map.version:
+            g = self.map
+            nbr = g.neighbors
+            j = np.maximum(nbr, 0)
+            d = np.linalg.norm(g.sensory[:, None, :] - g.sensory[j], axis=2)
+            W = np.where(nbr >= 0, self.gamma ** (d / self.length_scale), 0.0)
+            self._graph = ValueGraph(nbr, W)
+            self._version = g.version
+        return self._graph
+
+    def value_field(self, goal_xy) -> np.ndarray:
+        """v* (17.20) for the spatial goal G = goal_xy (reward 17.19)."""
+        R = goal_reward(self.map.sensory, self.map.active, goal_xy, self.sigma_r)
+        return self.graph().solve(R, self.gamma)
+
+    def navigate(self, start_xy, goal_xy, heading: float = 0.0) -> Navigation:
+        """Plan from ``start_xy`` to ``goal_xy`` with the base held at ``heading``."""
+        start = np.asarray(start_xy, dtype=float)[:2]
+        goal = np.asarray(goal_xy, dtype=float)[:2]
+        free = self.free
+        if not free.is_free(np.r_[goal, heading][None])[0]:
+            rel = np.abs(goal - free.table_center)
+            if np.all(rel <= free.table_half):
+                why = f"the goal ({goal[0]:.2f}, {goal[1]:.2f}) is inside the table"
+            elif np.any(np.abs(goal) > free.inner_half):
+                why = f"the goal ({goal[0]:.2f}, {goal[1]:.2f}) is outside the playground"
+            else:
+                why = (f"the base does not fit at the goal ({goal[0]:.2f}, {goal[1]:.2f}): "
+                       "too close to the table or a wall")
+            return Navigation(False, "unreachable: " + why)
+        g = self.map
+        i_goal = g.winner(goal)
+        if np.linalg.norm(g.sensory[i_goal] - goal) > self.reach:
+            return Navigation(False, "unreachable: no neuron of the map is near the goal "
+                                     "(a place never explored)")
+        R = goal_reward(g.sensory, g.active, goal, self.sigma_r)
+        base = self.graph()
+        W = base.weights.copy()
+        i_start = g.winner(start)
+        # Plan, and where a connection of the plan turns out blocked for the base at this
+        # heading, drop it and plan again (what bumping into it would teach the robot).
+        for _ in range(64):
+            graph = base if W is base.weights else ValueGraph(base.neighbors, W)
+            v = graph.solve(R, self.gamma)
+            neurons, motors = extract_path(v, base.neighbors, W, g.motor[:, :, : g.motor_dim],
+                                           i_start)
+            top = neurons[-1]
+            if np.linalg.norm(g.sensory[top] - goal) > self.reach:
+                return Navigation(False, "unreachable: the map connects no path from the "
+                                         "start to the goal", neurons, motors)
+            pts = np.vstack([start, g.sensory[neurons], goal])
+            way, blocked = self._smooth(pts, heading)
+            if way is not None:
+                return Navigation(True, "ok", neurons, motors, way)
+            # blocked = index in pts of the waypoint that could not be left; the connection
+            # from that neuron onward is the culprit (pts[0] is the start, not a neuron).
+            k = max(min(blocked, len(neurons) - 1) - 1, 0)
+            if k + 1 >= len(neurons):
+                break
+            a, b = neurons[k], neurons[k + 1]
+            W = W.copy() if W is base.weights else W
+            W[a, base.neighbors[a] == b] = 0.0
+            W[b, base.neighbors[b] == a] = 0.0
+        return Navigation(False, "unreachable: every path of the map is blocked for the base "
+                                 "at this heading", neurons, motors)
+
+    def _smooth(self, pts, heading):
+        """Shortcut a waypoint path; returns (waypoints, None) or (None, index blocked at)."""
+        # From each waypoint go straight to the farthest later one in sight. The map was
+        # learnt at all headings, so a connection may clip a table corner for the base held
+        # at this heading; such a step is repaired by a bend point beside it.
+        # Neurons stand for places the base reached at SOME heading; those where it does not
+        # fit at this one are dropped from the path (their neighbours carry it on).
+        pts = np.asarray(pts, dtype=float)
+        index = np.arange(len(pts))
+        fits = self.free.is_free(np.c_[pts, np.full(len(pts), heading)])
+        fits[0] = fits[-1] = True
+        pts, index = list(pts[fits]), list(index[fits])
+        out = [pts[0]]
+        i = 0
+        while i < len(pts) - 1:
+            P = np.array([np.r_[p, heading] for p in pts[i + 1:]])
+            ok = self.free.segments_free(np.repeat(np.r_[pts[i], heading][None], len(P), axis=0), P)
+            if ok.any():
+                i = i + 1 + int(np.nonzero(ok)[0][-1])
+                out.append(pts[i])
+                continue
+            bend = self._bend(pts[i], pts[i + 1], heading)
+            if bend is None:
+                return None, int(index[i + 1])
+            pts.insert(i + 1, bend)
+            index.insert(i + 1, index[i + 1])
+        return self._tighten(np.array(out), heading), None
+
+    def _tighten(self, way, heading, sweeps: int = 30):
+        # String pulling: move each inner waypoint toward the middle of its neighbours as
+        # far as the two segments stay free. The shortcut path bends at neurons, which lie a
+        # few centimetres off the obstacle corners; pulled taut, it bends at the corners,
+        # which is the true shortest path's shape (measured: worst path 1.23 -> 1.0x of the
+        # grid oracle on a short path round a table corner).
+        # Pulled against a corner, a waypoint would sit on the obstacle's boundary, and the
+        # executed move (checked at other sample points) could graze it: keep 5 mm clear.
+        import copy
+        clear = copy.copy(self.free)
+        clear.base_half = self.free.base_half + 0.005
+        way = way.copy()
+        for _ in range(sweeps):
+            moved = False
+            for i in range(1, len(way) - 1):
+                target = 0.5 * (way[i - 1] + way[i + 1])
+                for a in (1.0, 0.5, 0.25, 0.125):
+                    c = way[i] + a * (target - way[i])
+                    if np.linalg.norm(c - way[i]) < 1e-4:
+                        break
+                    if (clear.segment_free(np.r_[way[i - 1], heading], np.r_[c, heading])
+                            and clear.segment_free(np.r_[c, heading], np.r_[way[i + 1], heading])):
+                        way[i] = c
+                        moved = True
+                        break
+            if not moved:
+                break
+        return way
+
+    def _bend(self, a, b, heading):
+        # A point beside the middle of a→b (up to 3 neuron spacings off) from which both
+        # halves are free.
+        d = b - a
+        n = np.array([-d[1], d[0]]) / max(np.linalg.norm(d), 1e-12)
+        mid = 0.5 * (a + b)
+        for off in np.linspace(0.01, 3.0 * self.spacing, 24):
+            for sign in (1.0, -1.0):
+                c = mid + sign * off * n
+                if (self.free.segment_free(np.r_[a, heading], np.r_[c, heading])
+                        and self.free.segment_free(np.r_[c, heading], np.r_[b, heading])):
+                    return c
+        return None
+
+
+def rollout(free_space: BaseFreeSpace, waypoints, heading: float = 0.0,
+            max_move: float = MAX_MOVE):
+    """Kinematic execution of a waypoint path in moves of at most ``max_move``.
+
+    A move whose swept footprint is not free is not taken (the base bumps and stays) and
+    the rollout stops there. Returns (final position, travelled length, bumped).
+    """
+    pos = np.asarray(waypoints[0], dtype=float)[:2].copy()
+    travelled = 0.0
+    for w in np.asarray(waypoints, dtype=float)[1:, :2]:
+        while np.linalg.norm(w - pos) > 1e-12:
+            d = w - pos
+            step = d if np.linalg.norm(d) <= max_move else d * max_move / np.linalg.norm(d)
+            if not free_space.segment_free(np.r_[pos, heading], np.r_[pos + step, heading]):
+                return pos, travelled, True
+            pos = pos + step
+            travelled += float(np.linalg.norm(step))
+    return pos, travelled, False

@@ -1,0 +1,125 @@
+"""The spatial map (issue 4): exploration, map of the playground, navigation vs an oracle."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+from scipy.sparse.csgraph import dijkstra
+
+from gnosys_drake.learning.spatial_map import (CHAPTER_NEURONS, CHAPTER_STEPS, SpatialMap,
+                                               rollout)
+from gnosys_drake.world.free_space import BaseFreeSpace
+from gnosys_drake.world.scenario import load_scenario
+
+SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "playground.yaml"
+
+
+@pytest.fixture(scope="module")
+def learnt():
+    sc = load_scenario(SCENARIO)
+    sm, info = SpatialMap.learn(sc, CHAPTER_STEPS, rng=np.random.default_rng(1))
+    return sc, sm, info
+
+
+def test_free_space_geometry():
+    sc = load_scenario(SCENARIO)
+    f = BaseFreeSpace(sc)
+    hx = 0.5 * sc.table.length + 0.5 * sc.robot.base_size[0]
+    # Axis-aligned base just clear of / just touching the table's +x face.
+    assert f.is_free([[hx + 1e-6, 0.0, 0.0]])[0] and not f.is_free([[hx - 1e-6, 0.0, 0.0]])[0]
+    # Turned by 45° the same place collides (the corner sticks out).
+    assert not f.is_free([[hx + 0.05, 0.0, np.pi / 4]])[0]
+    assert not f.is_free([[0.0, 0.0, 0.0]])[0]  # on the table
+    assert not f.is_free([[1.4, 1.4, 0.0]])[0]  # in the wall
+    assert f.segment_free([-1.0, -1.1, 0.0], [1.0, -1.1, 0.0])
+    assert not f.segment_free([-1.0, -1.1, 0.0], [1.0, 1.1, 0.0])  # through the table
+
+
+def test_map_size_and_no_neuron_or_connection_on_the_table(learnt):
+    sc, sm, info = learnt
+    g = sm.map
+    # λ = 25: one neuron per 25 samples, 2 + 23,350/25 ≈ 936 before pruning; chapter: 933.
+    assert abs(info["neurons"] - CHAPTER_NEURONS) <= 0.1 * CHAPTER_NEURONS
+    c = np.array(sc.table.center)
+    half = np.array([sc.table.length, sc.table.width]) / 2
+    assert not np.any(np.all(np.abs(g.sensory[g.active] - c) <= half, axis=1))
+    e = g.edges()
+    t = np.linspace(0.0, 1.0, 101)[None, :, None]
+    a, b = g.sensory[e[:, 0]][:, None], g.sensory[e[:, 1]][:, None]
+    on_table = np.all(np.abs(a + t * (b - a) - c) <= half, axis=2)
+    assert not on_table.any()
+
+
+def _oracle(free, h=0.02):
+    """Shortest paths on a 2 cm grid of the base's free space (θ = 0), 16-neighbourhood.
+
+    An edge joins two free cells whose midpoint is free too; the 16-neighbourhood's paths
+    overestimate a straight line by at most 2.7 %, so the oracle is slightly generous.
+    """
+    lim = free.inner_half
+    xs = np.arange(-lim + h / 2, lim, h)
+    n = len(xs)
+    X, Y = np.meshgrid(xs, xs, indexing="ij")
+    cells = np.c_[X.ravel(), Y.ravel()]
+    ok_cell = free.is_free(np.c_[cells, np.zeros(len(cells))])
+    idx = np.arange(n * n).reshape(n, n)
+    rows, cols, w = [], [], []
+    for dx, dy in ((1, 0), (0, 1), (1, 1), (1, -1), (2, 1), (1, 2), (2, -1), (1, -2)):
+        ia, ja = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
+        ib, jb = ia + dx, ja + dy
+        m = (ib < n) & (jb >= 0) & (jb < n)
+        a, b = idx[ia[m], ja[m]], idx[ib[m], jb[m]]
+        mid = 0.5 * (cells[a] + cells[b])
+        keep = ok_cell[a] & ok_cell[b] & free.is_free(np.c_[mid, np.zeros(len(mid))])
+        rows.append(a[keep]), cols.append(b[keep])
+        w.append(np.full(keep.sum(), h * np.hypot(dx, dy)))
+    A = sp.csr_matrix((np.concatenate(w), (np.concatenate(rows), np.concatenate(cols))),
+                      shape=(n * n, n * n))
+
+    def cell(p):
+        i, j = np.clip(((np.asarray(p) + lim) / h).astype(int), 0, n - 1)
+        return idx[i, j]
+
+    return A, cell
+
+
+def test_navigation_to_200_random_goals(learnt):
+    sc, sm, _ = learnt
+    free = sm.free
+    rng = np.random.default_rng(2026)
+    pts = rng.uniform(-free.inner_half, free.inner_half, (4000, 2))
+    pts = pts[free.is_free(np.c_[pts, np.zeros(len(pts))])]
+    starts, goals = pts[:200], pts[200:400]
+    A, cell = _oracle(free)
+    shortest = dijkstra(A, directed=False, indices=[cell(g) for g in goals])
+    reached, ratios = 0, []
+    for k, (s, g) in enumerate(zip(starts, goals)):
+        nav = sm.navigate(s, g, heading=0.0)
+        if not nav.reachable:
+            continue
+        end, travelled, bumped = rollout(free, nav.waypoints, heading=0.0)
+        if bumped or np.linalg.norm(end - g) > 0.05:
+            continue
+        reached += 1
+        ratios.append(travelled / shortest[k, cell(s)])
+    assert reached >= 198  # ≥ 99 %
+    assert max(ratios) <= 1.15
+
+
+def test_goal_inside_the_table_is_unreachable(learnt):
+    sc, sm, _ = learnt
+    nav = sm.navigate([-1.0, -1.1], sc.table.center)
+    assert not nav.reachable and "inside the table" in nav.reason
+    nav = sm.navigate([-1.0, -1.1], [0.0, 0.5 * sc.table.width + 0.1])  # base does not fit
+    assert not nav.reachable and "does not fit" in nav.reason
+
+
+def test_same_seed_same_map():
+    sc = load_scenario(SCENARIO)
+    a, _ = SpatialMap.learn(sc, 3000, rng=np.random.default_rng(5))
+    b, _ = SpatialMap.learn(sc, 3000, rng=np.random.default_rng(5))
+    np.testing.assert_array_equal(a.map.sensory, b.map.sensory)
+    np.testing.assert_array_equal(a.map.neighbors, b.map.neighbors)
+    with pytest.raises(ValueError, match="seeded"):
+        SpatialMap.learn(sc, 10)
