@@ -19,7 +19,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from .mind.command_source import CommandSource
-from .world.ports import INPUTS
+from .world.ports import INPUTS, OUTPUTS
 from .world.scenario import Scenario
 
 # How often (simulated seconds) the world's supervisor applies grasp and magnet events.
@@ -106,6 +106,10 @@ def build_diagram(scenario: Scenario, world="physical", mind=None, meshcat=None,
     builder.AddNamedSystem("mind", mind)
     for name in INPUTS:
         builder.Connect(mind.GetOutputPort(name), world_system.GetInputPort(name))
+    # Perception the mind asks for: world outputs to the mind's inputs of the same name.
+    for name in OUTPUTS:
+        if mind.HasInputPort(name):
+            builder.Connect(world_system.GetOutputPort(name), mind.GetInputPort(name))
     visualizers = []
     if meshcat is not None:
         from .viz.meshcat import add_visualizer

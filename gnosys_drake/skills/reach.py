@@ -1,0 +1,258 @@
+"""Reach: the PMP arm (+ tool) model driving the arm, in whichever world the diagram has.
+
+:func:`reach` starts a PMP relaxation in the :class:`~gnosys_drake.mind.mind.Mind` (from the
+World's measured arm angles) and advances the diagram until it is over. In the mental world the
+arm follows the PMP exactly; in the physical world the PD-driven arm tracks the PMP's
+``joint_angles`` as they unfold, and the skill waits until it has settled. At equilibrium the
+gripper closes and the grasp command rises (if asked and the target was reached).
+
+Targets and directions are in the world frame; the PMP works in the arm's base frame
+(``katana_base``), which the skill gets from the perceived base pose.
+
+Tools: with ``tool="held"`` (the default) the controlled point is the tip of the stick the hand
+holds, computed from perception (``held_object`` and the held object's pose relative to the
+TCP), so it is wherever along the stick the hand closed; holding nothing (or a ball or a
+cylinder) the controlled point is the hand (TCP).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.common.eigen_geometry import Quaternion
+from pydrake.math import RigidTransform, RotationMatrix
+
+from ..pmp.kinematics import Tool
+from ..pmp.relaxation import OUT_OF_REACH, REACHED, RELAXING, STATUS_NAMES
+from ..world.scenario import ARM_MOUNT_XYZ
+
+# Physical settling after the PMP's τ: the PD arm is "there" when its measured joints are this
+# close to the PMP's and moved less than SETTLE_STILL in one check.
+SETTLE_TOLERANCE = 3e-3  # rad
+SETTLE_STILL = 2e-4  # rad per check
+SETTLE_CHECK = 0.02  # s
+SETTLE_MAX = 0.6  # s
+# Time the fingers take to close (physical world).
+GRIP_SECONDS = 0.25
+
+
+@dataclass
+class ReachResult:
+    """The end of one reach.
+
+    ``status`` "reached" or "out_of_reach" (the PMP's equilibrium, case a or b); ``residual``
+    (3, world frame) the PMP's x_T − x at equilibrium: for a target beyond reach, the direction
+    and distance from the closest reachable point to the target; ``distance`` its length;
+    ``point`` (3, world) the controlled point (TCP or tool tip) as perceived at the end (in the
+    physical world where the PD arm actually is); ``target`` (3, world); ``seconds`` simulated
+    time the reach took (relaxation, settling, closing the gripper); ``q`` the measured joint
+    angles at the end; ``tool_tip`` (3) the controlled point in the TCP frame (zeros: the hand);
+    ``held`` the index of the object in the hand at the end (−1: none).
+    """
+
+    status: str
+    residual: np.ndarray
+    distance: float
+    point: np.ndarray
+    target: np.ndarray
+    seconds: float
+    q: np.ndarray
+    tool_tip: np.ndarray
+    held: int
+
+    @property
+    def reached(self) -> bool:
+        return self.status == STATUS_NAMES[REACHED]
+
+    @property
+    def error(self) -> float:
+        """How far the perceived controlled point ended from the target (m)."""
+        return float(np.linalg.norm(self.target - self.point))
+
+
+# ---- frames from perception ----------------------------------------------------------------------
+
+
+def arm_base_pose(base_pose) -> RigidTransform:
+    """X_WA, the arm's base frame (``katana_base``) in the world, from the base pose (x, y, θ)."""
+    x, y, theta = np.asarray(base_pose, float)
+    return RigidTransform(RotationMatrix.MakeZRotation(theta), [x, y, 0.0]) @ RigidTransform(list(ARM_MOUNT_XYZ))
+
+
+def tcp_pose(gd, q=None) -> RigidTransform:
+    """X_WT, the TCP in the world, from the perceived base pose and arm angles (or ``q``)."""
+    chain = gd.mind.chain
+    q = gd.output("arm_position_measured") if q is None else q
+    st = chain.state(np.asarray(q, float))
+    X_AT = RigidTransform(RotationMatrix(st.R_tcp[0]), st.p_tcp[0])
+    return arm_base_pose(gd.output("base_pose")) @ X_AT
+
+
+def object_pose(gd, index: int) -> RigidTransform:
+    v = np.asarray(gd.output("object_poses")).reshape(-1, 7)[index]
+    return RigidTransform(Quaternion(v[3:] / np.linalg.norm(v[3:])), v[:3])
+
+
+def held_index(gd) -> int:
+    return int(round(gd.output("held_object")[0]))
+
+
+def stick_end(gd, end: int | None = None) -> tuple[int, int] | None:
+    """(held stick's index, which end: −1/+1 along its x axis) of the stick in the hand, or None.
+    ``end`` None picks the end farther from the hand."""
+    index = held_index(gd)
+    if index < 0:
+        return None
+    spec = gd.world.scenario.objects[index]
+    if spec.type != "stick":
+        return None
+    if end is None:
+        p_OT = object_pose(gd, index).inverse() @ tcp_pose(gd).translation()
+        end = -1 if p_OT[0] > 0 else 1
+    return index, int(end)
+
+
+def held_tool(gd, end: int | None = None) -> Tool | None:
+    """The stick the hand holds as a PMP :class:`Tool` (its tip: end ``end``, default the farther
+    from the hand), from the held object's perceived pose relative to the TCP; None when the hand
+    holds no stick."""
+    found = stick_end(gd, end)
+    if found is None:
+        return None
+    index, end = found
+    spec = gd.world.scenario.objects[index]
+    X_TO = tcp_pose(gd).inverse() @ object_pose(gd, index)
+    return Tool(X_TS=X_TO.GetAsMatrix4(), p_S_tip=np.array([end * spec.length / 2, 0.0, 0.0]))
+
+
+def stick_tip_position(gd, end: int | None = None) -> np.ndarray | None:
+    """World position of the held stick's tip (end ``end``, default the farther), or None."""
+    found = stick_end(gd, end)
+    if found is None:
+        return None
+    index, end = found
+    spec = gd.world.scenario.objects[index]
+    return object_pose(gd, index) @ np.array([end * spec.length / 2, 0.0, 0.0])
+
+
+# ---- the skill ---------------------------------------------------------------------------------
+
+
+def _mind(gd):
+    mind = gd.mind
+    if not hasattr(mind, "start_reach"):
+        raise TypeError("reach needs the diagram built with mind=Mind() (gnosys_drake.mind.mind)")
+    return mind
+
+
+def reach(
+    gd,
+    target,
+    tool="held",
+    orientation=None,
+    close_gripper: bool = True,
+    grasp: bool = True,
+    tip_end: int | None = None,
+    hand_target=None,
+    trace: list | None = None,
+) -> ReachResult:
+    """Reach ``target`` (world frame) with the PMP, in the world that ``gd`` has.
+
+    ``tool``: "held" (the held stick's tip if the hand holds a stick, else the hand), None (the
+    hand), a :class:`Tool` or a tip offset (3,) in the TCP frame. ``tip_end`` chooses the held
+    stick's end (−1/+1 along the stick's x axis; default the end farther from the hand).
+    ``orientation``: (axis in the TCP frame, direction in the world frame), e.g.
+    ``((1, 0, 0), (0, 0, -1))`` for the hand pointing down (the TCP's x axis is its approach
+    direction), or None. ``hand_target`` (world): with a tool, where the hand (TCP) should end
+    while the tip goes to ``target`` (the composite PMP's second field; with the orientation
+    field this sets a held stick's whole pose). ``close_gripper`` / ``grasp``: at equilibrium, if the target was
+    reached, close the fingers and raise the grasp command (the world then ties what is between
+    the fingers). ``trace``, a list, receives (t, commanded q, measured q) every 10 ms.
+    """
+    mind = _mind(gd)
+    t_start = gd.context.get_time()
+    target = np.asarray(target, float)
+    X_WA = arm_base_pose(gd.output("base_pose"))
+    X_AW = X_WA.inverse()
+    from_held = isinstance(tool, str)
+    if from_held:
+        if tool != "held":
+            raise ValueError(f"tool must be 'held', None, a Tool or a tip offset, got {tool!r}")
+        tool = held_tool(gd, tip_end)
+        from_held = tool is not None
+    tip = np.zeros(3) if tool is None else (tool.tip_in_tcp if isinstance(tool, Tool) else np.asarray(tool, float))
+    ori = None
+    if orientation is not None:
+        axis, direction = (np.asarray(v, float) for v in orientation)
+        ori = np.concatenate([axis, X_AW.rotation() @ direction])
+    ctx = gd.mind_context
+    hand = None if hand_target is None else X_AW @ np.asarray(hand_target, float)
+    mind.start_reach(ctx, X_AW @ target, tool=tip, orientation=ori, hand_target=hand)
+    until = None
+    if trace is not None:
+
+        def until(g):
+            trace.append((g.context.get_time(), g.mind.get(g.mind_context, "arm_position"), np.array(g.output("arm_position_measured"))))
+            return False
+
+    gd.advance(mind.tau, until=until)
+    status = mind.get(gd.mind_context, "reach_status")
+    while status[0] == RELAXING:  # the last supervision step may end a hair before τ
+        gd.advance(0.01)
+        status = mind.get(gd.mind_context, "reach_status")
+    if gd.world.kind == "physical":
+        _settle(gd)
+    code = int(status[0])
+    if code == REACHED and (close_gripper or grasp):
+        values = {}
+        if close_gripper:
+            values["gripper"] = [1.0]
+        if grasp:
+            values["grasp"] = [1.0]
+        gd.command(**values)
+        gd.advance(GRIP_SECONDS if gd.world.kind == "physical" else 0.02)
+    q = np.array(gd.output("arm_position_measured"))
+    point = _controlled_point(gd, from_held, tip, tip_end, q)
+    return ReachResult(
+        status=STATUS_NAMES[code if code in (REACHED, OUT_OF_REACH) else OUT_OF_REACH],
+        residual=X_WA.rotation() @ status[1:4],
+        distance=float(status[4]),
+        point=point,
+        target=target,
+        seconds=gd.context.get_time() - t_start,
+        q=q,
+        tool_tip=tip,
+        held=held_index(gd),
+    )
+
+
+def _controlled_point(gd, from_held, tip, tip_end, q) -> np.ndarray:
+    if from_held and stick_end(gd, tip_end) is not None:
+        # The held stick's real tip (physically, where the grasp truss actually holds it).
+        return stick_tip_position(gd, tip_end)
+    return tcp_pose(gd, q) @ tip
+
+
+def _settle(gd) -> None:
+    """Advance until the PD arm has caught up with the PMP's final posture (or SETTLE_MAX)."""
+    mind = gd.mind
+    q_cmd = mind.get(gd.mind_context, "arm_position")
+    last = np.array(gd.output("arm_position_measured"))
+    waited = 0.0
+    while waited < SETTLE_MAX:
+        gd.advance(SETTLE_CHECK)
+        waited += SETTLE_CHECK
+        q = np.array(gd.output("arm_position_measured"))
+        if np.max(np.abs(q - q_cmd)) < SETTLE_TOLERANCE and np.max(np.abs(q - last)) < SETTLE_STILL:
+            return
+        last = q
+
+
+def release(gd, open_gripper: bool = True) -> None:
+    """Let go: lower the grasp command and open the fingers."""
+    values = {"grasp": [0.0]}
+    if open_gripper:
+        values["gripper"] = [0.0]
+    gd.command(**values)
+    gd.advance(GRIP_SECONDS if gd.world.kind == "physical" else 0.02)
