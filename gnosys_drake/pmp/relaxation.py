@@ -15,6 +15,11 @@ The samples sit at times t that the TBG prescribes: a uniform grid in t (for tra
 merged with a grid uniform in s (for accuracy where Γ is large). By t = τ the flow has run its
 whole relaxation time S; for t > τ, Γ = 0 and nothing moves, so the motion ends at τ, not later.
 
+Two implementations give the same numbers (to rounding, tests/test_pmp_kernel.py):
+:func:`relax_task_numpy`, the numpy reference (vectorized over tasks, one Python loop over the
+steps), and :func:`relax_task_compiled`, the numba kernel of :mod:`._kernel` (the whole step loop
+for all tasks in one compiled call), which :func:`relax_task` uses whenever numba is available.
+
 Termination (EQUATIONS.md §1): (a) **reached**, ‖x_T − x‖ ≤ tolerance; or (b) **out of reach**,
 Jᵀ F → 0 while F ≠ 0: the residual x_T − x is then the direction and distance from the closest
 reachable point to the target — what a planner needs to choose a tool of the right length.
@@ -23,10 +28,12 @@ reachable point to the target — what a planner needs to choose a tool of the r
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import NamedTuple
 
 import numpy as np
 
+from . import _kernel
 from .force_fields import FieldGains, Task, composite_field, make_task
 from .kinematics import SerialChain
 from .tbg import TimeBaseGenerator
@@ -169,13 +176,32 @@ def _step(chain, q, task, gains, h, guard) -> np.ndarray:
 
 
 def relax_task(
+    chain: SerialChain,
+    q0,
+    task: Task,
+    params: PMPParams = PMPParams(),
+    record: bool = False,
+    compiled: bool | None = None,
+) -> RelaxResult:
+    """Relax a prepared batched :class:`Task` from ``q0`` ((n,) or (N,n)) over one TBG period.
+
+    ``compiled`` chooses the implementation: the numba kernel (:mod:`._kernel`, the default when
+    numba is available) or the numpy reference :func:`relax_task_numpy`; both give the same
+    trajectories to rounding (tests/test_pmp_kernel.py)."""
+    use_kernel = _kernel.HAVE_NUMBA if compiled is None else bool(compiled)
+    if use_kernel:
+        return relax_task_compiled(chain, q0, task, params, record)
+    return relax_task_numpy(chain, q0, task, params, record)
+
+
+def relax_task_numpy(
     chain: SerialChain, q0, task: Task, params: PMPParams = PMPParams(), record: bool = False
 ) -> RelaxResult:
-    """Relax a prepared batched :class:`Task` from ``q0`` ((n,) or (N,n)) over one TBG period."""
+    """The numpy reference of :func:`relax_task` (vectorized over tasks, Python over steps)."""
     N = task.size
     q = np.array(np.broadcast_to(np.asarray(q0, dtype=float), (N, chain.n)))
     gains = params.gains
-    t, s = params.schedule()
+    t, s = _schedule(params)
     qs = [q] if record else None
     for h in np.diff(s):
         q = _step(chain, q, task, gains, h, params.limit_guard)
@@ -191,8 +217,95 @@ def relax_task(
     if record:
         Q = np.stack(qs)
         X = chain.state(Q.reshape(-1, chain.n), np.repeat(task.tip[None], len(t), 0).reshape(-1, 3)).point
-        traj = Trajectory(t=t, q=Q, x=X.reshape(len(t), N, 3))
+        traj = Trajectory(t=t.copy(), q=Q, x=X.reshape(len(t), N, 3))
     return RelaxResult(q, ev.state.point, residual, distance, status, torque_norm, traj)
+
+
+def _schedule(params: PMPParams) -> tuple[np.ndarray, np.ndarray]:
+    """``params.schedule()``, cached per (hashable) params: it costs ≈ 0.5 ms of numpy (Newton on
+    the quintic), more than a whole compiled relaxation. The arrays are read-only."""
+    try:
+        return _schedule_cached(params)
+    except TypeError:  # unhashable params (e.g. a list admittance): compute afresh
+        return params.schedule()
+
+
+@lru_cache(maxsize=64)
+def _schedule_cached(params: PMPParams) -> tuple[np.ndarray, np.ndarray]:
+    t, s = params.schedule()
+    t.setflags(write=False)
+    s.setflags(write=False)
+    return t, s
+
+
+@lru_cache(maxsize=64)
+def _gains_vector(gains: FieldGains, n: int) -> tuple[np.ndarray, np.ndarray]:
+    g = np.empty(_kernel.N_GAINS)
+    g[_kernel.G_K_TARGET] = gains.k_target
+    g[_kernel.G_K_ORI] = gains.k_orientation
+    g[_kernel.G_K_POST] = gains.k_posture
+    g[_kernel.G_K_HAND] = gains.k_hand
+    g[_kernel.G_DAMPING] = gains.damping
+    g[_kernel.G_GROWTH] = gains.damping_growth
+    g[_kernel.G_MARGIN] = gains.limit_margin
+    return g, np.ascontiguousarray(gains.admittance_array(n))
+
+
+def _chain_arrays(chain: SerialChain):
+    """The chain's constants as contiguous float arrays for the kernel (cached on the chain)."""
+    arrays = chain.__dict__.get("_kernel_arrays")
+    if arrays is None:
+        arrays = (
+            np.ascontiguousarray(chain.joint_rotations),
+            np.ascontiguousarray(chain.joint_origins),
+            np.ascontiguousarray(chain.X_last_tcp[:3, :3]),
+            np.ascontiguousarray(chain.X_last_tcp[:3, 3]),
+            np.ascontiguousarray(chain.lower),
+            np.ascontiguousarray(chain.upper),
+        )
+        chain.__dict__["_kernel_arrays"] = arrays
+    return arrays
+
+
+def _c(a) -> np.ndarray:
+    """A C-contiguous, writeable float array: numba types read-only arrays (e.g. from
+    ``np.broadcast_to``) separately, and each new type would compile the kernel again."""
+    a = np.ascontiguousarray(a, dtype=float)
+    return a if a.flags.writeable else a.copy()
+
+
+def relax_task_compiled(
+    chain: SerialChain, q0, task: Task, params: PMPParams = PMPParams(), record: bool = False
+) -> RelaxResult:
+    """:func:`relax_task` by the compiled kernel: the whole batch in one call, no Python per step."""
+    N, n = task.size, chain.n
+    q0 = _c(np.broadcast_to(np.asarray(q0, dtype=float), (N, n)))
+    t, s = _schedule(params)
+    hs = _c(np.diff(s))
+    R0, p0, Xr, Xp, lo_chain, hi_chain = _chain_arrays(chain)
+    lo = lo_chain if task.lower is None else _c(task.lower)
+    hi = hi_chain if task.upper is None else _c(task.upper)
+    try:
+        gains_v, adm = _gains_vector(params.gains, n)
+    except TypeError:  # unhashable gains
+        gains_v, adm = _gains_vector.__wrapped__(params.gains, n)
+    K = len(t)
+    Q = np.empty((K, N, n)) if record else np.empty((0, N, n))
+    X = np.empty((K, N, 3)) if record else np.empty((0, N, 3))
+    q = np.empty((N, n))
+    point = np.empty((N, 3))
+    torque_norm = np.empty(N)
+    _kernel.relax_batch(
+        q0, hs, _c(task.target), _c(task.tip), _c(task.weights), _c(task.axis), _c(task.direction),
+        _c(task.hand_target), _c(task.rest), lo, hi, R0, p0, Xr, Xp, gains_v, adm,
+        bool(params.gains.normalized), bool(params.gains.polar), float(params.limit_guard),
+        bool(record), Q, X, q, point, torque_norm,
+    )
+    residual = task.target - point
+    distance = np.linalg.norm(residual, axis=1)
+    status = np.where(distance <= params.tolerance, REACHED, OUT_OF_REACH)
+    traj = Trajectory(t=t.copy(), q=Q, x=X) if record else None
+    return RelaxResult(q, point, residual, distance, status, torque_norm, traj)
 
 
 def relax(
