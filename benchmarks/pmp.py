@@ -6,8 +6,10 @@ targets from the same start (``katana.HOME``).
 - Drake IK: ``InverseKinematics`` with a 0.1 mm position box on the TCP + ``Solve``, from the
   same start as initial guess.
 
-Times are milliseconds per target; success means within 1 mm (PMP: status reached; IK: solver
-success and FK error ≤ 1 mm).
+The PMP runs the compiled (numba) relaxation kernel when numba is available; its first-call
+compile (or cache load) is timed apart as ``pmp_compile_s`` (``pmp_compile_cached``: loaded from
+numba's on-disk cache), never inside the per-target times. Times are milliseconds per target;
+success means within 1 mm (PMP: status reached; IK: solver success and FK error ≤ 1 mm).
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ def _ik_solve(kp, target, q_start, tol=1e-4):
 
 
 def run(quick: bool = False, seed: int = 20110503) -> dict:
+    from gnosys_drake.pmp import _kernel
     from gnosys_drake.pmp.katana import HOME, HOME_FOLDED, katana_chain, random_reachable_targets
     from gnosys_drake.pmp.plant import katana_plant
     from gnosys_drake.pmp.relaxation import reach
@@ -39,8 +42,13 @@ def run(quick: bool = False, seed: int = 20110503) -> dict:
     chain = katana_chain()
     retry = [HOME_FOLDED]
 
-    # Warm-up (imports, caches) outside the timed regions.
+    # Warm-up outside the timed regions: the first call compiles the numba kernel (or, with its
+    # cache under __pycache__ from an earlier process, loads it); that time is reported on its own.
+    t0 = time.perf_counter()
     reach(chain, HOME, targets[:2], retry_from=retry)
+    t_compile = time.perf_counter() - t0
+    compile_cached = bool(_kernel.HAVE_NUMBA and sum(_kernel.relax_batch.stats.cache_hits.values()) > 0)
+    reach(chain, HOME, targets[0], retry_from=retry)
 
     t0 = time.perf_counter()
     batched = reach(chain, HOME, targets, retry_from=retry)
@@ -72,6 +80,9 @@ def run(quick: bool = False, seed: int = 20110503) -> dict:
             "pmp_batched_ms": 1e3 * t_batched / count,
             "ik_ms": 1e3 * t_ik / count,
             "pmp_retried": int(np.sum(np.any(batched.start != HOME, axis=1))),
+            "pmp_compiled": bool(_kernel.HAVE_NUMBA),
+            "pmp_compile_s": float(t_compile),
+            "pmp_compile_cached": compile_cached,
         }
     }
 

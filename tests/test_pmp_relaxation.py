@@ -155,6 +155,7 @@ def test_benchmark_quick():
     from gnosys_drake.benchmarks.pmp import run
 
     out = run(quick=True)["pmp"]
-    for key in ("targets", "pmp_success", "ik_success", "pmp_max_error_mm", "pmp_single_ms", "pmp_batched_ms", "ik_ms"):
+    for key in ("targets", "pmp_success", "ik_success", "pmp_max_error_mm", "pmp_single_ms", "pmp_batched_ms", "ik_ms",
+                "pmp_compile_s"):
         assert key in out
     assert out["pmp_success"] == 1.0 and out["pmp_max_error_mm"] <= 1.0
