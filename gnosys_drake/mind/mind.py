@@ -217,8 +217,9 @@ class Mind(Diagram):
         tip in the TCP frame (None: the hand); ``orientation`` (axis_tcp, direction) in the arm
         base frame, or None (off); ``hand_target`` the hand field's target (with a tool: where the
         TCP should end while the tip goes to ``target``), or None (off); ``weights`` the field
-        weights (default: target and joint limits, plus orientation / hand when they are given). ``keep=True`` keeps the tool, orientation and weights
-        already set (what ``set("reach_target", x)`` does).
+        weights (default: target and joint limits, plus orientation / hand when they are given).
+        ``keep=True`` keeps the tool, orientation, hand target and weights already set (what
+        ``set("reach_target", x)`` does).
         """
         if not keep:
             tip = np.zeros(3) if tool is None else np.asarray(tool, float)

@@ -27,14 +27,19 @@ from ..pmp.kinematics import Tool
 from ..pmp.relaxation import OUT_OF_REACH, REACHED, RELAXING, STATUS_NAMES
 from ..world.scenario import ARM_MOUNT_XYZ
 
-# Physical settling after the PMP's τ: the PD arm is "there" when its measured joints are this
-# close to the PMP's and moved less than SETTLE_STILL in one check.
-SETTLE_TOLERANCE = 3e-3  # rad
+# Physical settling after the PMP's τ: the PD arm is "there" when its measured joints moved less
+# than SETTLE_STILL in one check.
 SETTLE_STILL = 2e-4  # rad per check
 SETTLE_CHECK = 0.02  # s
 SETTLE_MAX = 0.6  # s
 # Time the fingers take to close (physical world).
 GRIP_SECONDS = 0.25
+# The fingers close over about 2 cm (world/hand.py): an equilibrium this close to the target is
+# close enough to grasp, even when competing fields (a wrist orientation the 5-joint arm cannot
+# give exactly there) leave the PMP a few millimetres short of its 1 mm "reached".
+GRASP_WITHIN = 0.005
+# Closed-loop corrections (physical world) stop once the perceived miss is below this.
+CORRECT_BELOW = 0.001  # m
 
 
 @dataclass
@@ -156,6 +161,8 @@ def reach(
     tip_end: int | None = None,
     hand_target=None,
     trace: list | None = None,
+    grasp_within: float = GRASP_WITHIN,
+    corrections: int = 0,
 ) -> ReachResult:
     """Reach ``target`` (world frame) with the PMP, in the world that ``gd`` has.
 
@@ -165,10 +172,14 @@ def reach(
     ``orientation``: (axis in the TCP frame, direction in the world frame), e.g.
     ``((1, 0, 0), (0, 0, -1))`` for the hand pointing down (the TCP's x axis is its approach
     direction), or None. ``hand_target`` (world): with a tool, where the hand (TCP) should end
-    while the tip goes to ``target`` (the composite PMP's second field; with the orientation
-    field this sets a held stick's whole pose). ``close_gripper`` / ``grasp``: at equilibrium, if the target was
-    reached, close the fingers and raise the grasp command (the world then ties what is between
-    the fingers). ``trace``, a list, receives (t, commanded q, measured q) every 10 ms.
+    while the tip goes to ``target`` (the composite PMP's hand field); tip and hand together set
+    the held stick's line. ``close_gripper`` / ``grasp``: at equilibrium, if the target was
+    reached (or the PMP ended within ``grasp_within`` of it), close the fingers and raise the
+    grasp command (the world then ties what is between the fingers). ``trace``, a list,
+    receives (t, commanded q, measured q) every 10 ms of the relaxation.
+    ``corrections`` (physical world): after the arm settles, reach again up to this many times,
+    aimed past the target by the perceived miss (the PD arm sags under a load), while the miss
+    exceeds CORRECT_BELOW.
     """
     mind = _mind(gd)
     t_start = gd.context.get_time()
@@ -186,25 +197,27 @@ def reach(
     if orientation is not None:
         axis, direction = (np.asarray(v, float) for v in orientation)
         ori = np.concatenate([axis, X_AW.rotation() @ direction])
-    ctx = gd.mind_context
-    hand = None if hand_target is None else X_AW @ np.asarray(hand_target, float)
-    mind.start_reach(ctx, X_AW @ target, tool=tip, orientation=ori, hand_target=hand)
-    until = None
-    if trace is not None:
-
-        def until(g):
-            trace.append((g.context.get_time(), g.mind.get(g.mind_context, "arm_position"), np.array(g.output("arm_position_measured"))))
-            return False
-
-    gd.advance(mind.tau, until=until)
-    status = mind.get(gd.mind_context, "reach_status")
-    while status[0] == RELAXING:  # the last supervision step may end a hair before τ
-        gd.advance(0.01)
-        status = mind.get(gd.mind_context, "reach_status")
-    if gd.world.kind == "physical":
-        _settle(gd)
+    hand_w = None if hand_target is None else np.asarray(hand_target, float)
+    aim, aim_hand = target, hand_w
+    physical = gd.world.kind == "physical"
+    runs = 1 + (corrections if physical else 0)
+    for attempt in range(runs):
+        hand = None if aim_hand is None else X_AW @ aim_hand
+        status = _relax(gd, X_AW @ aim, tip, ori, hand, trace)
+        if physical:
+            _settle(gd)
+        if attempt == runs - 1 or status[0] != REACHED:
+            break
+        # Closed loop: aim past the target by what the PD arm (sagging under load) fell short.
+        q = np.array(gd.output("arm_position_measured"))
+        miss = target - _controlled_point(gd, from_held, tip, tip_end, q)
+        if np.linalg.norm(miss) < CORRECT_BELOW:
+            break
+        aim = aim + miss
+        if aim_hand is not None:
+            aim_hand = aim_hand + (hand_w - tcp_pose(gd, q).translation())
     code = int(status[0])
-    if code == REACHED and (close_gripper or grasp):
+    if (code == REACHED or status[4] <= grasp_within) and (close_gripper or grasp):
         values = {}
         if close_gripper:
             values["gripper"] = [1.0]
@@ -227,6 +240,25 @@ def reach(
     )
 
 
+def _relax(gd, target_arm, tip, ori, hand_arm, trace):
+    """One PMP relaxation (arm base frame) from the measured arm; the PMP's status at its end."""
+    mind = gd.mind
+    mind.start_reach(gd.mind_context, target_arm, tool=tip, orientation=ori, hand_target=hand_arm)
+    until = None
+    if trace is not None:
+
+        def until(g):
+            trace.append((g.context.get_time(), g.mind.get(g.mind_context, "arm_position"), np.array(g.output("arm_position_measured"))))
+            return False
+
+    gd.advance(mind.tau, until=until)
+    status = mind.get(gd.mind_context, "reach_status")
+    while status[0] == RELAXING:  # the last supervision step may end a hair before τ
+        gd.advance(0.01)
+        status = mind.get(gd.mind_context, "reach_status")
+    return status
+
+
 def _controlled_point(gd, from_held, tip, tip_end, q) -> np.ndarray:
     if from_held and stick_end(gd, tip_end) is not None:
         # The held stick's real tip (physically, where the grasp truss actually holds it).
@@ -235,16 +267,15 @@ def _controlled_point(gd, from_held, tip, tip_end, q) -> np.ndarray:
 
 
 def _settle(gd) -> None:
-    """Advance until the PD arm has caught up with the PMP's final posture (or SETTLE_MAX)."""
-    mind = gd.mind
-    q_cmd = mind.get(gd.mind_context, "arm_position")
+    """Advance until the PD arm has come to rest on the PMP's final posture (or SETTLE_MAX)."""
     last = np.array(gd.output("arm_position_measured"))
     waited = 0.0
     while waited < SETTLE_MAX:
         gd.advance(SETTLE_CHECK)
         waited += SETTLE_CHECK
         q = np.array(gd.output("arm_position_measured"))
-        if np.max(np.abs(q - q_cmd)) < SETTLE_TOLERANCE and np.max(np.abs(q - last)) < SETTLE_STILL:
+        # Still is enough: a loaded PD arm keeps a small steady error (gravity on a held stick).
+        if np.max(np.abs(q - last)) < SETTLE_STILL:
             return
         last = q
 
