@@ -45,8 +45,6 @@ CHAPTER_STEPS = 23_350
 CHAPTER_NEURONS = 933
 MAX_MOVE = 0.14
 MAX_TURN = np.deg2rad(20.0)
-BACK_OFF_AFTER = 5
-"""Exploration: consecutive bumps before the base reverses its drive direction."""
 
 SPATIAL_GNG = GNGParams(eps_b=0.2, eps_n=0.006, lam=25, max_age=1000, alpha=0.5, decay=0.995,
                         max_nodes=2048, eps_m=0.2, edge_rule="traversal", max_degree=32)
@@ -59,18 +57,27 @@ def explore(free_space: BaseFreeSpace, start_pose, steps: int, rng: np.random.Ge
             max_move: float = MAX_MOVE, max_turn: float = MAX_TURN):
     """Random exploration: returns poses (steps, 3), commands (steps, 2), bumped (steps,).
 
-    Each step the base turns by a random angle in ±max_turn and drives a random distance in
-    [0, max_move] along its new heading, forward or backward as its drive direction says;
-    the drive direction flips after ``BACK_OFF_AFTER`` = 5 bumps in a row (a move whose swept
-    footprint is not free is not taken: the base stays where it was, heading included). A
-    single bump is usually a turn that was too sharp for a narrow passage, and the next
-    random turn goes on; five in a row is a wall ahead, and the base backs off (2, 3 and 8 covered
-    the least visited passage worse over six seeds, measured). This is how a differential-drive
-    base explores (and a bump-and-turn robot vacuum): the walk is persistent, so it goes
-    round the table and through the narrow passages at the table's ends (14 cm of slack for
-    a 0.51 m base in the playground), which it enters aligned with them. A walk with
-    independent directions each step visited one of those passages 18 times in 23,350 steps
-    (measured), too rarely for the map to cover it.
+    The base is holonomic (two prismatic joints and a revolute one), so the direction it
+    travels in and the way it faces are two random walks: each step the travel direction
+    turns by a random angle in ±max_turn and the base drives a random distance in
+    [0, max_move] along it, while its body turns by another random angle in ±max_turn.
+    A move whose swept footprint is not free is tried again without the body's turn (the
+    translation alone); if that is not free either, the base bumps and stays, heading
+    included, and the travel direction is drawn anew, uniformly: the bump-and-turn walk of a
+    robot vacuum.
+
+    Why (docs/decisions.md, "Move"): the first version tied the travel direction to the
+    body's heading (a differential drive). In the passages at the table's ends (0.65 m for a
+    0.51 × 0.50 m base, 14 cm of slack) the base cannot turn between facing along and across
+    the passage (that needs its half-diagonal, 0.357 m, of clearance on both sides), so a base
+    that entered facing the wall could only creep along it: seed 0 bumped on 18 k of 23 k
+    moves and its map reached 96 of 200 test goals. With the travel direction free of the
+    heading, a new direction after a bump points along the passage about half the time; and
+    without the translation-only retry, the random turns (a passage admits only ±20° about
+    facing along or across it) bumped so often that the middle of a passage was still rarely
+    crossed (seed 4: 7 visits; paths round the other side, up to 4× the shortest).
+    Bias toward rarely visited cells after a bump was tried and was worse (it pulled the
+    walk into corners). Every seed tried (0–9) covers the playground (docs/decisions.md).
 
     ``commands[t]`` is the translation (dx, dy) tried after sensing ``poses[t]``, in the world
     frame: the spatial SMS's 2-D translation motor command.
@@ -79,29 +86,30 @@ def explore(free_space: BaseFreeSpace, start_pose, steps: int, rng: np.random.Ge
     if not free_space.is_free(pose[None])[0]:
         raise ValueError(f"the start pose {pose.tolist()} is not free")
     turn = rng.uniform(-max_turn, max_turn, steps)
+    spin = rng.uniform(-max_turn, max_turn, steps)
     length = rng.uniform(0.0, max_move, steps)
+    redraw = rng.uniform(-np.pi, np.pi, steps)
     poses = np.empty((steps, 3))
     cmd = np.empty((steps, 2))
     bumped = np.zeros(steps, dtype=bool)
-    drive = 1.0
-    stuck = 0
+    direction = pose[2]
     # Sub-poses of each move: every ~1 cm of a 14 cm move and every ~1.4° of turning.
     sub = np.linspace(0.0, 1.0, 16)[1:, None]
     for t in range(steps):
         poses[t] = pose
-        heading = pose[2] + turn[t]
-        d = drive * length[t]
-        cmd[t] = d * np.cos(heading), d * np.sin(heading)
-        target = np.array([pose[0] + cmd[t, 0], pose[1] + cmd[t, 1], heading])
-        if free_space.is_free(pose + sub * (target - pose)).all():
+        direction += turn[t]
+        cmd[t] = length[t] * np.cos(direction), length[t] * np.sin(direction)
+        target = np.array([pose[0] + cmd[t, 0], pose[1] + cmd[t, 1], pose[2] + spin[t]])
+        ok = free_space.is_free(pose + sub * (target - pose)).all()
+        if not ok:  # the turn does not fit: drive the same translation without turning
+            target[2] = pose[2]
+            ok = free_space.is_free(pose + sub * (target - pose)).all()
+        if ok:
             pose = target
             pose[2] = (pose[2] + np.pi) % (2 * np.pi) - np.pi
-            stuck = 0
         else:
             bumped[t] = True
-            stuck += 1
-            if stuck >= BACK_OFF_AFTER:
-                drive, stuck = -drive, 0
+            direction = redraw[t]
     return poses, cmd, bumped
 
 
