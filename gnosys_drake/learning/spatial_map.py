@@ -148,6 +148,16 @@ class SpatialMap:
         self.reach = 2.0 * MAX_MOVE
         self._graph = None
         self._version = None
+        # Places where the base was blocked although the map said it could go (a changed
+        # world): boxes (cx, cy, hx, hy, yaw) the planner treats as obstacles from then on.
+        self.learnt_boxes = np.zeros((0, 5))
+        self.known = free_space
+
+    def learn_blocked(self, box) -> None:
+        """Record a box (cx, cy, hx, hy, yaw) where the base was blocked; plans avoid it."""
+        self.learnt_boxes = np.vstack([self.learnt_boxes, np.asarray(box, float).reshape(1, 5)])
+        self.known = self.free.with_boxes([(b[:2], b[2:4], b[4]) for b in self.learnt_boxes])
+        self._version = None  # the graph is rebuilt (connections may have gone)
 
     # ---- learning -------------------------------------------------------------------
     @classmethod
@@ -175,6 +185,33 @@ class SpatialMap:
                 "explore_seconds": t1 - t0, "learn_seconds": t2 - t1}
         return cls(g, free), info
 
+    # ---- memory ---------------------------------------------------------------------
+    def to_arrays(self) -> dict:
+        """Everything needed to rebuild this map: the GrowingMap's arrays (prefixed
+        ``map_``), the learnt blocked boxes and the navigation parameters (all numeric or
+        unicode arrays, no pickling)."""
+        out = {f"map_{k}": v for k, v in self.map.to_arrays().items()}
+        out["learnt_boxes"] = self.learnt_boxes.copy()
+        out["navigation"] = np.array([self.gamma, self.length_scale, self.sigma_r])
+        return out
+
+    @classmethod
+    def from_arrays(cls, arrays, scenario) -> "SpatialMap":
+        """Rebuild a map saved by :meth:`to_arrays` (or :func:`learn_spatial_map_phase`) for
+        ``scenario`` (its geometry is the map's prior knowledge of the free space)."""
+        try:
+            g = GrowingMap.from_arrays({k[4:]: arrays[k] for k in arrays.keys() if k.startswith("map_")})
+            gamma, length_scale, sigma_r = (float(v) for v in np.asarray(arrays["navigation"]))
+            boxes = np.asarray(arrays["learnt_boxes"], dtype=float)
+        except KeyError as e:
+            raise ValueError(f"not a saved spatial map: missing {e.args[0]!r}") from None
+        if boxes.ndim != 2 or boxes.shape[1] != 5:
+            raise ValueError(f"saved spatial map: learnt_boxes has shape {boxes.shape}, expected (n, 5)")
+        sm = cls(g, BaseFreeSpace(scenario), gamma=gamma, length_scale=length_scale, sigma_r=sigma_r)
+        for b in boxes:
+            sm.learn_blocked(b)
+        return sm
+
     # ---- navigation -----------------------------------------------------------------
     def graph(self) -> ValueGraph:
         if self._version != self.map.version:
@@ -192,17 +229,25 @@ class SpatialMap:
         R = goal_reward(self.map.sensory, self.map.active, goal_xy, self.sigma_r)
         return self.graph().solve(R, self.gamma)
 
-    def navigate(self, start_xy, goal_xy, heading: float = 0.0) -> Navigation:
-        """Plan from ``start_xy`` to ``goal_xy`` with the base held at ``heading``."""
+    def navigate(self, start_xy, goal_xy, heading: float = 0.0, clearance: float = 0.005) -> Navigation:
+        """Plan from ``start_xy`` to ``goal_xy`` with the base held at ``heading``.
+
+        ``clearance``: the taut path keeps the base this far from the obstacles' corners
+        (5 mm for an exact kinematic rollout; the Move skill asks for more, for the servo's
+        tracking error).
+        """
         start = np.asarray(start_xy, dtype=float)[:2]
         goal = np.asarray(goal_xy, dtype=float)[:2]
         free = self.free
-        if not free.is_free(np.r_[goal, heading][None])[0]:
+        if not self.known.is_free(np.r_[goal, heading][None])[0]:
             rel = np.abs(goal - free.table_center)
             if np.all(rel <= free.table_half):
                 why = f"the goal ({goal[0]:.2f}, {goal[1]:.2f}) is inside the table"
             elif np.any(np.abs(goal) > free.inner_half):
                 why = f"the goal ({goal[0]:.2f}, {goal[1]:.2f}) is outside the playground"
+            elif free.is_free(np.r_[goal, heading][None])[0]:
+                why = (f"the base was blocked at the goal ({goal[0]:.2f}, {goal[1]:.2f}) "
+                       "before: something stands there")
             else:
                 why = (f"the base does not fit at the goal ({goal[0]:.2f}, {goal[1]:.2f}): "
                        "too close to the table or a wall")
@@ -228,7 +273,7 @@ class SpatialMap:
                 return Navigation(False, "unreachable: the map connects no path from the "
                                          "start to the goal", neurons, motors)
             pts = np.vstack([start, g.sensory[neurons], goal])
-            way, blocked = self._smooth(pts, heading)
+            way, blocked = self._smooth(pts, heading, clearance)
             if way is not None:
                 return Navigation(True, "ok", neurons, motors, way)
             # blocked = index in pts of the waypoint that could not be left; the connection
@@ -243,7 +288,7 @@ class SpatialMap:
         return Navigation(False, "unreachable: every path of the map is blocked for the base "
                                  "at this heading", neurons, motors)
 
-    def _smooth(self, pts, heading):
+    def _smooth(self, pts, heading, clearance=0.005):
         """Shortcut a waypoint path; returns (waypoints, None) or (None, index blocked at)."""
         # From each waypoint go straight to the farthest later one in sight. The map was
         # learnt at all headings, so a connection may clip a table corner for the base held
@@ -252,14 +297,14 @@ class SpatialMap:
         # fit at this one are dropped from the path (their neighbours carry it on).
         pts = np.asarray(pts, dtype=float)
         index = np.arange(len(pts))
-        fits = self.free.is_free(np.c_[pts, np.full(len(pts), heading)])
+        fits = self.known.is_free(np.c_[pts, np.full(len(pts), heading)])
         fits[0] = fits[-1] = True
         pts, index = list(pts[fits]), list(index[fits])
         out = [pts[0]]
         i = 0
         while i < len(pts) - 1:
             P = np.array([np.r_[p, heading] for p in pts[i + 1:]])
-            ok = self.free.segments_free(np.repeat(np.r_[pts[i], heading][None], len(P), axis=0), P)
+            ok = self.known.segments_free(np.repeat(np.r_[pts[i], heading][None], len(P), axis=0), P)
             if ok.any():
                 i = i + 1 + int(np.nonzero(ok)[0][-1])
                 out.append(pts[i])
@@ -269,9 +314,9 @@ class SpatialMap:
                 return None, int(index[i + 1])
             pts.insert(i + 1, bend)
             index.insert(i + 1, index[i + 1])
-        return self._tighten(np.array(out), heading), None
+        return self._tighten(np.array(out), heading, clearance), None
 
-    def _tighten(self, way, heading, sweeps: int = 30):
+    def _tighten(self, way, heading, clearance=0.005, sweeps: int = 30):
         # String pulling: move each inner waypoint toward the middle of its neighbours as
         # far as the two segments stay free. The shortcut path bends at neurons, which lie a
         # few centimetres off the obstacle corners; pulled taut, it bends at the corners,
@@ -279,9 +324,7 @@ class SpatialMap:
         # grid oracle on a short path round a table corner).
         # Pulled against a corner, a waypoint would sit on the obstacle's boundary, and the
         # executed move (checked at other sample points) could graze it: keep 5 mm clear.
-        import copy
-        clear = copy.copy(self.free)
-        clear.base_half = self.free.base_half + 0.005
+        clear = self.known.grown(clearance)
         way = way.copy()
         for _ in range(sweeps):
             moved = False
@@ -309,10 +352,39 @@ class SpatialMap:
         for off in np.linspace(0.01, 3.0 * self.spacing, 24):
             for sign in (1.0, -1.0):
                 c = mid + sign * off * n
-                if (self.free.segment_free(np.r_[a, heading], np.r_[c, heading])
-                        and self.free.segment_free(np.r_[c, heading], np.r_[b, heading])):
+                if (self.known.segment_free(np.r_[a, heading], np.r_[c, heading])
+                        and self.known.segment_free(np.r_[c, heading], np.r_[b, heading])):
                     return c
         return None
+
+
+BUDGETS = {"small": 3_000, "paper": CHAPTER_STEPS}
+"""Exploration steps of :func:`learn_spatial_map_phase`: ``small`` for tests (well under a
+second; a coarse map of ~120 neurons), ``paper`` the chapter's 23,350."""
+
+
+def learn_spatial_map_phase(scenario, budget: str = "paper", rng: np.random.Generator | None = None,
+                            progress=None):
+    """The developmental phase that learns the spatial map (``gnosys-drake learn``).
+
+    Returns ``(arrays, params)`` for ``Memory.put("spatial_map", arrays, params, seed)``:
+    ``arrays`` rebuild the map with :meth:`SpatialMap.from_arrays` (``arrays, scenario``);
+    ``params`` records the budget, steps, neurons, bumps, connections pruned and seconds.
+    ``progress(done, total)`` is called after the exploration and after the learning.
+    """
+    if budget not in BUDGETS:
+        raise ValueError(f"budget must be one of {', '.join(BUDGETS)}, got {budget!r}")
+    if rng is None:
+        raise ValueError("pass a seeded numpy.random.Generator (rng=...)")
+    steps = BUDGETS[budget]
+    if progress is not None:
+        progress(0, 2)
+    sm, info = SpatialMap.learn(scenario, steps, rng=rng)
+    if progress is not None:
+        progress(2, 2)
+    params = {"budget": budget, "scenario": scenario.name, **{k: (float(v) if isinstance(v, float) else int(v))
+                                                              for k, v in info.items()}}
+    return sm.to_arrays(), params
 
 
 def rollout(free_space: BaseFreeSpace, waypoints, heading: float = 0.0,

@@ -537,6 +537,20 @@ class GrowingMap:
         self.version += 1
         return removed
 
+    def remove_edges(self, pairs) -> int:
+        """Remove the connections i–j of ``pairs`` ((E, 2) neuron indices; missing ones are
+        skipped) and neurons left isolated; returns the number removed. Used when the world
+        showed a connection to be blocked."""
+        removed = 0
+        for i, j in np.asarray(pairs, dtype=np.int64).reshape(-1, 2):
+            k = np.nonzero(self.neighbors[i] == j)[0]
+            if k.size:
+                _remove_edge(int(i), int(k[0]), self.neighbors, self.age, self.active,
+                             self.error, self._counters, True)
+                removed += 1
+        self.version += 1
+        return removed
+
     # ---- queries --------------------------------------------------------------------
     @property
     def accumulated_error(self) -> np.ndarray:

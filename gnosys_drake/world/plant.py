@@ -22,7 +22,7 @@ from pydrake.multibody.tree import QuaternionFloatingJoint
 
 from ..models import add_package, package_url
 from .scenario import ObjectSpec, Scenario
-from .sdf_models import enclosure_sdf, object_sdf, table_sdf, trap_intervals_in_table_frame
+from .sdf_models import enclosure_sdf, object_sdf, obstacle_sdf, table_sdf, trap_intervals_in_table_frame
 
 ARM_JOINTS = (
     "katana_motor1_pan",
@@ -73,6 +73,7 @@ class PlaygroundPlant:
     object_joints: dict  # name -> QuaternionFloatingJoint
     grasp_constraints: list = field(default_factory=list)
     magnet_pairs: list = field(default_factory=list)
+    obstacles: list = field(default_factory=list)  # ModelInstanceIndex of each static obstacle
 
     @property
     def gripper(self):
@@ -130,6 +131,7 @@ def add_playground(plant: MultibodyPlant, scenario: Scenario, *, grasping: bool 
     (enclosure,) = parser.AddModelsFromString(enclosure_sdf(scenario.playground), "sdf")
     # Static models are welded to the world at their SDF pose.
     (table,) = parser.AddModelsFromString(table_sdf(scenario.table, trap_intervals_in_table_frame(scenario)), "sdf")
+    obstacles = [parser.AddModelsFromString(obstacle_sdf(ob), "sdf")[0] for ob in scenario.obstacles]
     (base,) = parser.AddModelsFromUrl(package_url("gnosys_base.sdf"))
     (arm,) = parser.AddModelsFromUrl(package_url("katana.sdf"))
     plant.WeldFrames(plant.GetFrameByName("arm_mount", base), plant.GetFrameByName("katana_base", arm))
@@ -142,7 +144,7 @@ def add_playground(plant: MultibodyPlant, scenario: Scenario, *, grasping: bool 
             QuaternionFloatingJoint(f"{spec.name}_free", plant.world_frame(), body.body_frame(), damping[0], damping[1])
         )
         objects[spec.name], bodies[spec.name], joints[spec.name] = instance, body, joint
-    pp = PlaygroundPlant(plant, scenario, base, arm, table, objects, bodies, joints)
+    pp = PlaygroundPlant(plant, scenario, base, arm, table, objects, bodies, joints, obstacles=obstacles)
     if grasping:
         gripper = pp.gripper
         for _ in range(len(GRASP_GRIPPER_POINTS) * len(GRASP_OBJECT_OFFSETS)):
@@ -228,7 +230,7 @@ def filter_flat_contacts(pp: PlaygroundPlant, scene_graph) -> None:
     plant = pp.plant
     inspector = scene_graph.model_inspector()
     static = []
-    for instance in (pp.table, plant.GetModelInstanceByName("enclosure")):
+    for instance in (pp.table, plant.GetModelInstanceByName("enclosure"), *pp.obstacles):
         for index in plant.GetBodyIndices(instance):
             static += plant.GetCollisionGeometriesForBody(plant.get_body(index))
     flat = []

@@ -144,6 +144,24 @@ class Goal:
 
 
 @dataclass(frozen=True)
+class Obstacle:
+    """A static box on the floor that the base must go round (e.g. a world change)."""
+
+    name: str
+    center: tuple[float, float]  # x, y of the box's centre on the floor
+    size: tuple[float, float, float]  # length along its x, width along its y, height
+    yaw: float = 0.0
+    color: str = "brown"
+
+    @property
+    def rgba(self) -> tuple[float, float, float, float]:
+        return COLORS[self.color]
+
+    def corners(self):
+        return _footprint_corners(self.center[0], self.center[1], self.yaw, 0.5 * self.size[0], 0.5 * self.size[1])
+
+
+@dataclass(frozen=True)
 class Scenario:
     name: str
     description: str = ""
@@ -155,6 +173,7 @@ class Scenario:
     goal: Goal | None = None
     seed: int = 0
     source: str = "<memory>"
+    obstacles: tuple[Obstacle, ...] = ()
 
     def object(self, name: str) -> ObjectSpec:
         for spec in self.objects:
@@ -172,6 +191,13 @@ class Scenario:
         """The same scenario with other traps (validated), e.g. to move a trap."""
         new = replace(self, traps=tuple(traps))
         _check_traps(new, new.source)
+        return new
+
+    def with_obstacles(self, obstacles) -> "Scenario":
+        """The same scenario with other static obstacles (validated): a changed world."""
+        new = replace(self, obstacles=tuple(obstacles))
+        _check_obstacles(new, new.source)
+        _check_robot(new, new.source)
         return new
 
     def with_objects(self, objects) -> "Scenario":
@@ -209,7 +235,7 @@ def parse_scenario(text: str, source: str = "<string>") -> Scenario:
     return scenario_from_dict(data, source=source)
 
 
-_TOP_FIELDS = {"name", "description", "playground", "table", "traps", "objects", "robot", "goal", "seed"}
+_TOP_FIELDS = {"name", "description", "playground", "table", "traps", "objects", "obstacles", "robot", "goal", "seed"}
 
 
 def scenario_from_dict(data: Any, source: str = "<dict>") -> Scenario:
@@ -224,6 +250,7 @@ def scenario_from_dict(data: Any, source: str = "<dict>") -> Scenario:
     table = _table(r.section("table"))
     traps = tuple(_trap(t) for t in r.items("traps"))
     objects = tuple(_object(o, table) for o in r.items("objects"))
+    obstacles = tuple(_obstacle(o) for o in r.items("obstacles"))
     robot = _robot(r.section("robot"))
     goal_reader = r.section("goal", required=False)
     goal = _goal(goal_reader) if goal_reader is not None else None
@@ -238,6 +265,7 @@ def scenario_from_dict(data: Any, source: str = "<dict>") -> Scenario:
         goal=goal,
         seed=seed,
         source=source,
+        obstacles=obstacles,
     )
     _check_scenario(scenario)
     return scenario
@@ -438,6 +466,21 @@ def _object(r: _Reader, table: Table) -> ObjectSpec:
     )
 
 
+def _obstacle(r: _Reader) -> Obstacle:
+    r.only({"name", "center", "size", "yaw", "color"})
+    size = r.vector("size", 3, required=True, names="numbers (length, width, height)")
+    for k, v in zip(("length", "width", "height"), size):
+        if not 0.02 <= v <= 3.0:
+            r.fail("size", f"{k} must be 0.02 … 3 m, got {v:g}")
+    return Obstacle(
+        name=r.string("name", required=True),
+        center=r.vector("center", 2, required=True, names="numbers (x, y)"),
+        size=size,
+        yaw=r.number("yaw", 0.0, minimum=-10.0, maximum=10.0),
+        color=r.string("color", default="brown", choices=tuple(COLORS)),
+    )
+
+
 def _robot(r: _Reader | None) -> RobotStart:
     if r is None:
         return RobotStart()
@@ -495,6 +538,7 @@ def _check_scenario(s: Scenario) -> None:
             f"{where}: table: the table must leave at least 0.6 m for the robot between it and every wall"
         )
     _check_traps(s, where)
+    _check_obstacles(s, where)
     names = set()
     for i, spec in enumerate(s.objects):
         at = f"{where}.objects[{i}]"
@@ -525,6 +569,26 @@ def _check_traps(s: Scenario, where: str) -> None:
     for (a0, a1, i), (b0, b1, j) in zip(spans, spans[1:]):
         if b0 < a1:
             raise ScenarioError(f"{where}.traps[{j}].at: overlaps traps[{i}]")
+
+
+def _check_obstacles(s: Scenario, where: str) -> None:
+    half = 0.5 * s.playground.size - s.playground.wall_thickness
+    names = {spec.name for spec in s.objects}
+    for i, ob in enumerate(s.obstacles):
+        at = f"{where}.obstacles[{i}] ({ob.name})"
+        corners = ob.corners()
+        if any(abs(cx) > half or abs(cy) > half for cx, cy in corners):
+            raise ScenarioError(f"{at}.center: the box must lie inside the walls (their inner faces are at ±{half:g} m)")
+        if _rect_overlap(corners, table_corners(s.table)):
+            raise ScenarioError(f"{at}.center: the box overlaps the table")
+        if ob.name in names:
+            raise ScenarioError(f"{at}.name: duplicate name {ob.name!r} (objects and obstacles share names)")
+        names.add(ob.name)
+        for spec in s.objects:
+            if spec.place == "floor":
+                hx, hy = spec.footprint_half_extents()
+                if _rect_overlap(corners, _footprint_corners(*spec.pose, hx, hy)):
+                    raise ScenarioError(f"{at}.center: the box overlaps the object {spec.name!r}")
 
 
 def _check_placement(s: Scenario, spec: ObjectSpec, at: str) -> None:
@@ -584,6 +648,9 @@ def _check_robot(s: Scenario, where: str) -> None:
         raise ScenarioError(f"{where}.robot.pose: the base is outside the playground or in a wall")
     if _rect_overlap(corners, table_corners(s.table, margin=0.01)):
         raise ScenarioError(f"{where}.robot.pose: the base overlaps the table")
+    for ob in s.obstacles:
+        if _rect_overlap(corners, ob.corners()):
+            raise ScenarioError(f"{where}.robot.pose: the base overlaps the obstacle {ob.name!r}")
     for spec in s.objects:
         if spec.place == "floor":
             ox, oy, oyaw = spec.pose

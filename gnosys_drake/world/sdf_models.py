@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from xml.sax.saxutils import escape
 
-from .scenario import ObjectSpec, Playground, Scenario, Table
+from .scenario import Obstacle, ObjectSpec, Playground, Scenario, Table
 
 # Coulomb friction (static = dynamic) of the playground's surfaces and objects.
 SURFACE_FRICTION = 0.4
@@ -98,6 +98,18 @@ def enclosure_sdf(playground: Playground) -> str:
         _box("wall_west", (-half, 0, h / 2), (t, s - 2 * t, h), WALL_RGBA),
     ]
     return _model("enclosure", f'<link name="enclosure">{"".join(parts)}</link>', static=True)
+
+
+def obstacle_sdf(obstacle: Obstacle) -> str:
+    """A static box standing on the floor (a scenario's ``obstacles``), named like it."""
+    lx, ly, h = obstacle.size
+    x, y = obstacle.center
+    link = f'<link name="{escape(obstacle.name)}">{_box(obstacle.name, (0, 0, h / 2), (lx, ly, h), obstacle.rgba)}</link>'
+    return (
+        '<?xml version="1.0"?>\n<sdf version="1.9">\n'
+        f'<model name="{escape(obstacle.name)}"><static>true</static>'
+        f"<pose>{_fmt(x, y, 0.0)} 0 0 {obstacle.yaw:.9g}</pose>\n{link}\n</model>\n</sdf>\n"
+    )
 
 
 def _inertia(ixx: float, iyy: float, izz: float) -> str:

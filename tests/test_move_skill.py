@@ -1,0 +1,142 @@
+"""The Move skill (issue 4): navigation by the spatial map, executed in the kinematic stand-in
+(200 goals, the acceptance test's rollout through the same controller), the mental and the
+physical world (a subset: a physical rollout costs ~2 s of wall time per goal; the full 200
+physical goals are in benchmarks/move.py), heading at arrival, world change."""
+
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.sparse.csgraph import dijkstra
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from test_sms_spatial_map import _oracle  # noqa: E402  (the independent grid oracle)
+
+from gnosys_drake.diagram import build_diagram
+from gnosys_drake.learning.spatial_map import CHAPTER_STEPS, SpatialMap
+from gnosys_drake.skills.move import KinematicBase, move
+from gnosys_drake.world.free_space import BaseFreeSpace
+from gnosys_drake.world.scenario import Obstacle, RobotStart, load_scenario
+
+SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "playground.yaml"
+
+
+@pytest.fixture(scope="module")
+def setting():
+    sc = load_scenario(SCENARIO)
+    sm, _ = SpatialMap.learn(sc, CHAPTER_STEPS, rng=np.random.default_rng(0))
+    free = BaseFreeSpace(sc)
+    A, cell = _oracle(free)
+    rng = np.random.default_rng(2026)
+    pts = rng.uniform(-free.inner_half, free.inner_half, (4000, 2))
+    pts = pts[free.is_free(np.c_[pts, np.zeros(len(pts))])]
+    starts, goals = pts[:200], pts[200:400]
+    shortest = dijkstra(A, directed=False, indices=[cell(g) for g in goals])
+    oracle = np.array([shortest[k, cell(s)] for k, s in enumerate(starts)])
+    return sc, sm, starts, goals, oracle
+
+
+def _score(results, goals, oracle):
+    ok = [k for k, r in enumerate(results) if r.reached and np.linalg.norm(r.final_pose[:2] - goals[k]) <= 0.05]
+    ratios = np.array([results[k].path_length / oracle[k] for k in ok])
+    return len(ok), ratios
+
+
+def test_200_goals_through_the_controller_kinematic(setting):
+    sc, sm, starts, goals, oracle = setting
+    results = []
+    for s, g in zip(starts, goals):
+        world = KinematicBase(sm.free, np.r_[s, 0.0])
+        results.append(move(world, sm, g))
+    reached, ratios = _score(results, goals, oracle)
+    assert reached >= 198, reached
+    assert np.sum(ratios > 1.15) <= 200 - 198 - (200 - reached), ratios.max()
+    betas = np.concatenate([r.beta for r in results])
+    assert np.median(betas) > 0.99 and np.mean(betas > 0.9) > 0.98
+    assert all(r.contradictions == 0 for r in results)
+
+
+def test_physical_world_subset(setting):
+    sc, sm, starts, goals, oracle = setting
+    sm = SpatialMap.from_arrays(sm.to_arrays(), sc)  # a copy: a contradiction would teach it
+    # Without the objects lying on the floor: the base pushes them, and they are not part of
+    # the free space the oracle measures (the table and the walls).
+    gd = build_diagram(sc.with_objects([o for o in sc.objects if o.place != "floor"]), "physical")
+    results = []
+    for k in range(6):
+        gd.reset()
+        gd.world.plant.SetPositions(gd.world.plant_context(gd.world_context), gd.world.pp.base, np.r_[starts[k], 0.0])
+        results.append(move(gd, sm, goals[k]))
+    reached, ratios = _score(results, goals[:6], oracle[:6])
+    assert reached == 6 and ratios.max() <= 1.15, [r.reason for r in results]
+    assert min(r.beta.min() for r in results) > 0.8
+    assert all(r.dist_iter > 0 and r.sim_seconds > 0 for r in results)
+
+
+def test_mental_world_goes_where_the_map_anticipates(setting):
+    sc, sm, *_ = setting
+    sm = SpatialMap.from_arrays(sm.to_arrays(), sc)
+    gd = build_diagram(sc, "mental")
+    r = move(gd, sm, [1.1, 1.1])
+    assert r.reached and r.error < 0.01 and r.beta.min() > 0.95
+    assert abs(r.path_length - r.planned_length) < 0.05
+
+
+def test_goal_inside_the_table_is_unreachable_without_moving(setting):
+    sc, sm, *_ = setting
+    world = KinematicBase(sm.free, sc.robot.pose)
+    r = move(world, sm, sc.table.center)
+    assert not r.reached and "unreachable" in r.reason and "inside the table" in r.reason
+    assert r.path_length == 0.0 and r.sim_seconds == 0.0 and len(r.beta) == 0
+
+
+def test_arrive_facing_a_heading(setting):
+    sc, sm, *_ = setting
+    sm = SpatialMap.from_arrays(sm.to_arrays(), sc)
+    hx, hy = sc.table.half_extents()
+    # Beside the table's long side, facing it (+y): room to turn there.
+    world = KinematicBase(sm.free, sc.robot.pose)
+    r = move(world, sm, [0.3, -(hy + 0.27)], heading=np.pi / 2)
+    assert r.reached and abs(r.final_pose[2] - np.pi / 2) < 0.05
+    # In the passage at the table's +x end, facing the table (−x) from 2 cm off it: no room
+    # to turn there (0.65 m gap, 0.357 m half-diagonal): it turns elsewhere and drives in.
+    world = KinematicBase(sm.free, np.r_[0.0, -(hy + 0.4), 0.3])
+    goal = [hx + 0.255 + 0.02, 0.1]
+    r = move(world, sm, goal, heading=np.pi)
+    assert r.reached and abs(abs(r.final_pose[2]) - np.pi) < 0.05, r.reason
+    # Facing 45° there the base does not fit at all.
+    r = move(world, sm, goal, heading=np.pi / 4)
+    assert not r.reached and "does not fit" in r.reason
+
+
+@pytest.mark.parametrize("world", ["kinematic", "physical"])
+def test_world_change_beta_drops_explores_and_adapts(setting, world):
+    sc, sm0, *_ = setting
+    sm = SpatialMap.from_arrays(sm0.to_arrays(), sc)
+    # A box that closes the passage at the table's −x end.
+    changed = replace(sc, robot=RobotStart(pose=(-1.1, -1.0, 0.0))).with_obstacles(
+        [Obstacle("box", (-1.12, 0.0), (0.55, 0.3, 0.3))])
+    gd = (KinematicBase(BaseFreeSpace(changed), changed.robot.pose) if world == "kinematic"
+          else build_diagram(changed, "physical"))
+    steps_before, edges_before = sm.map.n_steps, len(sm.map.edges())
+    r = move(gd, sm, [-1.1, 1.0], rng=np.random.default_rng(0))
+    assert r.reached, r.reason
+    assert r.contradictions >= 1 and r.beta.min() < 0.2  # β dropped on the blocked move
+    assert r.exploration_moves >= 30 and r.plans >= 2
+    assert len(sm.learnt_boxes) >= 1 and len(sm.map.edges()) < edges_before
+    assert sm.map.n_steps >= steps_before + 30  # the exploration moves were learnt
+    # No connection of the map crosses the box any more (pruned, with neurons left isolated).
+    e = sm.map.edges()
+    t = np.linspace(0.0, 1.0, 51)[None, :, None]
+    a, b = sm.map.sensory[e[:, 0]][:, None], sm.map.sensory[e[:, 1]][:, None]
+    inside = np.all(np.abs(a + t * (b - a) - np.array([-1.12, 0.0])) <= [0.275, 0.15], axis=2)
+    assert not inside.any()
+    # Adapted: the way back is planned round the other side at once, with β near 1.
+    back = move(gd, sm, [-1.1, -1.0], rng=np.random.default_rng(1))
+    assert back.reached and back.contradictions == 0 and back.beta.min() > 0.8
+    # The learnt map survives a save and load.
+    again = SpatialMap.from_arrays(sm.to_arrays(), sc)
+    assert len(again.learnt_boxes) == len(sm.learnt_boxes)
+    assert not again.navigate([-1.1, -1.0], [-1.1, 1.0]).waypoints[:, 0].max() < -0.5
