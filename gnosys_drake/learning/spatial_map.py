@@ -179,9 +179,17 @@ class SpatialMap:
         # A move is at most 14 cm; with both ends quantized, a true move-connection is
         # shorter than two moves. Longer ones date from the sparse early map.
         pruned = g.remove_edges_longer_than(3.0 * MAX_MOVE)
+        # Dead neurons: a unit that wins none of the sensations explored stands for no place
+        # the robot has been. Early in learning a pair of units can be dragged across the
+        # table by the growth step (an insertion between two units connected round a corner)
+        # and strand there, connected only to each other (seeds 1, 3, 4: 1-2 units).
+        wins = np.bincount(g.nearest_two(poses[:, :2])[0], minlength=g.capacity)
+        dead = np.nonzero(g.active & (wins == 0))[0]
+        pairs = [(i, j) for i in dead for j in g.neighbors[i][g.neighbors[i] >= 0]]
+        g.remove_edges(np.array(pairs, dtype=np.int64).reshape(-1, 2))
         t2 = time.perf_counter()
         info = {"steps": steps, "neurons": g.n_nodes, "bumps": int(bumped.sum()),
-                "long_connections_pruned": pruned,
+                "long_connections_pruned": pruned, "dead_neurons_pruned": int(len(dead)),
                 "explore_seconds": t1 - t0, "learn_seconds": t2 - t1}
         return cls(g, free), info
 
