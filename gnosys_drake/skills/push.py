@@ -27,17 +27,17 @@ from ..world.ports import object_positions
 
 STICK_TILT = np.deg2rad(50.0)  # the held stick's slope down into the groove
 GRIP_FROM_TIP = 0.35  # the hand holds the stick this far from its tip
-TIP_CLEARANCE = 0.012  # gap between the stick's side and the ball when the stick goes in
+TIP_CLEARANCE = 0.010  # gap between the stick's side and the ball when the stick goes in
 LIFT = 0.07  # how high the tip is raised out of the groove between pushes
-PUSH_SPEED = 0.12  # m/s, the base's speed while pushing
+PUSH_SPEED = 0.2  # m/s, the base's speed while pushing
 TRAVEL_SPEED = 0.35  # m/s, the base's speed while repositioning
-SETTLE = 0.35  # s to let the arm settle after a posture change
+SETTLE = 0.2  # s to let the arm settle after a posture change
 
 
 @dataclass
 class PushOutcome:
-    before: float  # ball's groove fraction before the push
-    after: float  # … and after it
+    before: float  # ball's groove fraction when the stick is in place, before it slides
+    after: float  # … and after the slide
     side: int
     displacement: float
     lost: bool  # the ball fell into a trap
@@ -63,6 +63,7 @@ class GroovePusher:
         d = np.array([0.0, np.cos(STICK_TILT), -np.sin(STICK_TILT)])  # hand → tip
         self.direction = d
         self.q_low, self.q_high = self._postures()
+        self.down_side = 0  # the side of the ball the stick is in the groove on; 0 = lifted
 
     # -- postures ---------------------------------------------------------------------------
 
@@ -137,29 +138,56 @@ class GroovePusher:
         for _ in range(int(20.0 / 0.02)):
             bx = gd.output("base_pose")[0]
             error = x - bx
-            if abs(error) < 0.002:
+            if abs(error) < 0.003:
                 break
-            v = np.clip(4.0 * error, -speed, speed)
+            v = np.clip(8.0 * error, -speed, speed)
             gd.command(base_velocity=[v, 0.0, 0.0])
             gd.advance(0.02)
         gd.command(base_velocity=[0.0, 0.0, 0.0])
 
+    def lift(self) -> None:
+        if self.down_side:
+            self.gd.command(arm_position=self.q_high)
+            self.gd.advance(SETTLE)
+            self.down_side = 0
+
     def push(self, side: int, displacement: float) -> PushOutcome:
-        """Put the stick in on ``side`` of the ball and slide it by ``displacement`` (m along x)."""
+        """Put the stick in on ``side`` of the ball and slide it by ``displacement`` (m along x).
+
+        A stick already in the groove on that side slides to its start without being lifted
+        (it stays on its side of the ball); otherwise it is lifted, carried and put in.
+        """
         gd = self.gd
         t0 = gd.context.get_time()
-        before = self.ball_fraction()
         side = -1 if side < 0 else 1
         offset = self.scenario.object(self.ball).radius + self.stick.thickness / 2 + TIP_CLEARANCE
-        start_x = self.ball_x() + side * offset
         lo, hi = self.scenario.table.groove_x_range
-        start_x = float(np.clip(start_x, lo + 0.01, hi - 0.01))
-        self._drive_to(start_x, TRAVEL_SPEED)
-        gd.command(arm_position=self.q_low)
-        gd.advance(SETTLE)
+        start_x = float(np.clip(self.ball_x() + side * offset, lo + 0.01, hi - 0.01))
+        if self.down_side != side:
+            self.lift()
+            self._drive_to(start_x, TRAVEL_SPEED)
+            gd.command(arm_position=self.q_low)
+            gd.advance(SETTLE)
+            self.down_side = side
+        else:
+            # Along the groove on the ball's own side: approach it no faster than a push.
+            self._drive_to(start_x, PUSH_SPEED)
+        before = self.ball_fraction()
+        start_x = gd.output("base_pose")[0]
         end_x = float(np.clip(start_x + displacement, lo + 0.005, hi - 0.005))
         self._drive_to(end_x, PUSH_SPEED)
-        gd.advance(0.2)
-        gd.command(arm_position=self.q_high)
-        gd.advance(SETTLE)
-        return PushOutcome(before, self.ball_fraction(), side, displacement, self.ball_lost(), gd.context.get_time() - t0)
+        gd.advance(0.15)
+        lost = self.ball_lost()
+        if lost:
+            self.lift()
+        return PushOutcome(before, self.ball_fraction(), side, displacement, lost, gd.context.get_time() - t0)
+
+    def place_ball(self, at: float) -> None:
+        """The experimenter puts the ball back in the groove at fraction ``at`` (between trials)."""
+        self.lift()
+        gd = self.gd
+        table = self.scenario.table
+        ctx = gd.world.plant_context(gd.world_context)
+        radius = self.scenario.object(self.ball).radius
+        gd.world.pp.set_object_pose(ctx, self.ball, RigidTransform([table.groove_x(at), table.center[1], table.groove_floor_z + radius + 0.0005]))
+        gd.advance(0.05)

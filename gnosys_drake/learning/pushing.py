@@ -1,0 +1,536 @@
+"""Learning to push (section 17.4): the pushing SMS from real pushes, the reward structure of
+pushing from trials, and experience fields from traps.
+
+1. :func:`explore_pushing` — in the physical world the robot, holding a stick, pushes the ball
+   by random increments from random starting places (the experimenter puts the ball back
+   between episodes) and records what the ball did. :class:`PushingSMS` is learnt from these
+   sequences only.
+2. :func:`learn_reward_structure` — about 50 trials of random exploratory pushing in the mental
+   world (the ball moves where the pushing SMS anticipates), each followed by an attempt to get
+   the ball: walk to the end of the table with the spatial map and reach with the PMP. A
+   successful trial's reward (17.21, the energy of the walk) goes to the pushing neurons that
+   were active, the last one the most; circular paths are penalised; rewards are averaged over
+   the trials.
+3. :class:`TrapExperiences` and :func:`push_to_an_end` — pushing by the value field in the
+   physical world, watching β; on contradiction, exploration (17.14); a success after it is
+   stored as an experience field R_E tied to the trap's place, and all experiences combine by
+   relevance (17.22).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..skills.pushing_model import MAX_STEP, PushingSMS
+
+R_NET = 50.0  # 17.21
+ENERGY_SCALE = 125.0  # 17.21
+REPRESENTATIONAL_DENSITY = 1.5  # 17.21
+
+
+# ------------------------------------------------------------------------------------------
+# 1. Exploration: real pushes
+
+
+def explore_pushing(pusher, rng: np.random.Generator, episodes: int = 30, pushes: int = 8,
+                    persist: int = 4, progress=None) -> list[dict]:
+    """Random incremental pushes in the physical world; returns one record per episode:
+    ``before`` and ``after`` (the ball's x around each push), ``side``, ``displacement``.
+
+    Pushes come in bouts of ``persist``: one side of the ball and one direction, random amounts
+    (lifting the stick out and over the ball between every push would only be slower, and a
+    bout toward the ball carries it through several neurons). A lost ball ends its episode.
+    """
+    data = []
+    table = pusher.scenario.table
+    for e in range(episodes):
+        pusher.place_ball(rng.uniform(0.05, 0.95))
+        rec = {"before": [], "after": [], "side": [], "displacement": []}
+        side, direction = 1, 1.0
+        for k in range(pushes):
+            if k % persist == 0:  # a bout: one side, one direction, random amounts
+                side = int(rng.choice([-1, 1]))
+                direction = float(rng.choice([-1.0, 1.0]))
+            step = direction * float(rng.uniform(0.0, MAX_STEP))
+            outcome = pusher.push(side, step)
+            if outcome.lost:
+                break
+            rec["before"].append(table.groove_x(outcome.before))
+            rec["after"].append(table.groove_x(outcome.after))
+            rec["side"].append(side)
+            rec["displacement"].append(step)
+        if rec["side"]:
+            data.append({k: np.array(v) for k, v in rec.items()})
+        if progress is not None:
+            progress(e + 1, episodes)
+    return data
+
+
+def anticipation_errors(model: PushingSMS, episodes) -> np.ndarray:
+    """|anticipated − real| ball position (m) for every push of ``episodes``."""
+    errors = []
+    for ep in episodes:
+        for x0, x1, side, d in zip(ep["before"], ep["after"], ep["side"], ep["displacement"]):
+            errors.append(abs(model.anticipate(x0, side, d) - x1))
+    return np.array(errors)
+
+
+# ------------------------------------------------------------------------------------------
+# 2. The reward structure of pushing
+
+
+END_MARGIN = 0.03  # m inside the hand's reach, so that a real grasp has room
+
+
+@dataclass
+class GetTheBall:
+    """How the robot would get the ball after pushing: walk to an end of the table (the spatial
+    map: its path in neurons is Dist_iter of 17.21) and reach (the PMP: which groove positions
+    the hand reaches from there).
+
+    ``reach_limits``: the groove x up to which the hand reaches from the −x end, and from which
+    it reaches from the +x end. ``walk(start_xy, goal_xy)`` returns the path's neuron count.
+    """
+
+    stand: dict  # end (−1, +1) -> (x, y, θ) of the base for grasping at that end
+    reach_limits: tuple[float, float]
+    walk: object
+    spacing: float  # the spatial map's mean neuron spacing (m)
+
+    def graspable(self, x: float) -> int:
+        lo, hi = self.reach_limits
+        return -1 if x <= lo - END_MARGIN else (1 if x >= hi + END_MARGIN else 0)
+
+    def reward(self, start_xy, end: int) -> tuple[float, int]:
+        """17.21: R_T and Dist_iter for walking from ``start_xy`` to the stand at ``end``."""
+        goal = self.stand[end][:2]
+        dist_iter = int(self.walk(start_xy, goal))
+        # δ = ‖Goal − Initpos‖ / 1.5: the straight line in neuron spacings over the map's
+        # representational density.
+        delta = np.linalg.norm(np.subtract(goal, start_xy)) / self.spacing / REPRESENTATIONAL_DENSITY
+        if dist_iter < delta:
+            return R_NET, dist_iter
+        return R_NET * float(np.exp(-dist_iter / ENERGY_SCALE)), dist_iter
+
+
+def end_stands(scenario, gap: float = 0.02) -> dict:
+    """Where the base stands to grasp at each end of the groove: on the groove's line, facing
+    the table, ``gap`` from its end."""
+    table = scenario.table
+    from ..world.scenario import BASE_LENGTH
+
+    hx, _ = table.half_extents()
+    cx, cy = table.center
+    d = hx + BASE_LENGTH / 2 + gap
+    return {-1: (cx - d, cy, 0.0), 1: (cx + d, cy, np.pi)}
+
+
+def hand_reach_limits(scenario, stands: dict, samples: int = 161) -> tuple[float, float]:
+    """With the PMP, the groove positions the hand reaches from each end's stand (batched)."""
+    from ..pmp.katana import HOME, katana_chain
+    from ..pmp.relaxation import reach
+    from ..world.scenario import ARM_MOUNT_XYZ
+
+    table = scenario.table
+    chain = katana_chain()
+    xs = np.linspace(*table.groove_x_range, samples)
+    z = table.groove_floor_z + 0.025
+    limits = []
+    for end in (-1, 1):
+        bx, by, th = stands[end]
+        c, s = np.cos(th), np.sin(th)
+        ax, ay = bx + c * ARM_MOUNT_XYZ[0], by + s * ARM_MOUNT_XYZ[0]
+        # Ball centres in the arm's base frame (rotated by −θ about z).
+        dx, dy = xs - ax, table.center[1] - ay
+        targets = np.stack([c * dx + s * dy, -s * dx + c * dy, np.full_like(xs, z - ARM_MOUNT_XYZ[2])], axis=1)
+        ok = reach(chain, HOME, targets).reached
+        if end < 0:
+            limits.append(float(xs[ok].max()) if ok.any() else -np.inf)
+        else:
+            limits.append(float(xs[ok].min()) if ok.any() else np.inf)
+    return limits[0], limits[1]
+
+
+SHARE_DECAY = 0.5  # each push further back from the trial's end halves a neuron's share
+
+
+CREDIT_SIGMA = 0.02  # m: the width of the activity that a path step credits (about half a push)
+
+
+def distribute_reward(model: PushingSMS, positions, reward: float, decay: float | None = SHARE_DECAY) -> np.ndarray:
+    """Spread a trial's reward over the pushing neurons that were active along its path.
+
+    ``positions`` are the ball's places, push by push. The last gets the full reward, each
+    earlier one a share scaled by ``decay`` per push back (``None``: linearly, k/L). A step
+    credits the neurons active at that place (a Gaussian of CREDIT_SIGMA, peak 1: the pushes
+    jump several neurons, and crediting only the winners would leave a comb of rewarded and
+    unrewarded neurons, each a local maximum of the value field). A neuron active at several
+    steps (a circular path) keeps its best share, divided by the number of those steps.
+    """
+    n = model.map.capacity
+    xs = np.asarray(list(positions), float)
+    out = np.zeros(n)
+    if len(xs) == 0:
+        return out
+    L = len(xs)
+    k = np.arange(L)
+    shares = reward * (decay ** (L - 1 - k) if decay is not None else (k + 1) / L)
+    act = np.exp(-((model.sensory[None, :] - xs[:, None]) ** 2) / (2 * CREDIT_SIGMA**2))
+    act = np.where(model.active[None, :], act, 0.0)
+    best = (shares[:, None] * act).max(axis=0)
+    visits = np.maximum((act > 0.5).sum(axis=0), 1)
+    return best / visits
+
+
+def mental_trial(model: PushingSMS, x0: float, rng: np.random.Generator, graspable, max_pushes: int = 300, bout: int = 6):
+    """Random exploratory pushing in imagination from ``x0`` until the ball is graspable from
+    an end of the table (or ``max_pushes``): the ball's path, the end (0: none), the last place."""
+    x = float(x0)
+    path = [x]
+    side = int(rng.choice([-1, 1]))
+    direction = float(rng.choice([-1.0, 1.0]))
+    for k in range(max_pushes):
+        end = graspable(x)
+        if end:
+            return path, end, x
+        if k % bout == 0:
+            side = int(rng.choice([-1, 1]))
+            direction = float(rng.choice([-1.0, 1.0]))
+        step = direction * rng.uniform(0.2, 1.0) * MAX_STEP
+        x = model.anticipate(x, side, step)
+        path.append(x)
+    end = graspable(x)
+    return path, end, x
+
+
+def learn_reward_structure(model: PushingSMS, get: GetTheBall, stand_y: float, x_range, rng: np.random.Generator,
+                           trials: int = 50, progress=None) -> tuple[np.ndarray, dict]:
+    """R_default per pushing neuron, averaged over ``trials`` mental trials (section 17.4.4)."""
+    n = model.map.capacity
+    total = np.zeros(n)
+    count = np.zeros(n)
+    stats = {"trials": trials, "successes": 0, "walk_neurons": []}
+    for t in range(trials):
+        x0 = rng.uniform(*x_range)
+        path, end, _ = mental_trial(model, x0, rng, get.graspable)
+        if end:
+            reward, dist = get.reward((x0, stand_y), end)
+            share = distribute_reward(model, path, reward)
+            total += share
+            count += share > 0
+            stats["successes"] += 1
+            stats["walk_neurons"].append(dist)
+        if progress is not None:
+            progress(t + 1, trials)
+    # Averaged per neuron over the trials that rewarded it, so that an end's reward says how
+    # good reaching the ball there was, not how often random pushing happened to end there.
+    return np.where(count > 0, total / np.maximum(count, 1), 0.0), stats
+
+
+# ------------------------------------------------------------------------------------------
+# 3. Traps: contradiction, exploration, experience fields
+
+
+@dataclass
+class TrapExperiences:
+    """Experience fields R_E (one value per pushing neuron) tied to the trap of their episode,
+    combined by relevance (17.22). Fixed capacity."""
+
+    n_neurons: int
+    capacity: int = 16
+    sigma_t: float = 0.04  # relevance width, in groove fractions
+    fields: np.ndarray = None
+    traps: np.ndarray = None
+    count: int = 0
+
+    def __post_init__(self):
+        if self.fields is None:
+            self.fields = np.zeros((self.capacity, self.n_neurons))
+            self.traps = np.zeros(self.capacity)
+
+    def add(self, trap_at: float, field_values) -> None:
+        if self.count >= self.capacity:
+            raise RuntimeError(f"experience store full ({self.capacity})")
+        self.fields[self.count] = field_values
+        self.traps[self.count] = trap_at
+        self.count += 1
+
+    def relevance(self, trap_at: float) -> np.ndarray:
+        d = trap_at - self.traps[: self.count]
+        return np.exp(-(d**2) / (2 * self.sigma_t**2)) / (np.sqrt(2 * np.pi) * self.sigma_t)
+
+    def reward(self, default, traps_present) -> np.ndarray:
+        """17.22: R = R_default + Σ_T Σ_E R_E · relevance(Trap_T, Trap_E)."""
+        out = np.array(default, float)
+        for trap in traps_present:
+            if self.count:
+                out = out + self.relevance(trap) @ self.fields[: self.count]
+        return out
+
+    def to_arrays(self) -> dict:
+        return {"fields": self.fields, "traps": self.traps, "count": np.array([self.count]), "sigma_t": np.array([self.sigma_t])}
+
+    @classmethod
+    def from_arrays(cls, a) -> "TrapExperiences":
+        fields = np.array(a["fields"])
+        return cls(fields.shape[1], fields.shape[0], float(a["sigma_t"][0]), fields, np.array(a["traps"]), int(a["count"][0]))
+
+
+@dataclass
+class PushEpisode:
+    """What happened when the robot pushed the ball toward an end in the physical world."""
+
+    start: float  # groove fraction
+    end: int  # −1, +1 (graspable end reached) or 0
+    lost: bool
+    contradictions: int
+    explorations: int
+    pushes: int
+    first_direction: int  # sign of the first push's displacement
+    path: list = field(default_factory=list)  # the ball's x, push by push
+
+
+def push_to_an_end(pusher, model: PushingSMS, reward, graspable, rng: np.random.Generator,
+                   max_pushes: int = 80, beta_recovery: float = 0.25, explore_steps: int = 12,
+                   explore_first: bool = False) -> PushEpisode:
+    """Push the ball by the value field until it is graspable from an end (17.14 with β).
+
+    Each increment's anticipated result is compared with the sensed one (17.12). When β falls
+    (the world contradicts the model) the robot explores: β is low-pass filtered, so for a few
+    pushes the command is mostly the random part r of 17.14 (a random direction held for the
+    exploration bout, random side each push), until the ball moves as anticipated again and the
+    value field takes over.
+    """
+    values = model.value_field(reward)
+    x = pusher.ball_x()
+    ep = PushEpisode(pusher.ball_fraction(), 0, False, 0, 0, 0, 0, [x])
+    beta = 1.0
+    explore_left = explore_steps if explore_first else 0
+    explore_dir = float(rng.choice([-1.0, 1.0]))
+    explore_side = int(rng.choice([-1, 1]))
+    for _ in range(max_pushes):
+        end = graspable(x)
+        if end:
+            ep.end = end
+            break
+        plan = model.plan(x, values)
+        if explore_left > 0 or plan is None:
+            if explore_left == 0:
+                explore_left = explore_steps
+            if explore_left == explore_steps and not (explore_first and ep.pushes == 0):
+                explore_dir = float(rng.choice([-1.0, 1.0]))
+            # The direction is held for the bout, the side of the stick drawn per push: random
+            # pushing "in different directions", about half of which move the ball.
+            explore_side = int(rng.choice([-1, 1]))
+            explore_left -= 1
+            ep.explorations += 1
+            side, step = explore_side, explore_dir * rng.uniform(0.4, 1.0) * MAX_STEP
+        else:
+            side, step = plan.side, plan.displacement
+        if ep.pushes == 0:
+            ep.first_direction = int(np.sign(step))
+        anticipated = model.anticipate(x, side, step)
+        outcome = pusher.push(side, step)
+        ep.pushes += 1
+        x = pusher.ball_x()
+        ep.path.append(x)
+        b = model.beta(anticipated, x)
+        beta = (1 - beta_recovery) * beta + beta_recovery * b if b > 0.5 else b
+        if outcome.lost:
+            ep.lost = True
+            ep.contradictions += 1
+            break
+        if b < 0.3:
+            ep.contradictions += 1
+            explore_left = explore_steps
+    return ep
+
+
+LOSS_SIGMA = 0.04  # m: about a trap's half length
+LOSS_PENALTY = R_NET
+
+
+def loss_penalty(model: PushingSMS, places) -> np.ndarray:
+    """The contradiction part of an experience: where the ball vanished, a negative reward
+    (one R_net at each place of loss, spread over the neurons within about a trap's length).
+    In the value field (17.16) a path through these neurons loses that much, so the robot
+    stops planning pushes across the place the world surprised it."""
+    xs = np.asarray(places, float)
+    act = np.exp(-((model.sensory[None, :] - xs[:, None]) ** 2) / (2 * LOSS_SIGMA**2))
+    return LOSS_PENALTY * np.where(model.active, act.max(axis=0), 0.0)
+
+
+EXPERIENCE_SHARES = 0.85  # per push back along an experience's path (see learn_trap_experience)
+
+
+@dataclass
+class TrapLesson:
+    trap_at: float
+    ball_at: float
+    attempts: int  # physical push episodes in this configuration
+    learnt: bool  # an experience field was stored
+    contradictions: int
+    episodes: list = field(default_factory=list)
+
+
+def learn_trap_experience(pusher, model: PushingSMS, default, experiences: TrapExperiences, get: GetTheBall,
+                          stand_y: float, ball_at: float, rng: np.random.Generator, max_attempts: int = 8) -> TrapLesson:
+    """One trap configuration in the physical world (the pusher's world has the trap).
+
+    The robot pushes by its current value field (default + relevant experiences). If the world
+    agrees, nothing is learnt. On contradiction (the ball is lost in the trap, or moves against
+    the anticipation) the experimenter puts the ball back and the robot starts by exploring;
+    the first success after a contradiction is stored as an experience field R_E, tied to the
+    trap's place: the reward of 17.21 spread over the successful episode's path (circular
+    parts penalised), minus a penalty where the ball was lost (:func:`loss_penalty`).
+    """
+    traps = [pusher.scenario.traps[0].at] if pusher.scenario.traps else []
+    lesson = TrapLesson(traps[0] if traps else -1.0, ball_at, 0, False, 0)
+    contradicted = False
+    losses = []
+    for _ in range(max_attempts):
+        pusher.place_ball(ball_at)
+        x0 = pusher.ball_x()
+        reward = experiences.reward(default, traps)
+        ep = push_to_an_end(pusher, model, reward, get.graspable, rng, explore_first=contradicted)
+        lesson.attempts += 1
+        lesson.episodes.append(ep)
+        lesson.contradictions += ep.contradictions
+        if ep.contradictions:
+            contradicted = True
+        if ep.lost:
+            losses.append(ep.path[-1])
+        if ep.end and not ep.lost:
+            if contradicted:
+                r_t, _ = get.reward((x0, stand_y), ep.end)
+                field_values = distribute_reward(model, ep.path, r_t, decay=EXPERIENCE_SHARES)
+                if losses:
+                    field_values = field_values - loss_penalty(model, losses)
+                experiences.add(lesson.trap_at, field_values)
+                lesson.learnt = True
+            break
+    return lesson
+
+
+# ------------------------------------------------------------------------------------------
+# The developmental phase: all of the above, in order, into the memory
+
+
+@dataclass(frozen=True)
+class PushingBudget:
+    """How much the pushing phase does (the chapter: ~50 reward trials, 8 trap experiences)."""
+
+    explore_episodes: int = 60
+    explore_pushes: int = 10
+    reward_trials: int = 50
+    trap_configs: tuple = (
+        # (trap, ball) in groove fractions: each trap lies between the ball and the end the
+        # default plan pushes toward, so the default plan meets it (learning only happens on
+        # contradiction). Case 1 of section 17.4.5 first.
+        (0.733, 0.60), (0.30, 0.43), (0.65, 0.56), (0.37, 0.47), (0.60, 0.53), (0.24, 0.36),
+        (0.78, 0.66), (0.42, 0.49),
+    )
+
+
+BUDGETS = {
+    "small": PushingBudget(explore_episodes=50, explore_pushes=10, reward_trials=50),
+    "paper": PushingBudget(explore_episodes=120, explore_pushes=10, reward_trials=50),
+}
+
+
+def stand_beside_table(scenario) -> float:
+    """The y of the base beside the table (−y side, facing it) while it pushes."""
+    from ..world.scenario import BASE_LENGTH
+
+    table = scenario.table
+    return table.center[1] - table.width / 2 - BASE_LENGTH / 2 - 0.025
+
+
+def make_get_the_ball(scenario, spatial_map) -> GetTheBall:
+    stands = end_stands(scenario)
+
+    def walk(start_xy, goal_xy) -> int:
+        nav = spatial_map.navigate(tuple(start_xy), tuple(goal_xy))
+        return len(nav.neurons) if nav.reachable else 10**6
+
+    return GetTheBall(stands, hand_reach_limits(scenario, stands), walk, spatial_map.spacing)
+
+
+@dataclass
+class PushingMemory:
+    """What the pushing phase learnt: the pushing SMS, the default reward, the experiences."""
+
+    model: PushingSMS
+    default_reward: np.ndarray
+    experiences: TrapExperiences
+    stats: dict = field(default_factory=dict)
+
+    def reward(self, traps_present) -> np.ndarray:
+        return self.experiences.reward(self.default_reward, traps_present)
+
+    def sections(self) -> dict:
+        return {
+            "pushing_map": self.model.to_arrays(),
+            "push_reward": {"default": self.default_reward},
+            "trap_experiences": self.experiences.to_arrays(),
+        }
+
+    @classmethod
+    def from_memory(cls, memory) -> "PushingMemory":
+        return cls(
+            PushingSMS.from_arrays(memory.get("pushing_map").arrays),
+            np.array(memory.get("push_reward").arrays["default"]),
+            TrapExperiences.from_arrays(memory.get("trap_experiences").arrays),
+        )
+
+
+def learn_pushing(scenario, spatial_map, rng: np.random.Generator, budget: PushingBudget = BUDGETS["small"],
+                  ball: str = "green_ball", stick: str = "blue_stick", progress=None) -> PushingMemory:
+    """The whole pushing phase (section 17.4) on ``scenario``'s table, with its ball and stick.
+
+    ``progress(stage, done, total)`` is called as it goes. Returns the learnt memory.
+    """
+    import time
+    from dataclasses import replace as _replace
+
+    from ..diagram import build_diagram
+    from ..skills.push import GroovePusher
+    from ..world.scenario import Trap
+
+    def report(stage):
+        return None if progress is None else (lambda done, total: progress(stage, done, total))
+
+    t0 = time.perf_counter()
+    free = scenario.with_traps([])
+    gd = build_diagram(free, "physical")
+    pusher = GroovePusher(gd, stick, ball)
+    pusher.take_stick()
+    episodes = explore_pushing(pusher, rng, budget.explore_episodes, budget.explore_pushes, progress=report("pushing exploration"))
+    model = PushingSMS.learn(episodes, rng)
+    get = make_get_the_ball(scenario, spatial_map)
+    stand_y = stand_beside_table(scenario)
+    # Trials start where the ball is out of the hand's reach from both ends.
+    default, reward_stats = learn_reward_structure(model, get, stand_y, get.reach_limits, rng,
+                                                   budget.reward_trials, progress=report("reward trials"))
+    experiences = TrapExperiences(model.map.capacity)
+    lessons = []
+    for k, (trap, ball_at) in enumerate(budget.trap_configs):
+        world = build_diagram(_replace(scenario, traps=(Trap(at=trap),)), "physical")
+        p = GroovePusher(world, stick, ball)
+        p.take_stick()
+        lessons.append(learn_trap_experience(p, model, default, experiences, get, stand_y, ball_at, rng))
+        if progress is not None:
+            progress("trap experiences", k + 1, len(budget.trap_configs))
+    stats = {
+        "pushes": int(sum(len(e["side"]) for e in episodes)),
+        "neurons": int(model.map.n_nodes),
+        "reward_trials": reward_stats["trials"],
+        "reward_successes": reward_stats["successes"],
+        "trap_attempts": int(sum(les.attempts for les in lessons)),
+        "experiences": int(experiences.count),
+        "seconds": time.perf_counter() - t0,
+        "lessons": [(les.trap_at, les.ball_at, les.attempts, les.learnt) for les in lessons],
+    }
+    return PushingMemory(model, default, experiences, stats)

@@ -1,0 +1,217 @@
+"""The pushing internal model: a sensorimotor space of the ball in the groove (section 17.4).
+
+Sensation S: the ball's place along the groove (world x, metres). Motor M: where the stick is
+relative to the ball and how far it is pushed, as the vector (SIDE_SCALE · side, displacement)
+with side −1 (stick left of the ball) or +1 (right of it) and the signed displacement in metres
+(Fig. 17.5). The map (a :class:`~gnosys_drake.sms.growing_map.GrowingMap` with the traversal
+rule) is learnt only from sequences of real pushes; its connections carry the commands that
+moved the ball from one neuron's region to another's. A push from the wrong side never moved
+the ball, so no connection conducts for it, and the model anticipates that the ball stays.
+
+* anticipation (17.13): the drive Σ_j M_kj W_kj x_j of every neuron under a command, decoded
+  as the drive-weighted mean of the neurons' sensory weights (a population vector; the
+  chapter's s_k quantizes to the neuron spacing), with a weak self-connection so that a
+  command no connection conducts for anticipates "no move";
+* the bifurcation parameter β (17.12) from anticipated and sensed ball positions;
+* the value field (17.16–17.20) over the map graph, from a reward per neuron, and the planned
+  command (17.14): the motor weight of the connection toward the best neighbour.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..sms.dynamics import SMSDynamics, SMSParams, bifurcation
+from ..sms.growing_map import GNGParams, GrowingMap
+from ..sms.value_field import DEFAULT_GAMMA, ValueGraph
+
+SIDE_SCALE = 0.05  # m: a side mismatch is as far in motor space as a 10 cm difference of push
+MAX_STEP = 0.05  # m: the largest push increment of exploration
+# Learning has two phases (docs/decisions.md, "Pushing SMS"): the neurons grow over the ball
+# positions seen, by Fritzke's winner/second-winner rule (a push moves the ball only a neuron or
+# two, or not at all, so consecutive winners alone would never make the map grow); then the
+# pushes' sequences are replayed under the traversal rule, which adds the connections the
+# pushes actually made, with their motor weights, and stops growth and ageing.
+PUSH_GNG_GROWTH = GNGParams(
+    eps_b=0.1, eps_n=0.004, lam=10, max_age=60, alpha=0.5, decay=0.995, max_nodes=110,
+    eps_m=0.2, edge_rule="gng", max_degree=24,
+)
+PUSH_GNG_MOTOR = GNGParams(
+    eps_b=0.01, eps_n=0.0, lam=10**9, max_age=10**6, alpha=0.5, decay=0.995, max_nodes=110,
+    eps_m=0.2, edge_rule="traversal", max_degree=24,
+)
+# 17.10–17.12 widths in metres: neurons ≈ 1.2 cm apart, pushes of a few centimetres; σ_s spans
+# a few neurons, so that a place with no learnt push of its own borrows its neighbours'.
+PUSH_SMS = SMSParams(sigma_s=0.015, sigma_m=0.01, sigma_beta=0.015, tau_x=1.0, exploration=0.02)
+SELF_DRIVE = 0.02  # weight of the implicit "no move" connection, relative to a conducting one
+REPLAYS = 8  # passes over the pushing data (growth needs more samples than pushes were made)
+POOL_SIGMA = 0.02  # m: the width of the activity that 17.14 sums the planned commands over
+
+
+def motor_vector(side, displacement) -> np.ndarray:
+    side = np.where(np.asarray(side) < 0, -1.0, 1.0)
+    return np.stack([SIDE_SCALE * side, np.asarray(displacement, float)], axis=-1)
+
+
+@dataclass
+class PushPlan:
+    """One planned increment: the command and what the model anticipates."""
+
+    side: int
+    displacement: float
+    anticipated_x: float
+    neuron: int
+
+
+class PushingSMS:
+    """The learnt pushing model: map, anticipation, value field and planning."""
+
+    def __init__(self, growing_map: GrowingMap, params: SMSParams = PUSH_SMS):
+        self.map = growing_map
+        self.params = params
+        self.dynamics = SMSDynamics(growing_map, params)
+        self._graph = None
+
+    # -- learning ---------------------------------------------------------------------------
+
+    @classmethod
+    def learn(cls, episodes, rng: np.random.Generator | None = None, capacity: int = 256) -> "PushingSMS":
+        """Learn from ``episodes`` of pushes: arrays ``before``, ``after`` (the ball's x around
+        each push), ``side`` and ``displacement`` (see ``learning.pushing.explore_pushing``)."""
+        rng = rng or np.random.default_rng(0)
+        positions = np.concatenate([np.r_[ep["before"], ep["after"]] for ep in episodes]).astype(float)
+        g = GrowingMap(1, 2, capacity=capacity, params=PUSH_GNG_GROWTH)
+        for _ in range(REPLAYS):
+            g.fit(rng.permutation(positions)[:, None])
+            g.break_sequence()
+        arrays = g.to_arrays()
+        arrays["params"] = np.array(json.dumps(PUSH_GNG_MOTOR.to_dict()))
+        g = GrowingMap.from_arrays(arrays)
+        for _ in range(2):
+            for ep in episodes:
+                m = motor_vector(ep["side"], ep["displacement"])
+                for x0, x1, mk in zip(ep["before"], ep["after"], m):
+                    # Each push is its own transition (the stick's repositioning between two
+                    # pushes is not part of either); the pad after it is "no move".
+                    g.fit(np.array([[x0], [x1]]), np.vstack([mk, np.zeros(2)]))
+                    g.break_sequence()
+        return cls(g)
+
+    def refresh(self) -> None:
+        self.dynamics.refresh()
+        self._graph = None
+
+    # -- anticipation (17.10, 17.13) and β (17.12) ------------------------------------------
+
+    @property
+    def sensory(self) -> np.ndarray:
+        return self.map.sensory[:, 0]
+
+    @property
+    def active(self) -> np.ndarray:
+        return self.map.active
+
+    def winner(self, x: float) -> int:
+        return self.map.winner(np.array([x]))
+
+    def anticipate(self, x: float, side: int, displacement: float) -> float:
+        """Where the model expects the ball after pushing it from ``x`` with this command."""
+        d = self.dynamics
+        activity = d.bottom_up([x])
+        drive = d.lateral(activity, motor_vector(side, displacement)) + SELF_DRIVE * activity
+        drive = np.where(self.active, drive, 0.0)
+        total = drive.sum()
+        if total <= 0:
+            return float(x)
+        # Shift by the decoded move of the map, applied to the sensed position (the population
+        # vector of the anticipated activity minus that of the current one).
+        here = float(activity @ self.sensory / activity.sum())
+        there = float(drive @ self.sensory / total)
+        return float(x + (there - here))
+
+    def beta(self, anticipated_x: float, sensed_x: float) -> float:
+        return bifurcation([anticipated_x], [sensed_x], self.params.sigma_beta)
+
+    # -- value field (17.16–17.20) and the plan (17.14) --------------------------------------
+
+    @property
+    def known_moves(self) -> np.ndarray:
+        """(N, K): the robot knows a command that moved the ball from i to its k-th neighbour.
+
+        The growth phase's connections carry no motor weight, and a traversed connection only in
+        the direction it was traversed (every learnt command has a side component, never 0)."""
+        g = self.map
+        return (g.neighbors >= 0) & np.any(g.motor[:, :, : g.motor_dim] != 0.0, axis=2)
+
+    @property
+    def graph(self) -> ValueGraph:
+        if self._graph is None:
+            self._graph = ValueGraph(self.map.neighbors, self.map.weight)
+        return self._graph
+
+    def value_field(self, reward, gamma: float = DEFAULT_GAMMA) -> np.ndarray:
+        reward = np.where(self.active, np.asarray(reward, float), 0.0)
+        return self.graph.solve(reward, gamma)
+
+    def planned_commands(self, values, pool_sigma: float = POOL_SIGMA) -> tuple[np.ndarray, np.ndarray]:
+        """Per neuron i, m_(i→k_i) of 17.14 with k_i = argmax_j W_ij v_j, and whether it climbs.
+
+        A connection that no push has traversed in that direction (the growth phase's) has no
+        motor weight of its own; its command is then the mean of the known pushes from the
+        neurons around i (a Gaussian of ``pool_sigma``) that moved the ball the same way.
+        """
+        g = self.map
+        v = np.asarray(values, float)
+        nbr = g.neighbors
+        valid = nbr >= 0
+        score = np.where(valid, g.weight * v[np.maximum(nbr, 0)], -np.inf)
+        k = np.argmax(score, axis=1)
+        rows = np.arange(g.capacity)
+        best = nbr[rows, k]
+        climbs = valid[rows, k] & (v[np.maximum(best, 0)] > v) & self.active
+        direction = np.sign(g.sensory[np.maximum(best, 0), 0] - g.sensory[:, 0])
+        # Every known push as (from-neuron position, ball move, command).
+        known = self.known_moves
+        src, slot = np.nonzero(known)
+        move = g.sensory[nbr[src, slot], 0] - g.sensory[src, 0]
+        cmds = g.motor[src, slot, : g.motor_dim]
+        out = np.zeros((g.capacity, g.motor_dim))
+        for i in np.nonzero(climbs)[0]:
+            same = np.sign(move) == direction[i]
+            if not same.any():
+                climbs[i] = False
+                continue
+            w = np.exp(-((g.sensory[src[same], 0] - g.sensory[i, 0]) ** 2) / (2 * pool_sigma**2))
+            if w.sum() < 1e-12:
+                climbs[i] = False
+                continue
+            out[i] = (w / w.sum()) @ cmds[same]
+        return out, climbs
+
+    def plan(self, x: float, values) -> PushPlan | None:
+        """The planned increment from ``x`` up the value field (17.14 with β = 1): the
+        activity-weighted sum Σ_i x̂_i m_(k_i, i) over the neurons (x̂ from 17.10 at the sensed
+        ball). None at the top of the value field, the equilibrium."""
+        commands, climbs = self.planned_commands(values)
+        activity = np.where(climbs, self.dynamics.bottom_up([x]), 0.0)
+        here = self.winner(x)
+        if not climbs[here] or activity.sum() <= 0:
+            return None
+        a = (activity / activity.sum()) @ commands
+        if abs(a[1]) < 1e-4:
+            return None
+        side = -1 if a[0] < 0 else 1
+        step = float(np.clip(a[1], -MAX_STEP, MAX_STEP))
+        return PushPlan(side, step, self.anticipate(x, side, step), here)
+
+    # -- storage ----------------------------------------------------------------------------
+
+    def to_arrays(self) -> dict:
+        return self.map.to_arrays()
+
+    @classmethod
+    def from_arrays(cls, arrays) -> "PushingSMS":
+        return cls(GrowingMap.from_arrays(arrays))
