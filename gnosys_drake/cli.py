@@ -12,6 +12,7 @@ import os
 import sys
 from pathlib import Path
 
+from .mind.memory import MemoryFileError
 from .viz.scene import MeshcatUnavailable
 from .world.scenario import ScenarioError
 
@@ -39,6 +40,11 @@ def _make_parser() -> argparse.ArgumentParser:
     show.add_argument("--html", metavar="OUT", help="write a self-contained HTML page instead of serving Meshcat")
     show.add_argument("--seconds", type=float, default=1.0, help="simulated seconds to record (default 1)")
 
+    learn = sub.add_parser("learn", help="run the developmental phases and save the memory")
+    learn.add_argument("--out", default="out/memory", help="memory folder (default out/memory)")
+    learn.add_argument("--budget", choices=("small", "paper"), default="small", help="learning budget (default small)")
+    learn.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+
     bench = sub.add_parser("bench", help="benchmarks, side by side with their anchors")
     bench.add_argument("names", nargs="*", metavar="NAME", help="benchmarks to run (default: all)")
     bench.add_argument("--json", metavar="OUT", help="write the results as JSON")
@@ -56,8 +62,8 @@ def main(argv=None) -> int:
 
     ensure_offline_parsing()
     try:
-        return {"show": _show, "bench": _bench, "demo": _demo}[args.command](args)
-    except (ScenarioError, UsageError, MeshcatUnavailable) as exc:
+        return {"show": _show, "learn": _learn, "bench": _bench, "demo": _demo}[args.command](args)
+    except (ScenarioError, UsageError, MeshcatUnavailable, MemoryFileError) as exc:
         print(f"gnosys-drake: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
@@ -78,6 +84,45 @@ def _show(args) -> int:
         print(f"wrote {out}")
         return 0
     serve_scene(scenario)
+    return 0
+
+
+class _Progress:
+    """One tqdm bar per phase of a long job (on stderr)."""
+
+    def __init__(self):
+        self.bars = {}
+
+    def __call__(self, phase, done, total):
+        from tqdm import tqdm
+
+        bar = self.bars.get(phase)
+        if bar is None:
+            bar = self.bars[phase] = tqdm(total=total, desc=phase, unit="step", leave=True)
+        bar.update(done - bar.n)
+        if done >= total:
+            bar.close()
+
+    def close(self):
+        for bar in self.bars.values():
+            bar.close()
+
+
+def _learn(args) -> int:
+    from .learning.phases import learn_memory
+
+    if args.seed < 0:
+        raise UsageError(f"--seed must be >= 0, got {args.seed}")
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"{out} is a file; --out takes a folder")
+    progress = _Progress()
+    try:
+        memory = learn_memory(args.budget, args.seed, progress=progress)
+    finally:
+        progress.close()
+    path = memory.save(out)
+    print(f"wrote {path}")
     return 0
 
 

@@ -1,0 +1,66 @@
+"""The developmental phases, in order, into one memory (``gnosys-drake learn``).
+
+1. the spatial map: random exploration of the playground (section 17.4.2);
+2. pushing: the pushing SMS from real pushes, the reward structure from trials, experiences of
+   traps (sections 17.4.3–17.4.5).
+
+Each phase learns on the chapter's playground with the Push–Move–Reach table (the memory is
+about this robot's body and this table; the ball, stick and traps of later scenarios vary).
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..mind.memory import Memory
+from ..world.scenario import Scenario, load_scenario
+
+BUDGET_NAMES = ("small", "paper")
+LEARNING_SCENARIO = "push_move_reach.yaml"
+
+
+def learning_scenario() -> Scenario:
+    from ..cli import scenario_path
+
+    return load_scenario(scenario_path(LEARNING_SCENARIO))
+
+
+def learn_memory(budget: str = "small", seed: int = 0, scenario: Scenario | None = None, progress=None) -> Memory:
+    """Run every phase; ``progress(phase, done, total)`` reports as they go."""
+    from .pushing import BUDGETS as PUSH_BUDGETS
+    from .pushing import learn_pushing
+    from .spatial_map import SpatialMap, learn_spatial_map_phase
+
+    if budget not in BUDGET_NAMES:
+        raise ValueError(f"budget must be one of {', '.join(BUDGET_NAMES)}, got {budget!r}")
+    scenario = scenario or learning_scenario()
+    rng = np.random.default_rng(seed)
+    memory = Memory()
+    t0 = time.perf_counter()
+    # The spatial map always gets the chapter's 23,350 steps: they take about a second, and a
+    # smaller map cannot navigate round the table's ends (docs/decisions.md).
+    arrays, params = learn_spatial_map_phase(
+        scenario, "paper", rng=rng, progress=None if progress is None else (lambda d, t: progress("spatial map", d, t))
+    )
+    memory.put("spatial_map", arrays, params, seed)
+    spatial = SpatialMap.from_arrays(arrays, scenario)
+    pushing = learn_pushing(scenario, spatial, rng, PUSH_BUDGETS[budget], progress=progress)
+    stats = {k: v for k, v in pushing.stats.items() if k != "lessons"}
+    for name, section in pushing.sections().items():
+        memory.put(name, section, {"budget": budget, **stats}, seed)
+    memory.put("run", {"seconds": np.array([time.perf_counter() - t0])}, {"budget": budget, "scenario": scenario.name}, seed)
+    return memory
+
+
+def load_or_learn(folder: str | Path, budget: str = "small", seed: int = 0, progress=None) -> tuple[Memory, bool]:
+    """The memory in ``folder`` if there is one, else learn it and save it there.
+    Returns (memory, learnt_now)."""
+    folder = Path(folder)
+    if (folder / "memory.npz").exists():
+        return Memory.load(folder), False
+    memory = learn_memory(budget, seed, progress=progress)
+    memory.save(folder)
+    return memory, True
