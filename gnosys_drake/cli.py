@@ -45,13 +45,21 @@ def _make_parser() -> argparse.ArgumentParser:
     learn.add_argument("--budget", choices=("small", "paper"), default="small", help="learning budget (default small)")
     learn.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
 
+    solve = sub.add_parser("solve", help="imagine, then act: solve a scenario's goal")
+    solve.add_argument("scenario", help="scenario YAML file")
+    solve.add_argument("--memory", default="out/memory", help="memory folder from `learn` (default out/memory)")
+    solve.add_argument("--imagine-only", action="store_true", help="plan in imagination; take no physical action")
+    solve.add_argument("--json", metavar="OUT", help="write the report as JSON")
+    solve.add_argument("--html", metavar="OUT", help="write a Meshcat recording of the physical run")
+
     bench = sub.add_parser("bench", help="benchmarks, side by side with their anchors")
     bench.add_argument("names", nargs="*", metavar="NAME", help="benchmarks to run (default: all)")
     bench.add_argument("--json", metavar="OUT", help="write the results as JSON")
     bench.add_argument("--quick", action="store_true", help="small budgets (for a smoke test)")
 
-    demo = sub.add_parser("demo", help="the main job: the Push-Move-Reach playground, written to OUT")
+    demo = sub.add_parser("demo", help="the main job: learn (if needed), then solve Push-Move-Reach")
     demo.add_argument("--out", default="out/demo", help="output folder (default out/demo)")
+    demo.add_argument("--memory", default="out/memory", help="memory folder, learnt there if missing (default out/memory)")
     return parser
 
 
@@ -62,7 +70,7 @@ def main(argv=None) -> int:
 
     ensure_offline_parsing()
     try:
-        return {"show": _show, "learn": _learn, "bench": _bench, "demo": _demo}[args.command](args)
+        return {"show": _show, "learn": _learn, "solve": _solve, "bench": _bench, "demo": _demo}[args.command](args)
     except (ScenarioError, UsageError, MeshcatUnavailable, MemoryFileError) as exc:
         print(f"gnosys-drake: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
@@ -126,6 +134,40 @@ def _learn(args) -> int:
     return 0
 
 
+def _solve(args) -> int:
+    from .mind.memory import Memory
+    from .world.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    if scenario.goal is None:
+        raise UsageError(f"{args.scenario}: the scenario has no goal to solve")
+    memory = Memory.load(args.memory)
+    json_out = _writable(args.json) if args.json else None
+    html_out = _writable(args.html) if args.html else None
+    report = run_solve(scenario, memory, imagine_only=args.imagine_only, html=html_out)
+    text = json.dumps(report, indent=2)
+    if json_out is not None:
+        _atomic_write_text(json_out, text + "\n")
+    print(text)
+    return 0
+
+
+def run_solve(scenario, memory, imagine_only=False, html=None) -> dict:
+    """Solve, optionally recording the physical run to a self-contained HTML page."""
+    from .mind.solve import solve
+
+    meshcat = None
+    if html is not None and not imagine_only:
+        from .viz.scene import _meshcat
+
+        meshcat = _meshcat()
+    report = solve(scenario, memory, imagine_only=imagine_only, meshcat=meshcat, record=meshcat is not None)
+    if meshcat is not None:
+        _atomic_write_text(Path(html), meshcat.StaticHtml())
+        report["html"] = str(html)
+    return report
+
+
 def _bench(args) -> int:
     from .benchmarks.runner import AVAILABLE, run_benchmarks
 
@@ -143,16 +185,70 @@ def _bench(args) -> int:
 
 
 def _demo(args) -> int:
-    from .viz.scene import record_scene
+    """The main job: learn the memory if none is cached, solve Push-Move-Reach, write it all."""
+    import time
+
+    from .learning.phases import load_or_learn
     from .world.scenario import load_scenario
 
+    t0 = time.perf_counter()
     out_dir = Path(args.out)
     out_dir.mkdir(parents=True, exist_ok=True)
+    memory_dir = Path(args.memory)
+    progress = _Progress()
+    try:
+        memory, learnt = load_or_learn(memory_dir, "small", seed=0, progress=progress)
+    finally:
+        progress.close()
+    print(("learnt and saved" if learnt else "using the cached") + f" memory in {memory_dir}")
     scenario = load_scenario(scenario_path("push_move_reach.yaml"))
     html = out_dir / "push_move_reach.html"
-    record_scene(scenario, html, seconds=1.0)
-    print(f"wrote {html}")
-    return 0
+    report = run_solve(scenario, memory, html=html)
+    report_path = out_dir / "push_move_reach.json"
+    _atomic_write_text(report_path, json.dumps(report, indent=2) + "\n")
+    figures = _demo_figures(scenario, memory, out_dir)
+    print(f"outcome: {report['outcome']} — {report['reason']}")
+    print(f"plan: " + " → ".join(f"{s['skill']} {s['object'] or ''}".strip() for s in report["plan"]))
+    print(f"wrote {report_path}, {html}" + "".join(f", {f}" for f in figures))
+    print(f"done in {time.perf_counter() - t0:.0f} s")
+    return 0 if report["outcome"] == "success" else 1
+
+
+def _demo_figures(scenario, memory, out_dir: Path) -> list:
+    """The pushing value field along the groove for the scenario's traps, and the spatial map."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from .mind.imagination import Imagination
+
+    im = Imagination.from_memory(scenario, memory)
+    model = im.pushing.model
+    fractions = [scenario.table.groove_fraction(t) for t in scenario.trap_x()]
+    values = model.value_field(im.pushing.reward(fractions))
+    order = np.argsort(np.where(model.active, model.sensory, np.inf))[: model.map.n_nodes]
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    ax = axes[0]
+    ax.plot(scenario.table.groove_fraction(model.sensory[order]), values[order], ".-")
+    for t in fractions:
+        ax.axvspan(t - 0.03, t + 0.03, color="k", alpha=0.2)
+    ax.set(xlabel="ball's place along the groove (0…1)", ylabel="value (17.20)", title="pushing value field, with the trap")
+    ax = axes[1]
+    g = im.spatial.map
+    e = g.edges()
+    P = g.sensory
+    ax.plot(P[e.T, 0], P[e.T, 1], "-", color="0.7", lw=0.5)
+    ax.plot(P[g.active, 0], P[g.active, 1], ".", ms=2)
+    hx, hy = scenario.table.half_extents()
+    ax.add_patch(plt.Rectangle((scenario.table.center[0] - hx, scenario.table.center[1] - hy), 2 * hx, 2 * hy, color="tan"))
+    ax.set(aspect="equal", title=f"spatial map: {g.n_nodes} neurons (Fig. 17.7)")
+    path = out_dir / "internal_models.png"
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return [path]
 
 
 def scenario_path(name: str) -> Path:

@@ -236,7 +236,8 @@ def learn_reward_structure(model: PushingSMS, get: GetTheBall, stand_y: float, x
 @dataclass
 class TrapExperiences:
     """Experience fields R_E (one value per pushing neuron) tied to the trap of their episode,
-    combined by relevance (17.22). Fixed capacity."""
+    combined by relevance (17.22), and where, relative to its trap, each episode lost the ball
+    (what the robot learnt a trap does). Fixed capacity."""
 
     n_neurons: int
     capacity: int = 16
@@ -244,17 +245,21 @@ class TrapExperiences:
     fields: np.ndarray = None
     traps: np.ndarray = None
     count: int = 0
+    losses: np.ndarray = None  # (capacity,) ball's x at loss minus the trap's x (NaN: none)
 
     def __post_init__(self):
         if self.fields is None:
             self.fields = np.zeros((self.capacity, self.n_neurons))
             self.traps = np.zeros(self.capacity)
+        if self.losses is None:
+            self.losses = np.full(self.capacity, np.nan)
 
-    def add(self, trap_at: float, field_values) -> None:
+    def add(self, trap_at: float, field_values, loss_offset: float = np.nan) -> None:
         if self.count >= self.capacity:
             raise RuntimeError(f"experience store full ({self.capacity})")
         self.fields[self.count] = field_values
         self.traps[self.count] = trap_at
+        self.losses[self.count] = loss_offset
         self.count += 1
 
     def relevance(self, trap_at: float) -> np.ndarray:
@@ -269,13 +274,21 @@ class TrapExperiences:
                 out = out + self.relevance(trap) @ self.fields[: self.count]
         return out
 
+    def capture_halfwidth(self) -> float | None:
+        """How far from a trap's centre the ball was seen to vanish (None: never seen)."""
+        seen = self.losses[: self.count]
+        seen = seen[np.isfinite(seen)]
+        return float(np.max(np.abs(seen))) if len(seen) else None
+
     def to_arrays(self) -> dict:
-        return {"fields": self.fields, "traps": self.traps, "count": np.array([self.count]), "sigma_t": np.array([self.sigma_t])}
+        return {"fields": self.fields, "traps": self.traps, "count": np.array([self.count]),
+                "sigma_t": np.array([self.sigma_t]), "losses": self.losses}
 
     @classmethod
     def from_arrays(cls, a) -> "TrapExperiences":
         fields = np.array(a["fields"])
-        return cls(fields.shape[1], fields.shape[0], float(a["sigma_t"][0]), fields, np.array(a["traps"]), int(a["count"][0]))
+        return cls(fields.shape[1], fields.shape[0], float(a["sigma_t"][0]), fields, np.array(a["traps"]),
+                   int(a["count"][0]), np.array(a["losses"]))
 
 
 @dataclass
@@ -304,6 +317,7 @@ def push_to_an_end(pusher, model: PushingSMS, reward, graspable, rng: np.random.
     value field takes over.
     """
     values = model.value_field(reward)
+    policy = model.planned_commands(values)
     x = pusher.ball_x()
     ep = PushEpisode(pusher.ball_fraction(), 0, False, 0, 0, 0, 0, [x])
     beta = 1.0
@@ -315,7 +329,7 @@ def push_to_an_end(pusher, model: PushingSMS, reward, graspable, rng: np.random.
         if end:
             ep.end = end
             break
-        plan = model.plan(x, values)
+        plan = model.plan(x, values, policy)
         if explore_left > 0 or plan is None:
             if explore_left == 0:
                 explore_left = explore_steps
@@ -406,9 +420,12 @@ def learn_trap_experience(pusher, model: PushingSMS, default, experiences: TrapE
             if contradicted:
                 r_t, _ = get.reward((x0, stand_y), ep.end)
                 field_values = distribute_reward(model, ep.path, r_t, decay=EXPERIENCE_SHARES)
+                offset = np.nan
                 if losses:
                     field_values = field_values - loss_penalty(model, losses)
-                experiences.add(lesson.trap_at, field_values)
+                    trap_x = pusher.scenario.table.groove_x(lesson.trap_at)
+                    offset = float(np.max(np.abs(np.subtract(losses, trap_x))))
+                experiences.add(lesson.trap_at, field_values, offset)
                 lesson.learnt = True
             break
     return lesson

@@ -88,26 +88,49 @@ class GroovePusher:
 
     # -- taking the stick -------------------------------------------------------------------
 
-    def take_stick(self) -> None:
-        """Start the pushing phase with the stick in the pushing grip, the tip lifted, the base at
-        the ball (the phase's initial condition; grasping it from the table is the reach skill's)."""
+    def take_stick(self, regrip: bool = False) -> None:
+        """Get the stick into the pushing grip, the tip lifted above the groove at the ball.
+
+        ``regrip=False`` (the pushing phase's initial condition): the robot is put beside the
+        ball holding the stick in the grip. ``regrip=True`` (after the reach skill grasped the
+        stick from the table): the arm moves to the lifted posture and the base walks to the ball
+        physically; then the hand re-grips the stick in the pushing grip — the one step that is
+        not simulated contact manipulation (docs/decisions.md, "Pushing grip").
+        """
         gd = self.gd
         pp = gd.world.pp
         ctx = gd.world.plant_context(gd.world_context)
         x = self.ball_x()
-        pp.set_base_pose(ctx, [x, self.stand_y, np.pi / 2])
-        pp.set_arm_positions(ctx, self.q_low)
-        X_WT_low = pp.tcp_frame.CalcPoseInWorld(ctx)
-        tip = np.array([x, self.scenario.table.center[1], self.tip_z + 0.0])
-        X_WS = self._stick_pose(tip)
-        X_TS = X_WT_low.inverse() @ X_WS
-        pp.set_arm_positions(ctx, self.q_high)
-        pp.set_object_pose(ctx, self.stick.name, pp.tcp_frame.CalcPoseInWorld(ctx) @ X_TS)
+        if regrip:
+            if gd.output("held_object")[0] != self.stick_index:
+                raise RuntimeError("take_stick(regrip=True) needs the stick in the hand")
+            gd.command(arm_position=self.q_high)
+            gd.advance(4 * SETTLE)
+            self._drive_to(x, TRAVEL_SPEED)
+            gd.command(grasp=[0.0])
+            gd.world.supervise(gd.world_context)
+        else:
+            pp.set_base_pose(ctx, [x, self.stand_y, np.pi / 2])
+            pp.set_arm_positions(ctx, self.q_high)
+        X_WT = pp.tcp_frame.CalcPoseInWorld(ctx)
+        X_TS = self._grip_in_tcp()
+        pp.set_object_pose(ctx, self.stick.name, X_WT @ X_TS)
         gd.command(arm_position=self.q_high, gripper=[1.0], grasp=[1.0], base_velocity=[0.0, 0.0, 0.0])
         gd.world.supervise(gd.world_context)
         if gd.output("held_object")[0] != self.stick_index:
             raise RuntimeError("the hand did not close on the stick")
+        self.down_side = 0
         gd.advance(SETTLE)
+
+    def _grip_in_tcp(self) -> RigidTransform:
+        """The stick's pose in the TCP frame in the pushing grip (from the low posture's FK)."""
+        pp = self.gd.world.pp
+        ctx = pp.plant.CreateDefaultContext()
+        pp.set_base_pose(ctx, [0.0, self.stand_y, np.pi / 2])
+        pp.set_arm_positions(ctx, self.q_low)
+        X_WT_low = pp.tcp_frame.CalcPoseInWorld(ctx)
+        tip = np.array([0.0, self.scenario.table.center[1], self.tip_z])
+        return X_WT_low.inverse() @ self._stick_pose(tip)
 
     def _stick_pose(self, tip) -> RigidTransform:
         x_axis = self.direction

@@ -47,6 +47,8 @@ PUSH_GNG_MOTOR = GNGParams(
 # a few neurons, so that a place with no learnt push of its own borrows its neighbours'.
 PUSH_SMS = SMSParams(sigma_s=0.015, sigma_m=0.01, sigma_beta=0.015, tau_x=1.0, exploration=0.02)
 SELF_DRIVE = 0.02  # weight of the implicit "no move" connection, relative to a conducting one
+CONDUCTS = 0.05  # a connection conducting less than this (of a perfect 1) does not apply here
+GAP_SIGMA = 0.05  # m: how far around a place with no learnt push the model looks for one
 REPLAYS = 8  # passes over the pushing data (growth needs more samples than pushes were made)
 POOL_SIGMA = 0.02  # m: the width of the activity that 17.14 sums the planned commands over
 
@@ -103,6 +105,7 @@ class PushingSMS:
     def refresh(self) -> None:
         self.dynamics.refresh()
         self._graph = None
+        self._edges_version = None
 
     # -- anticipation (17.10, 17.13) and β (17.12) ------------------------------------------
 
@@ -118,19 +121,38 @@ class PushingSMS:
         return self.map.winner(np.array([x]))
 
     def anticipate(self, x: float, side: int, displacement: float) -> float:
-        """Where the model expects the ball after pushing it from ``x`` with this command."""
-        d = self.dynamics
-        activity = d.bottom_up([x])
-        drive = d.lateral(activity, motor_vector(side, displacement)) + SELF_DRIVE * activity
-        drive = np.where(self.active, drive, 0.0)
-        total = drive.sum()
-        if total <= 0:
+        """Where the model expects the ball after pushing it from ``x`` with this command (17.13).
+
+        Every learnt connection i→j conducts in proportion to the activity of i at the sensed
+        place (17.10) and to how well its motor weight matches the command (17.11); the
+        anticipated move is the conduction-weighted mean of the connections' moves s_j − s_i (a
+        population vector over the anticipated activity), against an implicit "no move"
+        connection of weight SELF_DRIVE. Where the robot never pushed that way nearby (nothing
+        conducts within σ_s), the activity is looked at over GAP_SIGMA before concluding that
+        the ball stays.
+        """
+        src, dst, m = self._transitions()
+        if len(src) == 0:
             return float(x)
-        # Shift by the decoded move of the map, applied to the sensed position (the population
-        # vector of the anticipated activity minus that of the current one).
-        here = float(activity @ self.sensory / activity.sum())
-        there = float(drive @ self.sensory / total)
-        return float(x + (there - here))
+        M = motor_vector(side, displacement)
+        sm = self.params.sigma_m
+        match = np.exp(-np.sum((m - M) ** 2, axis=1) / (2 * sm * sm))
+        move = self.sensory[dst] - self.sensory[src]
+        for sigma in (self.params.sigma_s, GAP_SIGMA):
+            w = match * np.exp(-((self.sensory[src] - x) ** 2) / (2 * sigma**2))
+            if w.max(initial=0.0) >= CONDUCTS:
+                break
+        total = w.sum() + SELF_DRIVE
+        return float(x + (w @ move) / total)
+
+    def _transitions(self):
+        """The learnt connections with a known motor weight: (from, to, command) arrays."""
+        if getattr(self, "_edges_version", None) != self.map.version:
+            g = self.map
+            src, slot = np.nonzero(self.known_moves)
+            self._edges = (src, g.neighbors[src, slot], g.motor[src, slot, : g.motor_dim])
+            self._edges_version = g.version
+        return self._edges
 
     def beta(self, anticipated_x: float, sensed_x: float) -> float:
         return bifurcation([anticipated_x], [sensed_x], self.params.sigma_beta)
@@ -159,48 +181,55 @@ class PushingSMS:
     def planned_commands(self, values, pool_sigma: float = POOL_SIGMA) -> tuple[np.ndarray, np.ndarray]:
         """Per neuron i, m_(i→k_i) of 17.14 with k_i = argmax_j W_ij v_j, and whether it climbs.
 
-        A connection that no push has traversed in that direction (the growth phase's) has no
-        motor weight of its own; its command is then the mean of the known pushes from the
-        neurons around i (a Gaussian of ``pool_sigma``) that moved the ball the same way.
+        Among the connections a push has traversed (their motor weight is known), the best one
+        that climbs gives its own command. A neuron none of whose known pushes climbs follows
+        the best connection of any kind (the growth phase's carry no motor weight); its command
+        is then the mean of the known pushes from the neurons around it (a Gaussian of
+        ``pool_sigma``) that moved the ball the same way.
         """
         g = self.map
         v = np.asarray(values, float)
         nbr = g.neighbors
-        valid = nbr >= 0
-        score = np.where(valid, g.weight * v[np.maximum(nbr, 0)], -np.inf)
-        k = np.argmax(score, axis=1)
         rows = np.arange(g.capacity)
-        best = nbr[rows, k]
-        climbs = valid[rows, k] & (v[np.maximum(best, 0)] > v) & self.active
-        direction = np.sign(g.sensory[np.maximum(best, 0), 0] - g.sensory[:, 0])
-        # Every known push as (from-neuron position, ball move, command).
+        vj = v[np.maximum(nbr, 0)]
         known = self.known_moves
+        out = np.zeros((g.capacity, g.motor_dim))
+        # Known pushes first.
+        score_k = np.where(known, g.weight * vj, -np.inf)
+        kk = np.argmax(score_k, axis=1)
+        best_k = nbr[rows, kk]
+        direct = known[rows, kk] & (v[np.maximum(best_k, 0)] > v) & self.active
+        out[direct] = g.motor[rows[direct], kk[direct], : g.motor_dim]
+        # Then any connection, with a borrowed command.
+        valid = nbr >= 0
+        score = np.where(valid, g.weight * vj, -np.inf)
+        k = np.argmax(score, axis=1)
+        best = nbr[rows, k]
+        borrow = ~direct & valid[rows, k] & (v[np.maximum(best, 0)] > v) & self.active
+        direction = np.sign(g.sensory[np.maximum(best, 0), 0] - g.sensory[:, 0])
         src, slot = np.nonzero(known)
         move = g.sensory[nbr[src, slot], 0] - g.sensory[src, 0]
         cmds = g.motor[src, slot, : g.motor_dim]
-        out = np.zeros((g.capacity, g.motor_dim))
-        for i in np.nonzero(climbs)[0]:
+        for i in np.nonzero(borrow)[0]:
             same = np.sign(move) == direction[i]
-            if not same.any():
-                climbs[i] = False
-                continue
             w = np.exp(-((g.sensory[src[same], 0] - g.sensory[i, 0]) ** 2) / (2 * pool_sigma**2))
             if w.sum() < 1e-12:
-                climbs[i] = False
+                borrow[i] = False
                 continue
             out[i] = (w / w.sum()) @ cmds[same]
-        return out, climbs
+        return out, direct | borrow
 
-    def plan(self, x: float, values) -> PushPlan | None:
-        """The planned increment from ``x`` up the value field (17.14 with β = 1): the
-        activity-weighted sum Σ_i x̂_i m_(k_i, i) over the neurons (x̂ from 17.10 at the sensed
-        ball). None at the top of the value field, the equilibrium."""
-        commands, climbs = self.planned_commands(values)
-        activity = np.where(climbs, self.dynamics.bottom_up([x]), 0.0)
+    def plan(self, x: float, values, policy=None) -> PushPlan | None:
+        """The planned increment from ``x`` up the value field (17.14 with β = 1): the winner's
+        planned command m_(k_i, i) (with the activity of 17.10 on a single winner; a winner with
+        no command of its own takes the activity-weighted mean of its neighbours'). None at the
+        top of the value field, the equilibrium. ``policy``: the :meth:`planned_commands` of
+        these values, when planning many steps on one field."""
+        commands, climbs = policy if policy is not None else self.planned_commands(values)
         here = self.winner(x)
-        if not climbs[here] or activity.sum() <= 0:
+        if not climbs[here]:
             return None
-        a = (activity / activity.sum()) @ commands
+        a = commands[here]
         if abs(a[1]) < 1e-4:
             return None
         side = -1 if a[0] < 0 else 1

@@ -1,0 +1,288 @@
+"""The executive: a goal in, a plan of skills out, composed by mental simulation (section 17.5).
+
+The goal names objects only (grasp the green ball). The executive does not know a script per
+scenario: it asks the internal models, through :class:`~gnosys_drake.mind.imagination.Imagination`,
+
+* the PMP: can the hand get to the object from some place the body can stand? If not, by how
+  much does it fall short (case b)? — that is the length a tool must add;
+* the spatial map: can the body get to that place, and at what walking cost?
+* the pushing SMS: where would pushing take a ball in the groove, and is it lost on the way
+  over a trap the robot has learnt to fear?
+
+and searches over the ways the world offers: reaching directly; pushing the ball with a stick
+long enough (the held stick's reach from the PMP), to an end the value field and the traps
+allow, then walking there and reaching; joining two sticks that the robot found join in play;
+using a stick that is in reach to bring a longer one within reach. The cheapest plan (fewest
+skills, then least walking) wins. When no way works, the outcome is "impossible" with the reason
+read off what the models said, decided before any physical action.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from ..world.scenario import Scenario
+from .imagination import PUSH_TOOL_MIN_LENGTH, Imagination
+
+DOWN = ((1.0, 0.0, 0.0), (0.0, 0.0, -1.0))  # the hand's approach axis (TCP x) pointing down
+REACH_TOLERANCE = 0.005  # m: a PMP that ends this close counts as a reach (the grasp closes over 2 cm)
+
+
+@dataclass
+class Step:
+    skill: str  # reach, grasp, release, push, move, couple, place
+    object: str | None = None
+    args: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        return {"skill": self.skill, "object": self.object, **_plain(self.args)}
+
+
+@dataclass
+class Plan:
+    outcome: str  # "feasible" or "impossible"
+    reason: str
+    steps: list = field(default_factory=list)
+    cost: tuple = (0, 0)
+
+    @property
+    def feasible(self) -> bool:
+        return self.outcome == "feasible"
+
+
+def _plain(value):
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return [_plain(v) for v in value]
+    if isinstance(value, (np.floating, float)):
+        return round(float(value), 4)
+    if isinstance(value, (np.integer,)):
+        return int(value)
+    return value
+
+
+def _object_point(scenario: Scenario, name: str, positions=None) -> np.ndarray:
+    spec = scenario.object(name)
+    if positions is not None and name in positions:
+        return np.asarray(positions[name], float)
+    x, y, _ = spec.pose
+    support = {"floor": 0.0, "table": scenario.table.height, "groove": scenario.table.groove_floor_z}[spec.place]
+    return np.array([x, y, support + spec.rest_height()])
+
+
+def _outside(scenario: Scenario, name: str) -> bool:
+    x, y, _ = scenario.object(name).pose
+    half = scenario.playground.size / 2
+    return abs(x) > half or abs(y) > half
+
+
+class Executive:
+    """Plans a scenario's goal with the robot's imagination."""
+
+    def __init__(self, scenario: Scenario, imagination: Imagination, affordances: dict | None = None):
+        self.scenario = scenario
+        self.im = imagination
+        self.affordances = affordances or {}
+
+    # -- public -------------------------------------------------------------------------------
+
+    def plan(self) -> Plan:
+        goal = self.scenario.goal
+        if goal is None:
+            return Plan("impossible", "the scenario has no goal")
+        for name in filter(None, (goal.object, goal.target)):
+            if _outside(self.scenario, name):
+                x, y, _ = self.scenario.object(name).pose
+                return Plan("impossible", f"the {name.replace('_', ' ')} lies outside the playground (at x={x:.2f}, y={y:.2f} m), beyond the walls the robot cannot pass")
+        start = tuple(self.scenario.robot.pose)
+        if goal.type in ("grasp", "reach"):
+            return self._get(goal.object, start, close=goal.type == "grasp")
+        if goal.type == "push":
+            return self._get(goal.object, start, close=False, push_only=True)
+        if goal.type == "stack":
+            return self._stack(goal.object, goal.target, start)
+        if goal.type == "fetch":
+            return self._fetch(goal.object, goal.place, start)
+        return Plan("impossible", f"unknown goal type {goal.type}")
+
+    # -- getting an object into the hand ------------------------------------------------------
+
+    def _direct(self, name: str, start, orientation=None):
+        point = _object_point(self.scenario, name)
+        stand = self.im.best_stand(start, point, orientation=orientation)
+        return stand, point
+
+    def _get(self, name: str, start, close: bool = True, push_only: bool = False) -> Plan:
+        spec = self.scenario.object(name)
+        stand, point = self._direct(name, start)
+        if stand is None:
+            return Plan("impossible", f"there is nowhere the robot can stand near the {name.replace('_', ' ')}")
+        if stand.reach_distance <= REACH_TOLERANCE and not push_only:
+            steps = [Step("move", None, {"to": stand.pose, "walk_neurons": stand.walk_neurons}),
+                     Step("grasp" if close else "reach", name, {"at": point})]
+            return Plan("feasible", f"the {name.replace('_', ' ')} is within the hand's reach from a place the robot can walk to",
+                        steps, (len(steps), stand.walk_neurons))
+        if spec.place != "groove":
+            return Plan("impossible", f"the {name.replace('_', ' ')} is {stand.reach_distance:.2f} m beyond the hand's reach from every place the robot can stand")
+        return self._push_then_get(name, start, stand.reach_distance, close, push_only)
+
+    def _push_then_get(self, ball: str, start, shortfall: float, close: bool, push_only: bool) -> Plan:
+        """The ball lies in the groove out of reach: push it with a tool to an end, then get it."""
+        traps = self.scenario.trap_x()
+        ball_x = self.scenario.object(ball).pose[0]
+        tools = self._tool_options(start, exclude=ball)
+        if not tools:
+            longest = max([s.length for s in self.scenario.objects if s.type == "stick"], default=0.0)
+            return Plan("impossible", (
+                f"the {ball.replace('_', ' ')} is {shortfall:.2f} m beyond the hand's reach and no stick, alone or joined, "
+                f"is long enough to push it (pushing needs {PUSH_TOOL_MIN_LENGTH:.2f} m; the longest stick the robot can get is "
+                f"{longest:.2f} m)"))
+        # Where can the ball be pushed? The value field's choice first, then each end.
+        imagined = [self.im.imagine_push(ball_x, traps)]
+        for end in (-1, 1):
+            if imagined[0].end != end:
+                imagined.append(self.im.imagine_push(ball_x, traps, toward=end))
+        good = [p for p in imagined if p.end and not p.lost]
+        if not good:
+            lost = sorted({p.lost_at for p in imagined if p.lost})
+            if len(lost) >= 2:
+                fr = ", ".join(f"{self.scenario.table.groove_fraction(t):.2f}" for t in lost)
+                return Plan("impossible", f"traps at {fr} of the groove block both ends: pushing the {ball.replace('_', ' ')} either way drops it into a trap")
+            return Plan("impossible", f"pushing cannot bring the {ball.replace('_', ' ')} within reach at either end of the groove")
+        best = None
+        for push in good:
+            end_stand = self.im.stands_at_ends[push.end]
+            final = np.array([push.path[-1], self.scenario.table.center[1], self.scenario.table.groove_floor_z + self.scenario.object(ball).radius])
+            if self.im.hand_reach(end_stand, [final])[0] > REACH_TOLERANCE:
+                continue
+            for tool in tools:
+                walk_end = self.im.walk(tool["stand"], end_stand)
+                if not walk_end.reachable:
+                    continue
+                cost = (len(tool["steps"]) + 3, tool["walk"] + len(walk_end.neurons))
+                if best is None or cost < best[0]:
+                    best = (cost, push, tool, end_stand, final, len(walk_end.neurons))
+        if best is None:
+            return Plan("impossible", f"after pushing, the robot can reach the {ball.replace('_', ' ')} from no end of the table it can walk to")
+        cost, push, tool, end_stand, final, walk = best
+        side = "left (−x)" if push.end < 0 else "right (+x)"
+        steps = list(tool["steps"])
+        steps.append(Step("push", ball, {"with": tool["name"], "to_end": push.end, "pushes": push.pushes, "anticipated_x": push.path[-1]}))
+        steps.append(Step("release", tool["name"]))
+        if not push_only:
+            steps.append(Step("move", None, {"to": end_stand, "walk_neurons": walk}))
+            steps.append(Step("grasp" if close else "reach", ball, {"at": final}))
+        trap_note = ""
+        if traps and any(p.lost for p in imagined):
+            lost = [p for p in imagined if p.lost][0]
+            trap_note = f"; pushing the other way would drop it into the trap at {self.scenario.table.groove_fraction(lost.lost_at):.2f}"
+        reason = (f"the {ball.replace('_', ' ')} is out of reach in the groove; the {tool['name'].replace('_', ' ')} "
+                  f"({tool['length']:.2f} m) can push it {side} to where the hand reaches it{trap_note}")
+        return Plan("feasible", reason, steps, cost)
+
+    def _tool_options(self, start, exclude: str) -> list[dict]:
+        """Ways to hold a stick at least PUSH_TOOL_MIN_LENGTH long: one lying in reach; two
+        sticks that join (if the robot learnt that they do); a long one brought within reach by
+        a short one."""
+        sticks = [s for s in self.scenario.objects if s.type == "stick" and s.name != exclude]
+        reach = {}
+        for s in sticks:
+            stand, point = self._direct(s.name, start)
+            if stand is not None:
+                reach[s.name] = (stand, point)
+        options = []
+        for s in sticks:
+            if s.length >= PUSH_TOOL_MIN_LENGTH and s.name in reach and reach[s.name][0].reach_distance <= REACH_TOLERANCE:
+                stand, point = reach[s.name]
+                options.append({"name": s.name, "length": s.length, "stand": stand.pose, "walk": stand.walk_neurons,
+                                "steps": [Step("move", None, {"to": stand.pose, "walk_neurons": stand.walk_neurons}),
+                                          Step("grasp", s.name, {"at": point})]})
+        joins = set(self.affordances.get("joins", ()))
+        for a, b in itertools.combinations(sticks, 2):
+            if not (a.magnetic and b.magnetic and "magnetic" in joins):
+                continue
+            if a.length + b.length < PUSH_TOOL_MIN_LENGTH or a.length >= PUSH_TOOL_MIN_LENGTH or b.length >= PUSH_TOOL_MIN_LENGTH:
+                continue
+            if all(n in reach and reach[n][0].reach_distance <= REACH_TOLERANCE for n in (a.name, b.name)):
+                sa, pa = reach[a.name]
+                sb, pb = reach[b.name]
+                joined = f"{a.name}+{b.name}"
+                options.append({"name": joined, "length": a.length + b.length, "stand": sb.pose, "walk": sa.walk_neurons + sb.walk_neurons,
+                                "steps": [Step("move", None, {"to": sa.pose, "walk_neurons": sa.walk_neurons}),
+                                          Step("grasp", a.name, {"at": pa}),
+                                          Step("couple", a.name, {"with": b.name, "at": pb, "length": a.length + b.length})]})
+        for short, long_ in itertools.permutations(sticks, 2):
+            if long_.length < PUSH_TOOL_MIN_LENGTH or short.name not in reach or reach[short.name][0].reach_distance > REACH_TOLERANCE:
+                continue
+            if long_.name in reach and reach[long_.name][0].reach_distance <= REACH_TOLERANCE:
+                continue  # already in reach: the single-stick option covers it
+            stand, _ = reach[short.name]
+            point = _object_point(self.scenario, long_.name)
+            tool = _stick_tool(short.length)
+            if self.im.hand_reach(stand.pose, [point], tool=tool)[0] > REACH_TOLERANCE:
+                continue
+            # Drawn toward the robot by the short stick's tip until the hand reaches it.
+            hx, hy = self.scenario.table.half_extents()
+            edge_y = self.scenario.table.center[1] - hy + 0.12
+            drawn = np.array([point[0], edge_y, point[2]])
+            if self.im.hand_reach(stand.pose, [drawn])[0] > REACH_TOLERANCE:
+                continue
+            options.append({"name": long_.name, "length": long_.length, "stand": stand.pose, "walk": stand.walk_neurons,
+                            "steps": [Step("move", None, {"to": stand.pose, "walk_neurons": stand.walk_neurons}),
+                                      Step("grasp", short.name, {"at": reach[short.name][1]}),
+                                      Step("push", long_.name, {"with": short.name, "draw_to": drawn}),
+                                      Step("release", short.name),
+                                      Step("grasp", long_.name, {"at": drawn})]})
+        return options
+
+    # -- stack and fetch ----------------------------------------------------------------------
+
+    def _stack(self, name: str, target: str, start) -> Plan:
+        stand, point = self._direct(name, start, orientation=DOWN)
+        if stand is None or stand.reach_distance > REACH_TOLERANCE:
+            return Plan("impossible", f"the hand cannot grasp the {name.replace('_', ' ')} from above from anywhere the robot can stand")
+        top = _object_point(self.scenario, target)
+        spec_t, spec_o = self.scenario.object(target), self.scenario.object(name)
+        place = np.array([top[0], top[1], top[2] + spec_t.rest_height() + spec_o.rest_height() + 0.004])
+        # Carrying: the object moves with the hand, so the place is reached from a stand too.
+        place_stand = self.im.best_stand(stand.pose, place, orientation=DOWN)
+        if place_stand is None or place_stand.reach_distance > REACH_TOLERANCE:
+            return Plan("impossible", f"the robot cannot put anything on top of the {target.replace('_', ' ')}: the hand does not reach above it from anywhere")
+        steps = [Step("move", None, {"to": stand.pose, "walk_neurons": stand.walk_neurons}),
+                 Step("grasp", name, {"at": point, "from": "above"})]
+        if np.linalg.norm(np.subtract(place_stand.pose[:2], stand.pose[:2])) > 0.02:
+            steps.append(Step("move", None, {"to": place_stand.pose, "walk_neurons": place_stand.walk_neurons}))
+        steps += [Step("place", name, {"on": target, "at": place}), Step("release", name)]
+        return Plan("feasible", f"the {name.replace('_', ' ')} can be grasped from above and put on the {target.replace('_', ' ')}",
+                    steps, (len(steps), stand.walk_neurons + place_stand.walk_neurons))
+
+    def _fetch(self, name: str, place_xy, start) -> Plan:
+        got = self._get(name, start, close=True)
+        if not got.feasible:
+            return got
+        spec = self.scenario.object(name)
+        place = np.array([place_xy[0], place_xy[1], spec.rest_height() + 0.02])
+        last_stand = next((s.args["to"] for s in reversed(got.steps) if s.skill == "move"), start)
+        stand = self.im.best_stand(last_stand, place)
+        if stand is None or stand.reach_distance > REACH_TOLERANCE:
+            return Plan("impossible", f"the robot can get the {name.replace('_', ' ')} but cannot reach the place ({place_xy[0]:.2f}, {place_xy[1]:.2f}) to put it down")
+        steps = got.steps + [Step("move", None, {"to": stand.pose, "walk_neurons": stand.walk_neurons}),
+                             Step("place", name, {"at": place}), Step("release", name)]
+        return Plan("feasible", got.reason + f"; then it carries it to ({place_xy[0]:.2f}, {place_xy[1]:.2f})", steps,
+                    (len(steps), got.cost[1] + stand.walk_neurons))
+
+
+def _stick_tool(length: float):
+    """A stick held 5 cm from its end, along the hand's approach axis: the PMP's arm + tool."""
+    from ..pmp.kinematics import Tool
+
+    return Tool.stick(length, grasp_from_tip=length - 0.05)
+
+
+def plan_to_dicts(plan: Plan) -> list[dict]:
+    return [s.to_dict() for s in plan.steps]

@@ -1,0 +1,194 @@
+"""The robot's internal models bound to one scenario: what the executive imagines with.
+
+Everything here is the robot's own knowledge, never the physics engine: the PMP (can the hand,
+or a held stick's tip, get there from that stand, and if not, how far short — case (b)), the
+spatial map (can the body get to that stand, at what walking cost), the pushing SMS with its
+learnt reward and trap experiences (where would pushing take the ball; does the robot know
+that a trap swallows balls). Each call counts as one mental trial.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..learning.pushing import END_MARGIN, PushingMemory, end_stands, hand_reach_limits, stand_beside_table
+from ..learning.spatial_map import SpatialMap
+from ..pmp.katana import HOME, katana_chain
+from ..pmp.kinematics import Tool
+from ..pmp.relaxation import reach as pmp_reach
+from ..skills.push import GRIP_FROM_TIP
+from ..world.free_space import BaseFreeSpace
+from ..world.scenario import ARM_MOUNT_XYZ, BASE_LENGTH, Scenario
+
+# The pushing grip holds the stick GRIP_FROM_TIP from its tip, with room for the hand behind.
+PUSH_TOOL_MIN_LENGTH = GRIP_FROM_TIP + 0.05
+STAND_GAP = 0.025  # the chassis this far from the table when standing beside it
+
+
+@dataclass
+class Stand:
+    pose: tuple  # (x, y, θ) of the base
+    walk_neurons: int  # Dist_iter of the walk there from the current pose
+    walk_length: float
+    reach_distance: float  # PMP: how far short of the target the hand ends (0 = reached)
+
+
+@dataclass
+class ImaginedPush:
+    end: int  # −1 / +1: the groove end the ball was pushed to (0: none)
+    path: list  # the ball's x, push by push
+    lost: bool  # the ball passed over a trap the robot knows swallows balls
+    lost_at: float | None = None  # the trap's x
+    pushes: int = 0
+
+
+@dataclass
+class Imagination:
+    scenario: Scenario
+    spatial: SpatialMap
+    pushing: PushingMemory
+    trials: int = 0
+    started: float = field(default_factory=time.perf_counter)
+
+    @classmethod
+    def from_memory(cls, scenario: Scenario, memory) -> "Imagination":
+        spatial = SpatialMap.from_arrays(memory.get("spatial_map").arrays, scenario)
+        return cls(scenario, spatial, PushingMemory.from_memory(memory))
+
+    def __post_init__(self):
+        self.chain = katana_chain()
+        self.free = BaseFreeSpace(self.scenario)
+        self.stands_at_ends = end_stands(self.scenario)
+        self.reach_limits = hand_reach_limits(self.scenario, self.stands_at_ends)
+        self.stand_y = stand_beside_table(self.scenario)
+
+    # -- the PMP ----------------------------------------------------------------------------
+
+    def hand_reach(self, base_pose, points, tool: Tool | None = None, orientation=None) -> np.ndarray:
+        """PMP relaxations (batched) toward ``points`` (N, 3) from the base at ``base_pose``;
+        the distance by which each ends short of its point (0 when reached). ``orientation``:
+        (axis in the TCP frame, direction in the world) for the wrist field, e.g. the hand down."""
+        self.trials += 1
+        x, y, th = base_pose
+        c, s = math.cos(th), math.sin(th)
+        ax, ay = x + c * ARM_MOUNT_XYZ[0], y + s * ARM_MOUNT_XYZ[0]
+        P = np.atleast_2d(np.asarray(points, float))
+        dx, dy = P[:, 0] - ax, P[:, 1] - ay
+        local = np.stack([c * dx + s * dy, -s * dx + c * dy, P[:, 2] - ARM_MOUNT_XYZ[2]], axis=1)
+        fields = {}
+        if orientation is not None:
+            axis, d = (np.asarray(v, float) for v in orientation)
+            fields["orientation"] = (axis, np.array([c * d[0] + s * d[1], -s * d[0] + c * d[1], d[2]]))
+        result = pmp_reach(self.chain, HOME, local, tool=tool, **fields)
+        return np.where(result.reached, 0.0, result.distance)
+
+    # -- the spatial map --------------------------------------------------------------------
+
+    def walk(self, start_pose, goal_pose):
+        self.trials += 1
+        return self.spatial.navigate(tuple(start_pose[:2]), tuple(goal_pose[:2]))
+
+    def candidate_stands(self, point) -> list[tuple]:
+        """Base poses from which the arm might reach ``point``: facing it from all round at
+        arm's length (on the floor), or beside the table facing it (objects on the table)."""
+        px, py = point[0], point[1]
+        table = self.scenario.table
+        hx, hy = table.half_extents()
+        cx, cy = table.center
+        poses = []
+        on_table = abs(px - cx) <= hx + 1e-6 and abs(py - cy) <= hy + 1e-6
+        if on_table:
+            d_side = hy + BASE_LENGTH / 2 + STAND_GAP
+            d_end = hx + BASE_LENGTH / 2 + STAND_GAP
+            for sx in np.clip(px + np.array([-0.1, 0.0, 0.1]), cx - hx, cx + hx):
+                poses.append((sx, cy - d_side, math.pi / 2))
+                poses.append((sx, cy + d_side, -math.pi / 2))
+            for sy in np.clip(py + np.array([-0.1, 0.0, 0.1]), cy - hy, cy + hy):
+                poses.append((cx - d_end, sy, 0.0))
+                poses.append((cx + d_end, sy, math.pi))
+        else:
+            # Facing the point with the arm's base (ARM_MOUNT ahead of the chassis centre) at a
+            # distance r from it.
+            for r in (0.25, 0.32, 0.40):
+                for a in np.linspace(0, 2 * math.pi, 16, endpoint=False):
+                    d = r + ARM_MOUNT_XYZ[0]
+                    poses.append((px - d * math.cos(a), py - d * math.sin(a), a))
+        poses = [p for p in poses if self.free.is_free(np.array([p]))[0]]
+        return poses
+
+    def best_stand(self, from_pose, point, tool: Tool | None = None, orientation=None) -> Stand | None:
+        """Where to stand to reach ``point``: among the stands the body can walk to, one from
+        which the PMP reaches it with the shortest walk; if none reaches, the one whose PMP ends
+        closest (``reach_distance`` > 0: the case-(b) residual). None: nowhere to stand."""
+        poses = self.candidate_stands(point)
+        if not poses:
+            return None
+        gaps = np.array([self.hand_reach(p, [point], tool, orientation)[0] for p in poses])
+        reached = np.nonzero(gaps == 0)[0]
+        order = reached if len(reached) else np.argsort(gaps)[:3]
+        best = None
+        for k in order:
+            nav = self.walk(from_pose, poses[k])
+            if not nav.reachable:
+                continue
+            stand = Stand(poses[k], int(len(nav.neurons)), float(nav.length), float(gaps[k]))
+            if best is None or (stand.reach_distance, stand.walk_neurons) < (best.reach_distance, best.walk_neurons):
+                best = stand
+        return best
+
+    # -- pushing ----------------------------------------------------------------------------
+
+    def graspable_end(self, x: float) -> int:
+        lo, hi = self.reach_limits
+        return -1 if x <= lo - END_MARGIN else (1 if x >= hi + END_MARGIN else 0)
+
+    def trap_knowledge(self) -> float | None:
+        """How far from a trap's centre the robot has seen balls vanish, or None if it has never
+        met a trap (then it does not expect traps to matter)."""
+        hw = self.pushing.experiences.capture_halfwidth()
+        return None if hw is None else hw + 0.01
+
+    def imagine_push(self, ball_x: float, traps_x, toward: int | None = None, max_pushes: int = 80) -> ImaginedPush:
+        """Push the ball in imagination by the value field (default reward + relevant trap
+        experiences), or toward one end (``toward``: only that end's learnt reward). The ball
+        moves where the pushing SMS anticipates; it is lost where it passes over a trap whose
+        effect the robot has experienced."""
+        self.trials += 1
+        model = self.pushing.model
+        fractions = [self.scenario.table.groove_fraction(t) for t in traps_x]
+        reward = self.pushing.reward(fractions)
+        if toward is not None:
+            side = np.sign(model.sensory - self.scenario.table.center[0])
+            reward = np.where(side == toward, np.maximum(self.pushing.default_reward, 0.0), 0.0)
+        values = model.value_field(reward)
+        policy = model.planned_commands(values)
+        hw = self.trap_knowledge()
+        x = float(ball_x)
+        path = [x]
+        for _ in range(max_pushes):
+            end = self.graspable_end(x)
+            if end:
+                return ImaginedPush(end, path, False, None, len(path) - 1)
+            plan = model.plan(x, values, policy)
+            if plan is None:
+                break
+            nxt = plan.anticipated_x
+            if hw is not None:
+                for t in traps_x:
+                    lo, hi = min(x, nxt), max(x, nxt)
+                    if lo <= t + hw and hi >= t - hw:
+                        path.append(t)
+                        return ImaginedPush(0, path, True, t, len(path) - 1)
+            if abs(nxt - x) < 1e-4:
+                break
+            x = nxt
+            path.append(x)
+        return ImaginedPush(self.graspable_end(x), path, False, None, len(path) - 1)
+
+    @property
+    def seconds(self) -> float:
+        return time.perf_counter() - self.started

@@ -1,0 +1,298 @@
+"""Imagine, then act: ``gnosys-drake solve``.
+
+1. Imagination: the executive composes a plan with the internal models (no physical action).
+   An "impossible" outcome is decided here, with its reason, and nothing moves.
+2. Action: the plan's skills run in the physical world (the same diagram, the true plant),
+   in order. A push watches β; when the world contradicts the pushing model (a trap the robot
+   has not experienced), it explores, succeeds or loses the ball, learns an experience field,
+   and the executive imagines again from what is now perceived.
+3. The report (DESIGN.md's contract): outcome, reason, plan, mental, physical, final.
+
+Success is checked physically: for a grasp, the object is in the closed gripper and lifted
+above where it lay; for a stack, the object rests on the other; for a push, the ball is where
+the hand reaches it.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..world.ports import object_positions
+from ..world.scenario import Scenario
+from .executive import DOWN, Executive, Plan, plan_to_dicts
+from .imagination import Imagination
+
+MAX_REPLANS = 3
+LIFT = 0.12  # m the hand lifts a grasped object to show it is held
+
+
+@dataclass
+class PhysicalLog:
+    actions: int = 0
+    explorations: int = 0
+    contradictions: int = 0
+    sim_seconds: float = 0.0
+    wall_seconds: float = 0.0
+    notes: list = field(default_factory=list)
+
+
+class ActionFailed(RuntimeError):
+    pass
+
+
+def affordances_from_memory(memory) -> dict:
+    if "affordances" in memory:
+        joins = memory.get("affordances").params.get("joins", [])
+        return {"joins": list(joins)}
+    return {}
+
+
+def imagine(scenario: Scenario, memory) -> tuple[Plan, Imagination]:
+    im = Imagination.from_memory(scenario, memory)
+    plan = Executive(scenario, im, affordances_from_memory(memory)).plan()
+    return plan, im
+
+
+def solve(scenario: Scenario, memory, imagine_only: bool = False, seed: int | None = None, meshcat=None,
+          record: bool = False) -> dict:
+    """Imagine, then (unless ``imagine_only``) act; the report as a dict. With ``meshcat`` and
+    ``record``, the physical run is recorded (publish it, then ``meshcat.StaticHtml()``)."""
+    rng = np.random.default_rng(scenario.seed if seed is None else seed)
+    t0 = time.perf_counter()
+    plan, im = imagine(scenario, memory)
+    mental = {"trials": im.trials, "seconds": round(time.perf_counter() - t0, 4)}
+    log = PhysicalLog()
+    final = {"objects": {s.name: [round(v, 4) for v in _initial_xyz(scenario, s.name)] for s in scenario.objects}, "held": None}
+    if not plan.feasible:
+        return _report("impossible", plan.reason, plan, mental, log, final)
+    if imagine_only:
+        return _report("success", plan.reason + " (imagined only)", plan, mental, log, final, imagined=True)
+    actor = Actor(scenario, memory, im, rng, log, meshcat)
+    if record and actor.gd.visualizers:
+        actor.gd.visualizers[0].StartRecording(False)
+    outcome, reason = "failed", ""
+    current = plan
+    wall0 = time.perf_counter()
+    for attempt in range(MAX_REPLANS):
+        try:
+            actor.run(current)
+            ok, why = actor.check_goal()
+            outcome, reason = ("success", plan.reason) if ok else ("failed", why)
+            break
+        except ActionFailed as exc:
+            reason = str(exc)
+            replanned = actor.replan()
+            if replanned is None or not replanned.feasible:
+                outcome = "failed"
+                reason = reason if replanned is None else f"{reason}; then {replanned.reason}"
+                break
+            mental["trials"] += actor.im.trials
+            current = replanned
+    log.wall_seconds = time.perf_counter() - wall0
+    log.sim_seconds = actor.gd.context.get_time()
+    if record and actor.gd.visualizers:
+        actor.gd.visualizers[0].StopRecording()
+        actor.gd.visualizers[0].PublishRecording()
+    final = actor.final_state()
+    return _report(outcome, reason, plan, mental, log, final)
+
+
+def _initial_xyz(scenario, name):
+    from .executive import _object_point
+
+    return _object_point(scenario, name)
+
+
+def _report(outcome, reason, plan: Plan, mental, log: PhysicalLog, final, imagined: bool = False) -> dict:
+    return {
+        "outcome": outcome,
+        "reason": reason,
+        "plan": plan_to_dicts(plan),
+        "mental": mental,
+        "physical": {
+            "actions": log.actions,
+            "explorations": log.explorations,
+            "contradictions": log.contradictions,
+            "sim_seconds": round(log.sim_seconds, 3),
+            "wall_seconds": round(log.wall_seconds, 3),
+        },
+        "final": final,
+        **({"imagined_only": True} if imagined else {}),
+    }
+
+
+class Actor:
+    """Runs a plan's skills in the physical world."""
+
+    def __init__(self, scenario: Scenario, memory, im: Imagination, rng, log: PhysicalLog, meshcat=None):
+        from ..diagram import build_diagram
+        from .mind import Mind
+
+        self.scenario, self.memory, self.im, self.rng, self.log = scenario, memory, im, rng, log
+        self.gd = build_diagram(scenario, "physical", mind=Mind(), meshcat=meshcat, prefix="real")
+        self.pusher = None
+        self.last_plan = None
+
+    # -- perception -------------------------------------------------------------------------
+
+    def positions(self) -> dict:
+        xyz = object_positions(self.gd.output("object_poses"))
+        return {s.name: xyz[i] for i, s in enumerate(self.scenario.objects)}
+
+    def held(self) -> str | None:
+        i = int(self.gd.output("held_object")[0])
+        return None if i < 0 else self.scenario.objects[i].name
+
+    def final_state(self) -> dict:
+        return {"objects": {k: [round(float(v), 4) for v in p] for k, p in self.positions().items()}, "held": self.held()}
+
+    # -- the plan ---------------------------------------------------------------------------
+
+    def run(self, plan: Plan) -> None:
+        self.last_plan = plan
+        for step in plan.steps:
+            getattr(self, f"_do_{step.skill}")(step)
+            self.log.actions += 1
+
+    def replan(self) -> Plan | None:
+        """Imagine again from what is perceived now (object places, the robot's pose)."""
+        from dataclasses import replace
+
+        from ..world.scenario import RobotStart
+
+        pos = self.positions()
+        specs = []
+        for s in self.scenario.objects:
+            x, y, z = pos[s.name]
+            if s.place == "groove" and z < self.scenario.table.groove_floor_z - 0.01:
+                return None  # the ball is lost in a trap: nothing more to do
+            specs.append(replace(s, pose=(float(x), float(y), s.pose[2])))
+        base = tuple(float(v) for v in self.gd.output("base_pose"))
+        scenario = replace(self.scenario, objects=tuple(specs), robot=RobotStart(pose=base))
+        self.im = Imagination(scenario, self.im.spatial, self.im.pushing)
+        return Executive(scenario, self.im, affordances_from_memory(self.memory)).plan()
+
+    def check_goal(self) -> tuple[bool, str]:
+        goal = self.scenario.goal
+        pos = self.positions()
+        if goal.type == "grasp":
+            z0 = _initial_xyz(self.scenario, goal.object)[2]
+            held = self.held() == goal.object
+            lifted = pos[goal.object][2] > max(z0, self.scenario.table.height if self.scenario.object(goal.object).place != "floor" else 0.0) + 0.03
+            return (held and lifted), ("" if held and lifted else f"the {goal.object} is {'held but not lifted' if held else 'not in the hand'}")
+        if goal.type == "stack":
+            o, t = pos[goal.object], pos[goal.target]
+            so, st = self.scenario.object(goal.object), self.scenario.object(goal.target)
+            on = np.hypot(*(o[:2] - t[:2])) < 0.02 and abs(o[2] - t[2] - so.rest_height() - st.rest_height()) < 0.01
+            return on and self.held() is None, "" if on else f"the {goal.object} is not resting on the {goal.target}"
+        if goal.type == "push":
+            end = self.im.graspable_end(pos[goal.object][0])
+            return end != 0, "" if end else "the ball is not within reach at an end"
+        if goal.type == "reach":
+            from ..skills.reach import tcp_pose
+
+            d = np.linalg.norm(tcp_pose(self.gd).translation() - pos[goal.object])
+            return d < 0.05, "" if d < 0.05 else f"the hand ended {d:.2f} m from the {goal.object}"
+        if goal.type == "fetch":
+            d = np.hypot(*(pos[goal.object][:2] - np.asarray(goal.place)))
+            return d < 0.05 and self.held() is None, "" if d < 0.05 else f"the {goal.object} is {d:.2f} m from the place"
+        return False, f"unknown goal {goal.type}"
+
+    # -- skills -------------------------------------------------------------------------------
+
+    def _do_move(self, step) -> None:
+        from ..skills.move import move
+
+        to = step.args["to"]
+        result = move(self.gd, self.im.spatial, to[:2], heading=to[2], rng=self.rng)
+        self.log.contradictions += result.contradictions
+        self.log.explorations += result.exploration_moves
+        if not result.reached:
+            raise ActionFailed(f"could not walk to ({to[0]:.2f}, {to[1]:.2f}): {result.reason}")
+
+    def _do_grasp(self, step) -> None:
+        from ..skills.reach import reach
+
+        name = step.object
+        spec = self.scenario.object(name)
+        p = self.positions()[name]
+        if spec.type == "stick":
+            # Fingers across the stick, from above, 10 cm from its middle toward the robot's side.
+            at = p + np.array([0.0, 0.0, 0.0])
+            orient = ((0.0, 0.0, 1.0), (1.0, 0.0, 0.0))
+            reach(self.gd, [at[0], at[1], at[2] + 0.05], orientation=orient, close_gripper=False, grasp=False)
+            r = reach(self.gd, [at[0], at[1], at[2] + 0.002], orientation=orient)
+            if self.held() != name:
+                raise ActionFailed(f"the hand did not close on the {name} ({r.status}, {r.error:.3f} m off)")
+            reach(self.gd, [at[0], at[1], at[2] + 0.08], orientation=orient, close_gripper=False, grasp=False)
+            return
+        orient = DOWN if spec.type == "cylinder" else None
+        top = spec.rest_height()
+        grip = p + ([0.0, 0.0, top - 0.02] if spec.type == "cylinder" else [0.0, 0.0, 0.0])
+        reach(self.gd, grip + [0.0, 0.0, 0.06], orientation=orient, close_gripper=False, grasp=False)
+        r = reach(self.gd, grip, orientation=orient, corrections=1)
+        if self.held() != name:
+            raise ActionFailed(f"the hand did not close on the {name} ({r.status}, {r.error:.3f} m off)")
+        reach(self.gd, grip + [0.0, 0.0, LIFT], orientation=orient, close_gripper=False, grasp=False)
+
+    def _do_reach(self, step) -> None:
+        from ..skills.reach import reach
+
+        p = self.positions()[step.object]
+        r = reach(self.gd, p + [0.0, 0.0, 0.03], close_gripper=False, grasp=False)
+        if not r.reached:
+            raise ActionFailed(f"the hand did not get to the {step.object} ({r.error:.3f} m off)")
+
+    def _do_place(self, step) -> None:
+        from ..skills.reach import reach
+
+        spec = self.scenario.object(step.object)
+        place = np.asarray(step.args["at"], float)
+        grip = place + [0.0, 0.0, spec.rest_height() - 0.02 - spec.rest_height()] if spec.type == "cylinder" else place
+        orient = DOWN if spec.type == "cylinder" else None
+        reach(self.gd, grip + [0.0, 0.0, 0.06], orientation=orient, close_gripper=False, grasp=False)
+        r = reach(self.gd, grip, orientation=orient, close_gripper=False, grasp=False)
+        if not r.reached and r.error > 0.01:
+            raise ActionFailed(f"could not bring the {step.object} to its place ({r.error:.3f} m off)")
+
+    def _do_release(self, step) -> None:
+        from ..skills.reach import reach, release
+
+        if self.pusher is not None and self.held() == step.object:
+            self.pusher.lift()
+            self.pusher = None
+        release(self.gd)
+        q = self.gd.output("arm_position_measured")
+        self.gd.advance(0.3)
+        # Lift the hand clear of what it let go.
+        from ..skills.reach import tcp_pose
+
+        up = tcp_pose(self.gd).translation() + [0.0, 0.0, 0.08]
+        reach(self.gd, up, close_gripper=False, grasp=False)
+
+    def _do_couple(self, step) -> None:
+        raise ActionFailed(f"joining the {step.object} and the {step.args['with']} in the physical world is not implemented yet (imagined only)")
+
+    def _do_push(self, step) -> None:
+        from ..learning.pushing import learn_trap_experience, push_to_an_end
+        from ..skills.push import GroovePusher
+
+        if "draw_to" in step.args:
+            raise ActionFailed(f"drawing the {step.object} in with the {step.args['with']} in the physical world is not implemented yet (imagined only)")
+        stick = step.args["with"]
+        if self.held() != stick:
+            raise ActionFailed(f"the hand does not hold the {stick}")
+        self.pusher = GroovePusher(self.gd, stick, step.object)
+        self.pusher.take_stick(regrip=True)
+        pm = self.im.pushing
+        traps = [self.scenario.table.groove_fraction(t) for t in self.scenario.trap_x()]
+        ep = push_to_an_end(self.pusher, pm.model, pm.reward(traps), self.im.graspable_end, self.rng)
+        self.log.explorations += ep.explorations
+        self.log.contradictions += ep.contradictions
+        if ep.lost:
+            raise ActionFailed(f"the {step.object} fell into a trap at x={ep.path[-1]:.2f}: the world contradicted the pushing model")
+        if not ep.end:
+            raise ActionFailed(f"pushing did not bring the {step.object} within reach ({ep.pushes} pushes)")
