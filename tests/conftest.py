@@ -22,3 +22,58 @@ def pytest_configure(config):
 @pytest.fixture(scope="session")
 def repo_root(pytestconfig):
     return pytestconfig.rootpath
+
+
+# -- the learnt memory (issue 5; the executive's tests use it too) ----------------------------
+
+# What the learnt memory depends on: a change to any of these invalidates the cached memory.
+_LEARNING_SOURCES = ("gnosys_drake", "models/sdf", "scenarios/push_move_reach.yaml")
+_LEARN_BUDGET, _LEARN_SEED = "small", 0
+
+
+def _learning_key(root) -> str:
+    import hashlib
+
+    import numpy
+    import pydrake
+
+    h = hashlib.sha256(f"{_LEARN_BUDGET}:{_LEARN_SEED}:{numpy.__version__}:{getattr(pydrake, '__version__', '')}".encode())
+    for name in _LEARNING_SOURCES:
+        path = root / name
+        files = sorted(p for p in path.rglob("*") if p.is_file() and p.suffix in (".py", ".sdf", ".yaml", ".xml")) if path.is_dir() else [path]
+        for f in files:
+            if "__pycache__" in f.parts or f.parts[-2:-1] == ("mind",) and f.name != "memory.py":
+                continue  # the executive (mind/, except the memory store) does not shape learning
+            h.update(str(f.relative_to(root)).encode())
+            h.update(f.read_bytes())
+    return h.hexdigest()[:16]
+
+
+@pytest.fixture(scope="session")
+def learnt_memory_folder(pytestconfig):
+    """A folder holding the memory ``learn_memory("small", seed=0)`` makes (``memory.npz``).
+
+    Learnt once (about 2.5 min on 2 cores) and cached under the pytest cache, keyed by a hash of
+    the code, models and scenario it depends on, so a stale memory is never used;
+    ``pytest --cache-clear`` or ``GNOSYS_RELEARN=1`` forces a new one."""
+    from gnosys_drake.learning.phases import learn_memory
+    from gnosys_drake.mind.memory import Memory, MemoryFileError
+
+    key = _learning_key(pytestconfig.rootpath)
+    folder = pytestconfig.cache.mkdir(f"gnosys-memory-{key}")
+    if os.environ.get("GNOSYS_RELEARN") != "1" and (folder / "memory.npz").exists():
+        try:
+            Memory.load(folder)
+            return folder
+        except MemoryFileError:
+            pass
+    learn_memory(_LEARN_BUDGET, seed=_LEARN_SEED).save(folder)
+    return folder
+
+
+@pytest.fixture(scope="session")
+def learnt_memory(learnt_memory_folder):
+    """The learnt :class:`~gnosys_drake.mind.memory.Memory` (spatial map + pushing phase)."""
+    from gnosys_drake.mind.memory import Memory
+
+    return Memory.load(learnt_memory_folder)

@@ -1,0 +1,326 @@
+"""Pushing benchmark (issue 5's acceptance, in numbers), and the evaluation helpers that the
+tests (``tests/test_pushing_*.py``) and the figures share.
+
+``run(quick)`` learns a memory (quick mode: or loads the one in ``GNOSYS_MEMORY``) (the spatial map, then the pushing phase: ``BUDGETS["paper"]``,
+or ``"small"`` in quick mode), then measures on it:
+
+* ``anticipation_median_cm``: |anticipated − real| ball place over held-out physical pushes
+  (a fresh exploration with another seed), and the same over the pushes that moved the ball;
+* ``end_reached_rate``: value-field pushing (default reward, no traps) from random starts in
+  the mental world (the pushing SMS's own anticipation plays the world) reaches a graspable
+  end; ``cheaper_end_rate``: … the end with less walking (Dist_iter of 17.21);
+* ``trap_first_push_correct_rate``: on a held-out grid of single-trap configurations (none of
+  the training ones), the first planned push goes away from the trap (mental world, whole
+  grid); ``trap_ball_lost_rate`` and ``trap_exploration_rate``: physical episodes on the grid
+  (all configs in the full run, a few in quick mode);
+* ``physical_trials_to_learn``: the physical goal-directed trials of learning (the trap
+  episodes; the reward trials run in the mental world), against the chapter's 50 trials + 8
+  experiences; the physical exploration episodes that the pushing SMS was learnt from are
+  reported apart.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+CHAPTER_TRIALS = 50
+CHAPTER_EXPERIENCES = 8
+HELD_OUT_SEED = 12345  # the held-out physical pushes' exploration seed
+BALL = "green_ball"
+STICK = "blue_stick"
+
+
+# ------------------------------------------------------------------------------------------
+# The mental world of pushing: the pushing SMS's own anticipation, and the traps it knows of
+
+
+@dataclass
+class MentalOutcome:
+    before: float
+    after: float
+    side: int
+    displacement: float
+    lost: bool
+
+
+class MentalPusher:
+    """Plays the world for :func:`~gnosys_drake.learning.pushing.push_to_an_end` in imagination:
+    a push moves the ball where the pushing SMS anticipates (so β stays 1); a ball whose path
+    crosses a trap's hole falls in. Same interface as :class:`~gnosys_drake.skills.push.GroovePusher`
+    for what the push episodes use."""
+
+    def __init__(self, model, scenario, at: float = 0.5):
+        self.model = model
+        self.scenario = scenario
+        self.x = float(scenario.table.groove_x(at))
+        self.lost = False
+
+    def place_ball(self, at: float) -> None:
+        self.x = float(self.scenario.table.groove_x(at))
+        self.lost = False
+
+    def ball_x(self) -> float:
+        return self.x
+
+    def ball_fraction(self) -> float:
+        return float(self.scenario.table.groove_fraction(self.x))
+
+    def _hole(self, trap):
+        t = self.scenario.table
+        c = t.groove_x(trap.at)
+        return c - trap.length / 2, c + trap.length / 2
+
+    def push(self, side: int, displacement: float) -> MentalOutcome:
+        before = self.ball_fraction()
+        lo, hi = self.scenario.table.groove_x_range
+        x1 = float(np.clip(self.model.anticipate(self.x, side, displacement), lo, hi))
+        a, b = min(self.x, x1), max(self.x, x1)
+        for trap in self.scenario.traps:
+            h0, h1 = self._hole(trap)
+            if a <= h1 and b >= h0:  # the ball's centre passed over the hole
+                self.lost = True
+                x1 = float(np.clip(x1, h0, h1))
+        self.x = x1
+        return MentalOutcome(before, self.ball_fraction(), side, displacement, self.lost)
+
+
+# ------------------------------------------------------------------------------------------
+# What the evaluation needs from a memory
+
+
+@dataclass
+class PushingSetup:
+    scenario: object  # the learning scenario (no traps are used from it)
+    pushing: object  # PushingMemory
+    get: object  # GetTheBall
+    stand_y: float
+
+    @property
+    def model(self):
+        return self.pushing.model
+
+
+def setup(memory, scenario=None) -> PushingSetup:
+    from gnosys_drake.learning.phases import learning_scenario
+    from gnosys_drake.learning.pushing import PushingMemory, make_get_the_ball, stand_beside_table
+    from gnosys_drake.learning.spatial_map import SpatialMap
+
+    scenario = scenario or learning_scenario()
+    spatial = SpatialMap.from_arrays(memory.get("spatial_map").arrays, scenario)
+    return PushingSetup(scenario, PushingMemory.from_memory(memory), make_get_the_ball(scenario, spatial),
+                        stand_beside_table(scenario))
+
+
+def physical_pusher(scenario, traps=()):
+    """A physical world with ``traps`` (groove fractions) and the stick in the pushing grip."""
+    from dataclasses import replace
+
+    from gnosys_drake.diagram import build_diagram
+    from gnosys_drake.skills.push import GroovePusher
+    from gnosys_drake.world.scenario import Trap
+
+    world = build_diagram(replace(scenario, traps=tuple(Trap(at=t) for t in traps)), "physical")
+    pusher = GroovePusher(world, STICK, BALL)
+    pusher.take_stick()
+    return pusher
+
+
+# -- (a) anticipation ------------------------------------------------------------------------
+
+
+def held_out_pushes(scenario, episodes: int = 12, pushes: int = 10, seed: int = HELD_OUT_SEED):
+    from gnosys_drake.learning.pushing import explore_pushing
+
+    pusher = physical_pusher(scenario)
+    return explore_pushing(pusher, np.random.default_rng(seed), episodes, pushes)
+
+
+def anticipation_stats(model, episodes, moved_threshold: float = 0.005) -> dict:
+    from gnosys_drake.learning.pushing import anticipation_errors
+
+    err = anticipation_errors(model, episodes)
+    moved = np.concatenate([np.abs(ep["after"] - ep["before"]) for ep in episodes]) > moved_threshold
+    return {
+        "pushes": int(len(err)),
+        "moved_pushes": int(moved.sum()),
+        "median_cm": float(100 * np.median(err)),
+        "moved_median_cm": float(100 * np.median(err[moved])) if moved.any() else None,
+        "p90_cm": float(100 * np.percentile(err, 90)),
+    }
+
+
+# -- (b) pushing to an end without traps ---------------------------------------------------
+
+
+CLEAR_MARGIN = 0.03  # m: within this of the table's middle, both ends cost about the same walk
+
+
+def cheaper_end(su: PushingSetup, x0: float) -> tuple[int, float]:
+    """The end with less walking for the robot standing beside the table at the ball's start
+    ``x0``, and the difference of the two walks' straight-line lengths (m). The spatial map's
+    neuron counts (Dist_iter) are too coarse to rank ends near the middle: with this memory
+    a stand at x = −0.3 counts 13 neurons to either end."""
+    d = {e: float(np.hypot(*np.subtract(su.get.stand[e][:2], (x0, su.stand_y)))) for e in (-1, 1)}
+    return (-1 if d[-1] < d[1] else 1), abs(d[-1] - d[1])
+
+
+def random_starts(su: PushingSetup, n: int, seed: int) -> np.ndarray:
+    """Ball places (x) out of the hand's reach from both ends."""
+    lo, hi = su.get.reach_limits
+    return np.random.default_rng(seed).uniform(lo + 0.005, hi - 0.005, n)
+
+
+def end_trials(su: PushingSetup, starts, pusher_factory, seed: int = 0) -> list[dict]:
+    from gnosys_drake.learning.pushing import push_to_an_end
+
+    rng = np.random.default_rng(seed)
+    out = []
+    reward = su.pushing.reward([])
+    t = su.scenario.table
+    for x0 in starts:
+        pusher = pusher_factory()
+        pusher.place_ball(float(t.groove_fraction(x0)))
+        ep = push_to_an_end(pusher, su.model, reward, su.get.graspable, rng)
+        want, margin = cheaper_end(su, x0)
+        out.append({"x0": float(x0), "end": ep.end, "lost": ep.lost, "pushes": ep.pushes,
+                    "explorations": ep.explorations, "cheaper": want, "walk_margin": margin, "path": ep.path})
+    return out
+
+
+# -- (c, d) traps ----------------------------------------------------------------------------
+
+
+def first_push(su: PushingSetup, trap: float, ball: float, with_experiences: bool = True) -> int:
+    """The sign of the first planned push (mental: the plan at the ball's place)."""
+    reward = su.pushing.reward([trap]) if with_experiences else su.pushing.default_reward
+    values = su.model.value_field(reward)
+    plan = su.model.plan(float(su.scenario.table.groove_x(ball)), values)
+    return 0 if plan is None else int(np.sign(plan.displacement))
+
+
+def trap_grid(su: PushingSetup, training, traps=np.arange(0.20, 0.801, 0.05), offsets=(-0.14, -0.1, -0.07, 0.07, 0.1, 0.14),
+              exclude: float = 0.015) -> list[tuple[float, float]]:
+    """Held-out single-trap configurations (trap, ball) in groove fractions: traps not within
+    ``exclude`` of a training trap, balls off the hole and out of reach from both ends."""
+    t = su.scenario.table
+    lo, hi = su.get.reach_limits
+    train = np.array([c[0] for c in training])
+    hole = 0.05 / t.groove_length if hasattr(t, "groove_length") else 0.05 / (t.groove_x_range[1] - t.groove_x_range[0])
+    grid = []
+    for trap in traps:
+        trap = round(float(trap), 3)
+        if np.min(np.abs(train - trap)) < exclude:
+            continue
+        for off in offsets:
+            ball = round(trap + off, 3)
+            x = t.groove_x(ball)
+            if abs(off) <= hole + 0.02 or not (lo + 0.005 < x < hi - 0.005):
+                continue
+            grid.append((trap, ball))
+    return grid
+
+
+def trap_episode(su: PushingSetup, pusher, trap: float, ball: float, seed: int = 0, with_experiences: bool = True):
+    from gnosys_drake.learning.pushing import push_to_an_end
+
+    pusher.place_ball(ball)
+    reward = su.pushing.reward([trap]) if with_experiences else su.pushing.default_reward
+    return push_to_an_end(pusher, su.model, reward, su.get.graspable, np.random.default_rng(seed))
+
+
+def mental_trap_pusher(su: PushingSetup, trap: float) -> MentalPusher:
+    from dataclasses import replace
+
+    from gnosys_drake.world.scenario import Trap
+
+    return MentalPusher(su.model, replace(su.scenario, traps=(Trap(at=trap),)))
+
+
+# ------------------------------------------------------------------------------------------
+
+
+def run(quick: bool = False) -> dict:
+    from gnosys_drake.learning.phases import learn_memory
+
+    import os
+
+    budget = "small" if quick else "paper"
+    t0 = time.perf_counter()
+    if quick and os.environ.get("GNOSYS_MEMORY"):
+        # Quick mode may score a memory already learnt with the small budget (the tests' cache).
+        from gnosys_drake.mind.memory import Memory
+
+        memory = Memory.load(os.environ["GNOSYS_MEMORY"])
+    else:
+        memory = learn_memory(budget, seed=0)
+    learn_seconds = time.perf_counter() - t0
+    su = setup(memory)
+    params = memory.get("pushing_map").params
+    from gnosys_drake.learning.pushing import BUDGETS
+
+    b = BUDGETS[budget]
+    # (a) held-out physical pushes
+    ant = anticipation_stats(su.model, held_out_pushes(su.scenario, episodes=6 if quick else 20))
+    # (b) mental: 200 starts (quick 100); physical: 10 (quick 3)
+    starts = random_starts(su, 100 if quick else 200, seed=7)
+    mental = end_trials(su, starts, lambda: MentalPusher(su.model, su.scenario.with_traps([])))
+    free_pusher = physical_pusher(su.scenario)
+    phys = end_trials(su, random_starts(su, 3 if quick else 10, seed=8), lambda: free_pusher, seed=1)
+
+    def end_rates(trials):
+        reached = np.array([r["end"] != 0 and not r["lost"] for r in trials])
+        clear = np.array([abs(r["x0"] - su.scenario.table.center[0]) > CLEAR_MARGIN for r in trials])
+        cheaper = np.array([r["end"] == r["cheaper"] for r in trials])
+        return float(reached.mean()), float(cheaper[clear].mean()) if clear.any() else None
+
+    end_rate, cheaper_rate = end_rates(mental)
+    phys_end_rate, phys_cheaper_rate = end_rates(phys)
+    # (d) held-out trap grid
+    grid = trap_grid(su, b.trap_configs)
+    correct = np.array([first_push(su, trap, ball) == int(np.sign(ball - trap)) for trap, ball in grid])
+    default_correct = np.array([first_push(su, trap, ball, False) == int(np.sign(ball - trap)) for trap, ball in grid])
+    mental_eps = [trap_episode(su, mental_trap_pusher(su, trap), trap, ball) for trap, ball in grid]
+    phys_grid = grid if not quick else grid[:: max(1, len(grid) // 4)][:4]
+    phys_eps = []
+    for k, (trap, ball) in enumerate(phys_grid):
+        phys_eps.append(trap_episode(su, physical_pusher(su.scenario, [trap]), trap, ball, seed=k))
+    lost = np.array([e.lost or e.end == 0 for e in phys_eps])
+    explored = np.array([e.explorations > 0 or e.contradictions > 0 for e in phys_eps])
+    phys_first = np.array([e.first_direction == int(np.sign(ball - trap)) for e, (trap, ball) in zip(phys_eps, phys_grid)])
+    trap_attempts = int(params.get("trap_attempts", 0))
+    physical_trials = trap_attempts
+    return {"push": {
+        "budget": budget,
+        "anticipation_median_cm": ant["median_cm"],
+        "anticipation_moved_median_cm": ant["moved_median_cm"],
+        "anticipation_p90_cm": ant["p90_cm"],
+        "anticipation_pushes": ant["pushes"],
+        "anticipation_moved_pushes": ant["moved_pushes"],
+        "end_reached_rate": end_rate,
+        "cheaper_end_rate": cheaper_rate,
+        "end_trials_mental": len(mental),
+        "end_reached_rate_physical": phys_end_rate,
+        "cheaper_end_rate_physical": phys_cheaper_rate,
+        "end_trials_physical": len(phys),
+        "trap_grid_configs": len(grid),
+        "trap_first_push_correct_rate": float(correct.mean()),
+        "trap_first_push_correct_rate_default_only": float(default_correct.mean()),
+        "trap_ball_lost_rate_mental": float(np.mean([e.lost or e.end == 0 for e in mental_eps])),
+        "trap_physical_configs": len(phys_eps),
+        "trap_ball_lost_rate": float(lost.mean()),
+        "trap_exploration_rate": float(explored.mean()),
+        "trap_first_push_correct_rate_physical": float(phys_first.mean()),
+        "physical_trials_to_learn": physical_trials,
+        "physical_exploration_episodes": b.explore_episodes,
+        "mental_reward_trials": int(params.get("reward_trials", b.reward_trials)),
+        "experiences": int(params.get("experiences", 0)),
+        "chapter_trials": CHAPTER_TRIALS,
+        "chapter_experiences": CHAPTER_EXPERIENCES,
+        "physical_trials_ratio_to_chapter": physical_trials / (CHAPTER_TRIALS + CHAPTER_EXPERIENCES),
+        "trials_ratio_to_chapter": (int(params.get("reward_trials", 0)) + physical_trials) / (CHAPTER_TRIALS + CHAPTER_EXPERIENCES),
+        "learn_seconds": float(params.get("seconds", learn_seconds)),
+        "learn_memory_seconds": learn_seconds,
+    }}
