@@ -70,6 +70,8 @@ def solve(scenario: Scenario, memory, imagine_only: bool = False, seed: int | No
         return _report("impossible", plan.reason, plan, mental, log, final)
     if imagine_only:
         return _report("success", plan.reason + " (imagined only)", plan, mental, log, final, imagined=True)
+    if meshcat is not None:
+        show_imagined(scenario, plan, im, meshcat)
     actor = Actor(scenario, memory, im, rng, log, meshcat)
     if record and actor.gd.visualizers:
         actor.gd.visualizers[0].StartRecording(False)
@@ -98,6 +100,40 @@ def solve(scenario: Scenario, memory, imagine_only: bool = False, seed: int | No
         actor.gd.visualizers[0].PublishRecording()
     final = actor.final_state()
     return _report(outcome, reason, plan, mental, log, final)
+
+
+def imagined_end_state(scenario: Scenario, plan: Plan, im: Imagination):
+    """What the robot imagines at the end of its plan: where the base stands, where each object
+    is (pushed balls where the pushing SMS anticipates, grasped objects in the hand)."""
+    base = tuple(scenario.robot.pose)
+    places = {}
+    for step in plan.steps:
+        if step.skill == "move":
+            base = tuple(step.args["to"])
+        elif step.skill == "push" and "anticipated_x" in step.args:
+            spec = scenario.object(step.object)
+            places[step.object] = (step.args["anticipated_x"], scenario.table.center[1], scenario.table.groove_floor_z + spec.radius)
+        elif step.skill == "push" and "draw_to" in step.args:
+            places[step.object] = tuple(step.args["draw_to"])
+        elif step.skill == "place":
+            places[step.object] = tuple(step.args["at"])
+    return base, places
+
+
+def show_imagined(scenario: Scenario, plan: Plan, im: Imagination, meshcat) -> None:
+    """Draw the imagined end of the plan as a see-through ghost under /drake/imagined."""
+    from ..diagram import build_diagram
+    from ..world.ports import pose_to_vector
+    from pydrake.math import RigidTransform
+
+    ghost = build_diagram(scenario, "mental", meshcat=meshcat, prefix="imagined")
+    base, places = imagined_end_state(scenario, plan, im)
+    objects = np.array(ghost.output("object_poses"), float)
+    for k, spec in enumerate(scenario.objects):
+        if spec.name in places:
+            objects[7 * k : 7 * k + 7] = pose_to_vector(RigidTransform(list(places[spec.name])))
+    ghost.world.set_state(ghost.world_context, base=base, objects=objects)
+    ghost.diagram.ForcedPublish(ghost.context)
 
 
 def _initial_xyz(scenario, name):

@@ -45,7 +45,7 @@ PUSH_GNG_MOTOR = GNGParams(
 )
 # 17.10–17.12 widths in metres: neurons ≈ 1.2 cm apart, pushes of a few centimetres; σ_s spans
 # a few neurons, so that a place with no learnt push of its own borrows its neighbours'.
-PUSH_SMS = SMSParams(sigma_s=0.015, sigma_m=0.01, sigma_beta=0.015, tau_x=1.0, exploration=0.02)
+PUSH_SMS = SMSParams(sigma_s=0.015, sigma_m=0.01, sigma_beta=0.025, tau_x=1.0, exploration=0.02)
 SELF_DRIVE = 0.02  # weight of the implicit "no move" connection, relative to a conducting one
 CONDUCTS = 0.05  # a connection conducting less than this (of a perfect 1) does not apply here
 GAP_SIGMA = 0.05  # m: how far around a place with no learnt push the model looks for one
