@@ -113,12 +113,28 @@ class Imagination:
         else:
             # Facing the point with the arm's base (ARM_MOUNT ahead of the chassis centre) at a
             # distance r from it.
+            # ... or with the point off to one side of the arm (room for the chassis near walls).
             for r in (0.25, 0.32, 0.40):
                 for a in np.linspace(0, 2 * math.pi, 16, endpoint=False):
                     d = r + ARM_MOUNT_XYZ[0]
-                    poses.append((px - d * math.cos(a), py - d * math.sin(a), a))
-        poses = [p for p in poses if self.free.is_free(np.array([p]))[0]]
+                    for o in (0.0, -0.1, 0.1):
+                        poses.append((px - d * math.cos(a) - o * math.sin(a), py - d * math.sin(a) + o * math.cos(a), a))
+        poses = [p for p in poses if self.free.is_free(np.array([p]))[0] and self._clear_of_floor_objects(p)]
         return poses
+
+    def _clear_of_floor_objects(self, pose, margin: float = 0.04) -> bool:
+        """The chassis at ``pose`` keeps ``margin`` from every object lying on the floor (the
+        spatial map knows the fixed world; movable objects are seen, not mapped)."""
+        from ..world.scenario import BASE_WIDTH, _footprint_corners, _rect_overlap
+
+        base = _footprint_corners(pose[0], pose[1], pose[2], BASE_LENGTH / 2 + margin, BASE_WIDTH / 2 + margin)
+        for spec in self.scenario.objects:
+            if spec.place != "floor":
+                continue
+            hx, hy = spec.footprint_half_extents()
+            if _rect_overlap(base, _footprint_corners(spec.pose[0], spec.pose[1], spec.pose[2], hx, hy)):
+                return False
+        return True
 
     def best_stand(self, from_pose, point, tool: Tool | None = None, orientation=None) -> Stand | None:
         """Where to stand to reach ``point``: among the stands the body can walk to, one from
