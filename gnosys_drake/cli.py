@@ -57,6 +57,21 @@ def _make_parser() -> argparse.ArgumentParser:
     bench.add_argument("--json", metavar="OUT", help="write the results as JSON")
     bench.add_argument("--quick", action="store_true", help="small budgets (for a smoke test)")
 
+    batch = sub.add_parser(
+        "batch",
+        help="solve many scenarios in parallel processes or on a Dask cluster (resumable)",
+        description="Solve many scenarios in parallel worker processes (or on a Dask cluster with --scheduler). "
+        "Each finished scenario appends one JSON line to the --json file (scenario, key, status, report or error); "
+        "run the same command again after a kill and it skips what is done.",
+    )
+    batch.add_argument("scenarios", nargs="+", metavar="SCENARIO", help="scenario YAML files")
+    batch.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core; 1 solves in this process)")
+    batch.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler (e.g. tcp://host:8786) instead of local processes; needs gnosys_drake[dask]")
+    batch.add_argument("--memory", default="out/memory", help="memory folder from `learn`, readable by every worker (default out/memory)")
+    batch.add_argument("--imagine-only", action="store_true", help="plan in imagination; take no physical action")
+    batch.add_argument("--json", metavar="OUT", default="out/batch.jsonl", help="JSON-lines results file, appended and resumed (default out/batch.jsonl)")
+    batch.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+
     demo = sub.add_parser("demo", help="the main job: learn (if needed), then solve Push-Move-Reach")
     demo.add_argument("--out", default="out/demo", help="output folder (default out/demo)")
     demo.add_argument("--memory", default="out/memory", help="memory folder, learnt there if missing (default out/memory)")
@@ -70,7 +85,7 @@ def main(argv=None) -> int:
 
     ensure_offline_parsing()
     try:
-        return {"show": _show, "learn": _learn, "solve": _solve, "bench": _bench, "demo": _demo}[args.command](args)
+        return {"show": _show, "learn": _learn, "solve": _solve, "bench": _bench, "demo": _demo, "batch": _batch}[args.command](args)
     except (ScenarioError, UsageError, MeshcatUnavailable, MemoryFileError) as exc:
         print(f"gnosys-drake: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
@@ -182,6 +197,26 @@ def _bench(args) -> int:
     if out is not None:
         _atomic_write_text(out, text + "\n")
     return 0
+
+
+def _batch(args) -> int:
+    """Many solves; exit 0 if every scenario has a report, 1 if some have an error record."""
+    from .batch import BatchError, run_batch
+
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers must be at least 1, got {args.workers}")
+    if args.workers is not None and args.scheduler:
+        raise UsageError("give --workers or --scheduler, not both")
+    out = _writable(args.json)
+    try:
+        summary = run_batch(args.scenarios, args.memory, out, imagine_only=args.imagine_only, workers=args.workers,
+                            scheduler=args.scheduler, progress=not args.no_progress)
+    except BatchError as exc:
+        raise UsageError(str(exc)) from None
+    print(summary.line())
+    for record in summary.failed:
+        print(f"  {record['scenario']}: {record['error']}")
+    return 1 if summary.failed else 0
 
 
 def _demo(args) -> int:
