@@ -249,17 +249,22 @@ class Executive:
         top = _object_point(self.scenario, target)
         spec_t, spec_o = self.scenario.object(target), self.scenario.object(name)
         place = np.array([top[0], top[1], top[2] + spec_t.rest_height() + spec_o.rest_height() + 0.004])
-        # Carrying: the object moves with the hand, so the place is reached from a stand too.
-        place_stand = self.im.best_stand(stand.pose, place, orientation=DOWN)
-        if place_stand is None or place_stand.reach_distance > REACH_TOLERANCE:
-            return Plan("impossible", f"the robot cannot put anything on top of the {target.replace('_', ' ')}: the hand does not reach above it from anywhere")
         steps = [Step("move", None, {"to": stand.pose, "walk_neurons": stand.walk_neurons}),
                  Step("grasp", name, {"at": point, "from": "above"})]
-        if np.linalg.norm(np.subtract(place_stand.pose[:2], stand.pose[:2])) > 0.02:
-            steps.append(Step("move", None, {"to": place_stand.pose, "walk_neurons": place_stand.walk_neurons}))
+        # Carrying: the object moves with the hand. Place it from where the robot stands if the
+        # hand reaches above the target from there; else walk to a stand that does.
+        if self.im.hand_reach(stand.pose, [place], orientation=DOWN)[0] <= REACH_TOLERANCE:
+            place_stand = stand
+            place_stand_walk = 0
+        else:
+            place_stand = self.im.best_stand(stand.pose, place, orientation=DOWN)
+            if place_stand is None or place_stand.reach_distance > REACH_TOLERANCE:
+                return Plan("impossible", f"the robot cannot put anything on top of the {target.replace('_', ' ')}: the hand does not reach above it from anywhere")
+            place_stand_walk = place_stand.walk_neurons
+            steps.append(Step("move", None, {"to": place_stand.pose, "walk_neurons": place_stand_walk}))
         steps += [Step("place", name, {"on": target, "at": place}), Step("release", name)]
         return Plan("feasible", f"the {name.replace('_', ' ')} can be grasped from above and put on the {target.replace('_', ' ')}",
-                    steps, (len(steps), stand.walk_neurons + place_stand.walk_neurons))
+                    steps, (len(steps), stand.walk_neurons + place_stand_walk))
 
     def _fetch(self, name: str, place_xy, start) -> Plan:
         got = self._get(name, start, close=True)

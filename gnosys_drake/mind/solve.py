@@ -36,7 +36,7 @@ class PhysicalLog:
     contradictions: int = 0
     sim_seconds: float = 0.0
     wall_seconds: float = 0.0
-    notes: list = field(default_factory=list)
+    failed_attempts: int = 0  # skills that failed in the world and sent the robot back to imagine
 
 
 class ActionFailed(RuntimeError):
@@ -86,6 +86,7 @@ def solve(scenario: Scenario, memory, imagine_only: bool = False, seed: int | No
             break
         except ActionFailed as exc:
             reason = str(exc)
+            log.failed_attempts += 1
             replanned = actor.replan()
             if replanned is None or not replanned.feasible:
                 outcome = "failed"
@@ -154,6 +155,7 @@ def _report(outcome, reason, plan: Plan, mental, log: PhysicalLog, final, imagin
             "contradictions": log.contradictions,
             "sim_seconds": round(log.sim_seconds, 3),
             "wall_seconds": round(log.wall_seconds, 3),
+            "failed_attempts": log.failed_attempts,
         },
         "final": final,
         **({"imagined_only": True} if imagined else {}),

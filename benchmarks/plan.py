@@ -1,0 +1,63 @@
+"""Imagine, then act, over every example scenario (issue 6's targets).
+
+Side by side: the imagination's time (anchor: Push-Move-Reach imagined in under 100 ms), the
+physical execution's real-time factor, what was solved and what was detected impossible.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+from pathlib import Path
+
+IMPOSSIBLE = ("two_traps", "no_long_tool", "outside_playground")
+
+
+def run(quick: bool = False) -> dict:
+    import os
+
+    from gnosys_drake.cli import scenario_path
+    from gnosys_drake.learning.phases import load_or_learn
+    from gnosys_drake.mind.solve import imagine, solve
+    from gnosys_drake.world.scenario import load_scenario
+
+    memory_dir = Path(os.environ.get("GNOSYS_MEMORY", "out/memory"))
+    memory, _ = load_or_learn(memory_dir, "small", seed=0)
+    folder = scenario_path("push_move_reach.yaml").parent
+    names = sorted(p.stem for p in folder.glob("*.yaml"))
+    if quick:
+        names = ["push_move_reach", "two_traps", "stacking"]
+    pmr = load_scenario(folder / "push_move_reach.yaml")
+    imagine(pmr, memory)  # warm: numba caches, the PMP schedule
+    mental_ms = []
+    for _ in range(3 if quick else 10):
+        t0 = time.perf_counter()
+        imagine(pmr, memory)
+        mental_ms.append(1000 * (time.perf_counter() - t0))
+    solved = detected = solvable = impossible = failed_attempts = 0
+    sim = wall = 0.0
+    per = {}
+    for name in names:
+        report = solve(load_scenario(folder / f"{name}.yaml"), memory)
+        per[name] = {"outcome": report["outcome"], "reason": report["reason"][:160]}
+        if name in IMPOSSIBLE:
+            impossible += 1
+            detected += report["outcome"] == "impossible" and report["physical"]["actions"] == 0
+        else:
+            solvable += 1
+            solved += report["outcome"] == "success"
+        failed_attempts += report["physical"].get("failed_attempts", 0)
+        sim += report["physical"]["sim_seconds"]
+        wall += report["physical"]["wall_seconds"]
+    return {
+        "plan": {
+            "scenarios": len(names),
+            "solved_rate": round(solved / max(solvable, 1), 3),
+            "impossible_detected_rate": round(detected / max(impossible, 1), 3),
+            "mental_ms_median": round(statistics.median(mental_ms), 2),
+            "mental_ms_target": 100.0,
+            "physical_failed_attempts": failed_attempts,
+            "real_time_factor": round(sim / wall, 3) if wall else None,
+            "per_scenario": per,
+        }
+    }
