@@ -241,49 +241,16 @@ def _demo(args) -> int:
     report = run_solve(scenario, memory, html=html)
     report_path = out_dir / "push_move_reach.json"
     _atomic_write_text(report_path, json.dumps(report, indent=2) + "\n")
-    figures = _demo_figures(scenario, memory, out_dir)
+    from .viz.figures import push_move_reach_figure
+
+    figure = out_dir / "push_move_reach.png"
+    push_move_reach_figure(scenario, memory, report, figure)
+    figures = [figure]
     print(f"outcome: {report['outcome']} — {report['reason']}")
     print(f"plan: " + " → ".join(f"{s['skill']} {s['object'] or ''}".strip() for s in report["plan"]))
     print(f"wrote {report_path}, {html}" + "".join(f", {f}" for f in figures))
     print(f"done in {time.perf_counter() - t0:.0f} s")
     return 0 if report["outcome"] == "success" else 1
-
-
-def _demo_figures(scenario, memory, out_dir: Path) -> list:
-    """The pushing value field along the groove for the scenario's traps, and the spatial map."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    import numpy as np
-
-    from .mind.imagination import Imagination
-
-    im = Imagination.from_memory(scenario, memory)
-    model = im.pushing.model
-    fractions = [scenario.table.groove_fraction(t) for t in scenario.trap_x()]
-    values = model.value_field(im.pushing.reward(fractions))
-    order = np.argsort(np.where(model.active, model.sensory, np.inf))[: model.map.n_nodes]
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
-    ax = axes[0]
-    ax.plot(scenario.table.groove_fraction(model.sensory[order]), values[order], ".-")
-    for t in fractions:
-        ax.axvspan(t - 0.03, t + 0.03, color="k", alpha=0.2)
-    ax.set(xlabel="ball's place along the groove (0…1)", ylabel="value (17.20)", title="pushing value field, with the trap")
-    ax = axes[1]
-    g = im.spatial.map
-    e = g.edges()
-    P = g.sensory
-    ax.plot(P[e.T, 0], P[e.T, 1], "-", color="0.7", lw=0.5)
-    ax.plot(P[g.active, 0], P[g.active, 1], ".", ms=2)
-    hx, hy = scenario.table.half_extents()
-    ax.add_patch(plt.Rectangle((scenario.table.center[0] - hx, scenario.table.center[1] - hy), 2 * hx, 2 * hy, color="tan"))
-    ax.set(aspect="equal", title=f"spatial map: {g.n_nodes} neurons (Fig. 17.7)")
-    path = out_dir / "internal_models.png"
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return [path]
 
 
 def scenario_path(name: str) -> Path:
