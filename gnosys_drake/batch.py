@@ -382,9 +382,11 @@ def _drive(pending, log, summary, memory, memory_dir, workers, scheduler, execut
     finally:
         bar.close()
         if owned:
-            executor.shutdown(wait=True, cancel_futures=True)
-            if client is not None:
+            if client is not None:  # a Dask ClientExecutor's shutdown takes no cancel_futures
+                executor.shutdown(wait=True)
                 client.close()
+            else:
+                executor.shutdown(wait=True, cancel_futures=True)
 
 
 def _internal(job: dict, message: str) -> dict:
