@@ -141,3 +141,11 @@ def test_usage_errors_exit_2(memory_folder, tmp_path, repo_root):
         result = subprocess.run([*CLI, "batch", scenario, "--memory", str(memory_folder), *extra], capture_output=True, text=True, timeout=60)
         assert result.returncode == 2, (extra, result.stderr)
         assert "Traceback" not in result.stderr and len(result.stderr.strip().splitlines()) == 1, result.stderr
+
+
+def test_missing_dask_is_one_clear_error(monkeypatch):
+    from gnosys_drake.batch import BatchError, dask_executor
+
+    monkeypatch.setitem(sys.modules, "distributed", None)  # as if the extra were not installed
+    with pytest.raises(BatchError, match=r"--scheduler needs Dask: pip install 'gnosys_drake\[dask\]'"):
+        dask_executor("tcp://127.0.0.1:8786")
