@@ -247,7 +247,7 @@ def _demo(args) -> int:
     push_move_reach_figure(scenario, memory, report, figure)
     figures = [figure]
     print(f"outcome: {report['outcome']} — {report['reason']}")
-    print(f"plan: " + " → ".join(f"{s['skill']} {s['object'] or ''}".strip() for s in report["plan"]))
+    print("plan: " + " → ".join(f"{s['skill']} {s['object'] or ''}".strip() for s in report["plan"]))
     print(f"wrote {report_path}, {html}" + "".join(f", {f}" for f in figures))
     print(f"done in {time.perf_counter() - t0:.0f} s")
     return 0 if report["outcome"] == "success" else 1

@@ -20,8 +20,7 @@ read off what the models said, decided before any physical action.
 from __future__ import annotations
 
 import itertools
-import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 
 import numpy as np
 

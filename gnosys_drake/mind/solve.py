@@ -16,7 +16,7 @@ the hand reaches it.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -303,7 +303,6 @@ class Actor:
             self.pusher.lift()
             self.pusher = None
         release(self.gd)
-        q = self.gd.output("arm_position_measured")
         self.gd.advance(0.3)
         # Lift the hand clear of what it let go.
         from ..skills.reach import tcp_pose
@@ -315,7 +314,7 @@ class Actor:
         raise ActionFailed(f"joining the {step.object} and the {step.args['with']} in the physical world is not implemented yet (imagined only)")
 
     def _do_push(self, step) -> None:
-        from ..learning.pushing import learn_trap_experience, push_to_an_end
+        from ..learning.pushing import push_to_an_end
         from ..skills.push import GroovePusher
 
         if "draw_to" in step.args:

@@ -52,6 +52,7 @@ GAP_SIGMA = 0.05  # m: how far around a place with no learnt push the model look
 REPLAYS = 8  # passes over the pushing data (growth needs more samples than pushes were made)
 POOL_SIGMA = 0.02  # m: the width of the activity that 17.14 sums the planned commands over
 STAY_CAPACITY = 2048  # self-connections kept (the most recent)
+MIN_MOVE = 0.003  # m: a push anticipated to move the ball less than this is not planned
 
 
 def motor_vector(side, displacement) -> np.ndarray:
@@ -241,21 +242,47 @@ class PushingSMS:
         return out, direct | borrow
 
     def plan(self, x: float, values, policy=None) -> PushPlan | None:
-        """The planned increment from ``x`` up the value field (17.14 with β = 1): the winner's
-        planned command m_(k_i, i) (with the activity of 17.10 on a single winner; a winner with
-        no command of its own takes the activity-weighted mean of its neighbours'). None at the
-        top of the value field, the equilibrium. ``policy``: the :meth:`planned_commands` of
-        these values, when planning many steps on one field."""
+        """The planned increment from ``x`` up the value field.
+
+        17.14 proposes the winner's planned command m_(k_i, i) (``policy``: the
+        :meth:`planned_commands` of these values, when planning many steps on one field); the
+        robot also considers the pushes it knows from around ``x`` and plain pushes of each side
+        and direction, imagines each (17.13) and takes the one whose anticipated place has the
+        highest value — so it never plans a push its own model says will not move the ball.
+        None at the top of the value field (no push is expected to climb), the equilibrium.
+        """
         commands, climbs = policy if policy is not None else self.planned_commands(values)
         here = self.winner(x)
-        if not climbs[here]:
+        v = np.asarray(values, float)
+        v_here = self._value_at(x, v)
+        candidates = [(-1 if c[0] < 0 else 1, float(c[1])) for c in commands[[here]] if climbs[here]]
+        src, _, m = self._transitions()
+        near = np.abs(self.sensory[src] - x) < POOL_SIGMA
+        candidates += [(-1 if c[0] < 0 else 1, float(c[1])) for c in m[near]]
+        candidates += [(side, step) for side in (-1, 1) for step in (-MAX_STEP, -0.6 * MAX_STEP, 0.6 * MAX_STEP, MAX_STEP)]
+        best, best_v, best_x = None, v_here + 1e-9 * max(1.0, abs(v_here)), x
+        for side, step in candidates:
+            step = float(np.clip(step, -MAX_STEP, MAX_STEP))
+            xa = self.anticipate(x, side, step)
+            if abs(xa - x) < MIN_MOVE:
+                continue
+            va = self._value_at(xa, v)
+            if va > best_v:
+                best, best_v, best_x = (side, step), va, xa
+        if best is None:
             return None
-        a = commands[here]
-        if abs(a[1]) < 1e-4:
-            return None
-        side = -1 if a[0] < 0 else 1
-        step = float(np.clip(a[1], -MAX_STEP, MAX_STEP))
-        return PushPlan(side, step, self.anticipate(x, side, step), here)
+        return PushPlan(best[0], best[1], best_x, here)
+
+    def _activity(self, x: float, sigma: float) -> np.ndarray:
+        """17.10's bottom-up input at width ``sigma``, peak 1."""
+        a = np.exp(-((self.sensory - x) ** 2) / (2 * sigma**2))
+        return np.where(self.active, a, 0.0)
+
+    def _value_at(self, x: float, values) -> float:
+        """The value field read at a place: the activity-weighted (17.10) mean over neurons."""
+        a = self._activity(x, self.params.sigma_s)
+        total = a.sum()
+        return float(a @ values / total) if total > 0 else float(values[self.winner(x)])
 
     # -- storage ----------------------------------------------------------------------------
 
