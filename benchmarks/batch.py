@@ -6,6 +6,8 @@ the contact simulation); quick mode: imagine-only solves of ``magnetic_sticks.ya
 each), where spawning the workers (import Drake, load the memory: about 2-3 s) is not small, so
 quick mode's speed-up says little.
 
+The solves' own times are reported beside the totals, so that what the speed-up loses to the
+workers' start-up and what it loses to the two solves slowing each other down can be told apart.
 Both timings are end to end through :func:`gnosys_drake.batch.run_batch`, results file included:
 serial is ``workers=1`` (in this process, nothing spawned), parallel is ``workers=2`` (two
 spawned processes, their start-up included). Anchor: the ideal 2.0; the target is at least 1.8.
@@ -57,6 +59,9 @@ def run(quick: bool = False) -> dict:
             if summary.errors:
                 raise RuntimeError(f"batch benchmark: {summary.errors} solves failed: {summary.failed[0]['error']}")
         job_seconds = sum(r["seconds"] for r in read_results(tmp / "serial.jsonl"))
+        busy: dict = {}
+        for r in read_results(tmp / "parallel.jsonl"):
+            busy[r["pid"]] = busy.get(r["pid"], 0.0) + r["seconds"]
     return {
         "batch": {
             "scenarios": n,
@@ -67,6 +72,11 @@ def run(quick: bool = False) -> dict:
             "target_speedup": 1.8,
             "solve": f"{'imagine-only' if imagine_only else 'physical'} {name} (renamed copies)",
             "mean_solve_seconds": round(job_seconds / n, 2),
+            # In parallel: each solve's own time (slower than serial when the two workers contend
+            # for memory bandwidth or another program takes a core), and the rest of the wall time
+            # (spawning the workers, importing Drake, loading the memory, the results file).
+            "mean_solve_seconds_parallel": round(sum(busy.values()) / n, 2),
+            "parallel_overhead_seconds": round(seconds["parallel"] - max(busy.values()), 2),
             "same_results": results["serial"] == results["parallel"],
             "cores": os.cpu_count(),
             **({"learn_memory_seconds": round(learn_seconds, 1)} if learnt else {}),
