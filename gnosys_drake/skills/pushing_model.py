@@ -51,7 +51,6 @@ CONDUCTS = 0.05  # a connection conducting less than this (of a perfect 1) does 
 GAP_SIGMA = 0.05  # m: how far around a place with no learnt push the model looks for one
 REPLAYS = 8  # passes over the pushing data (growth needs more samples than pushes were made)
 POOL_SIGMA = 0.02  # m: the width of the activity that 17.14 sums the planned commands over
-STAY_CAPACITY = 2048  # self-connections kept (the most recent)
 MIN_MOVE = 0.003  # m: a push anticipated to move the ball less than this is not planned
 
 
@@ -73,15 +72,11 @@ class PushPlan:
 class PushingSMS:
     """The learnt pushing model: map, anticipation, value field and planning."""
 
-    def __init__(self, growing_map: GrowingMap, params: SMSParams = PUSH_SMS, stays=None):
+    def __init__(self, growing_map: GrowingMap, params: SMSParams = PUSH_SMS):
         self.map = growing_map
         self.params = params
         self.dynamics = SMSDynamics(growing_map, params)
         self._graph = None
-        # Self-connections: commands under which the ball stayed in its neuron's region (the
-        # map's connections join different neurons only). (capacity, 3): neuron, command (2);
-        # rows with neuron −1 are empty.
-        self.stays = np.full((STAY_CAPACITY, 3), -1.0) if stays is None else np.asarray(stays, float)
 
     # -- learning ---------------------------------------------------------------------------
 
@@ -106,18 +101,7 @@ class PushingSMS:
                     # pushes is not part of either); the pad after it is "no move".
                     g.fit(np.array([[x0], [x1]]), np.vstack([mk, np.zeros(2)]))
                     g.break_sequence()
-        model = cls(g)
-        rows = []
-        for ep in episodes:
-            m = motor_vector(ep["side"], ep["displacement"])
-            for x0, x1, mk in zip(ep["before"], ep["after"], m):
-                i = model.winner(x0)
-                if model.winner(x1) == i:
-                    rows.append([i, *mk])
-        rows = rows[-STAY_CAPACITY:]
-        if rows:
-            model.stays[: len(rows)] = rows
-        return model
+        return cls(g)
 
     def refresh(self) -> None:
         self.dynamics.refresh()
@@ -144,16 +128,11 @@ class PushingSMS:
         place (17.10) and to how well its motor weight matches the command (17.11); the
         anticipated move is the conduction-weighted mean of the connections' moves s_j − s_i (a
         population vector over the anticipated activity), against an implicit "no move"
-        connection of weight SELF_DRIVE and the learnt self-connections (commands under which the
-        ball stayed where it was). Where the robot never pushed that way nearby (nothing
+        connection of weight SELF_DRIVE. Where the robot never pushed that way nearby (nothing
         conducts within σ_s), the activity is looked at over GAP_SIGMA before concluding that
         the ball stays.
         """
         src, dst, m = self._transitions()
-        stay = self.stays[self.stays[:, 0] >= 0]
-        src = np.concatenate([src, stay[:, 0].astype(int)])
-        dst = np.concatenate([dst, stay[:, 0].astype(int)])
-        m = np.vstack([m, stay[:, 1:]])
         if len(src) == 0:
             return float(x)
         M = motor_vector(side, displacement)
@@ -287,10 +266,8 @@ class PushingSMS:
     # -- storage ----------------------------------------------------------------------------
 
     def to_arrays(self) -> dict:
-        return {**self.map.to_arrays(), "stays": self.stays.copy()}
+        return self.map.to_arrays()
 
     @classmethod
     def from_arrays(cls, arrays) -> "PushingSMS":
-        keys = [k for k in arrays.keys() if k != "stays"]
-        stays = arrays["stays"] if "stays" in arrays.keys() else None
-        return cls(GrowingMap.from_arrays({k: arrays[k] for k in keys}), stays=stays)
+        return cls(GrowingMap.from_arrays(arrays))
