@@ -305,6 +305,9 @@ class PushEpisode:
     path: list = field(default_factory=list)  # the ball's x, push by push
 
 
+BETA_WINDOW = 3  # pushes over which anticipated and real moves are also compared together
+
+
 def push_to_an_end(pusher, model: PushingSMS, reward, graspable, rng: np.random.Generator,
                    max_pushes: int = 80, beta_recovery: float = 0.25, explore_steps: int = 12,
                    explore_first: bool = False) -> PushEpisode:
@@ -321,6 +324,7 @@ def push_to_an_end(pusher, model: PushingSMS, reward, graspable, rng: np.random.
     x = pusher.ball_x()
     ep = PushEpisode(pusher.ball_fraction(), 0, False, 0, 0, 0, 0, [x])
     beta = 1.0
+    window = []
     explore_left = explore_steps if explore_first else 0
     explore_dir = float(rng.choice([-1.0, 1.0]))
     explore_side = int(rng.choice([-1, 1]))
@@ -351,6 +355,11 @@ def push_to_an_end(pusher, model: PushingSMS, reward, graspable, rng: np.random.
         x = pusher.ball_x()
         ep.path.append(x)
         b = model.beta(anticipated, x)
+        # β also over the last few pushes together: small anticipated moves that never happen
+        # (the ball stuck where the model expects it to creep along) add up to a contradiction.
+        window.append((anticipated - ep.path[-2], x - ep.path[-2]))
+        expected, real = (sum(w[k] for w in window[-BETA_WINDOW:]) for k in (0, 1))
+        b = min(b, model.beta(expected, real)) if len(window) >= BETA_WINDOW and explore_left == 0 else b
         beta = (1 - beta_recovery) * beta + beta_recovery * b if b > 0.5 else b
         if outcome.lost:
             ep.lost = True
@@ -359,6 +368,7 @@ def push_to_an_end(pusher, model: PushingSMS, reward, graspable, rng: np.random.
         if b < 0.3:
             ep.contradictions += 1
             explore_left = explore_steps
+            window.clear()
     return ep
 
 

@@ -51,7 +51,7 @@ CONDUCTS = 0.05  # a connection conducting less than this (of a perfect 1) does 
 GAP_SIGMA = 0.05  # m: how far around a place with no learnt push the model looks for one
 REPLAYS = 8  # passes over the pushing data (growth needs more samples than pushes were made)
 POOL_SIGMA = 0.02  # m: the width of the activity that 17.14 sums the planned commands over
-MIN_MOVE = 0.003  # m: a push anticipated to move the ball less than this is not planned
+MIN_MOVE = 0.008  # m: a push anticipated to move the ball less than this is not planned
 
 
 def motor_vector(side, displacement) -> np.ndarray:

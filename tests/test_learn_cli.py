@@ -1,0 +1,34 @@
+"""`gnosys-drake learn` killed midway leaves the previous memory intact and loadable."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+from gnosys_drake.mind.memory import Memory
+
+
+def test_learn_killed_midway_leaves_the_previous_memory(tmp_path, learnt_memory):
+    learnt_memory.save(tmp_path)
+    before = Memory.load(tmp_path).header()["sha256"]
+    proc = subprocess.Popen([sys.executable, "-m", "gnosys_drake.cli", "learn", "--out", str(tmp_path), "--seed", "3"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    # Well into the pushing exploration (the spatial map phase takes about a second).
+    deadline = time.time() + 60
+    seen = b""
+    while time.time() < deadline and b"pushing exploration" not in seen:
+        seen += proc.stderr.read1(4096) if hasattr(proc.stderr, "read1") else proc.stderr.read(64)
+    time.sleep(2.0)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert Memory.load(tmp_path).header()["sha256"] == before
+
+
+def test_learn_usage_errors_exit_2(tmp_path):
+    for args in (["learn", "--budget", "huge"], ["learn", "--seed", "-1"], ["learn", "--out", str(tmp_path / "f.txt")]):
+        if args[-1].endswith("f.txt"):
+            (tmp_path / "f.txt").write_text("not a folder")
+        result = subprocess.run([sys.executable, "-m", "gnosys_drake.cli", *args], capture_output=True, text=True, timeout=120)
+        assert result.returncode == 2, (args, result.stderr)
+        assert "Traceback" not in result.stderr
