@@ -90,7 +90,7 @@ def test_push_move_reach_physically(repo_root, learnt_memory):
     assert final["held"] == "green_ball"
     assert final["objects"]["green_ball"][2] > s.table.height + 0.03, "lifted above the table"
     assert report["physical"]["actions"] == len(report["plan"])
-    assert report["physical"]["contradictions"] == 0, "the robot has experienced this trap"
+    assert report["physical"]["failed_attempts"] == 0, "the robot has experienced this trap: no failed attempt"
 
 
 def test_stacking_physically(repo_root, learnt_memory):
