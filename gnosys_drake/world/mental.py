@@ -21,7 +21,7 @@ from pydrake.systems.primitives import ConstantVectorSource
 from pydrake.systems.rendering import MultibodyPositionToGeometryPose
 
 from .hand import _quat, object_between_fingers
-from .plant import FINGER_CLOSED, FINGER_OPEN, PlaygroundPlant, add_playground, initial_object_pose
+from .plant import FINGER_CLOSED, FINGER_OPEN, HOME_POSTURE, PlaygroundPlant, add_playground, initial_object_pose
 from .ports import BASE_MAX_SPEED, BASE_MAX_TURN_RATE, pose_to_vector
 from .scenario import BASE_LENGTH, BASE_WIDTH, Scenario, _footprint_corners, _rect_overlap, table_corners
 
@@ -43,8 +43,6 @@ class MentalWorldSystem(LeafSystem):
         self._plant_context = pp.plant.CreateDefaultContext()
         n = len(self.scenario.objects)
         objects0 = np.concatenate([pose_to_vector(initial_object_pose(self.scenario, s)) for s in self.scenario.objects]) if n else np.zeros(0)
-        from .plant import HOME_POSTURE
-
         self.base_index = self.DeclareDiscreteState(np.array(self.scenario.robot.pose, float))
         self.arm_index = self.DeclareDiscreteState(np.array(HOME_POSTURE, float))
         self.gripper_index = self.DeclareDiscreteState(np.zeros(1))

@@ -105,7 +105,6 @@ class PhysicalWorld:
         # Grasp command: read by the supervisor between steps (it changes constraints).
         grasp = builder.AddNamedSystem("grasp_command", PassThrough(1))
         builder.ExportInput(grasp.get_input_port(), "grasp")
-        self._grasp_system = grasp
 
         # Perception.
         pick_base = builder.AddNamedSystem("base_pose_sensor", MatrixGain(np.hstack([np.eye(3), np.zeros((3, 3))])))
