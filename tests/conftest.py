@@ -44,6 +44,8 @@ def _learning_key(root) -> str:
         for f in files:
             if "__pycache__" in f.parts or f.parts[-2:-1] == ("mind",) and f.name != "memory.py":
                 continue  # the executive (mind/, except the memory store) does not shape learning
+            if f.parts[-2:-1] == ("viz",) or f.name == "batch.py":
+                continue  # nor do the figures or the batch runner
             h.update(str(f.relative_to(root)).encode())
             h.update(f.read_bytes())
     return h.hexdigest()[:16]
