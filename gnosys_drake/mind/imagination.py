@@ -56,8 +56,16 @@ class Imagination:
 
     @classmethod
     def from_memory(cls, scenario: Scenario, memory) -> "Imagination":
-        spatial = SpatialMap.from_arrays(memory.get("spatial_map").arrays, scenario)
-        return cls(scenario, spatial, PushingMemory.from_memory(memory))
+        from .memory import MemoryFileError
+
+        try:
+            spatial = SpatialMap.from_arrays(memory.get("spatial_map").arrays, scenario)
+            pushing = PushingMemory.from_memory(memory)
+        except (KeyError, ValueError, IndexError) as exc:
+            # A memory of another layout (an older gnosys_drake, or a phase never run).
+            message = exc.args[0] if exc.args else exc.__class__.__name__
+            raise MemoryFileError(f"the memory cannot be used by this gnosys_drake ({message}); run `gnosys-drake learn` again") from None
+        return cls(scenario, spatial, pushing)
 
     def __post_init__(self):
         self.chain = katana_chain()
