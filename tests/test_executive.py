@@ -101,3 +101,20 @@ def test_stacking_physically(repo_root, learnt_memory):
     assert np.hypot(*(y[:2] - p[:2])) < 0.02 and abs(y[2] - p[2] - 0.09) < 0.01, "resting on the purple one"
     b = solve(s, learnt_memory)
     assert _strip_timing(a) == _strip_timing(b), "same seed, same physical run"
+
+
+def test_a_memory_of_another_layout_is_one_clear_error(tmp_path, repo_root, learnt_memory):
+    import subprocess
+    import sys
+
+    from gnosys_drake.mind.memory import Memory
+
+    old = Memory()
+    for name, section in learnt_memory.sections.items():
+        arrays = {k: v for k, v in section.arrays.items() if not (name == "trap_experiences" and k == "losses")}
+        old.put(name, arrays, section.params, section.seed)
+    old.save(tmp_path)
+    result = subprocess.run([sys.executable, "-m", "gnosys_drake.cli", "solve", str(repo_root / "scenarios" / "two_traps.yaml"),
+                             "--memory", str(tmp_path), "--imagine-only"], capture_output=True, text=True, timeout=300)
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert "run `gnosys-drake learn` again" in result.stderr.strip().splitlines()[-1]
