@@ -19,35 +19,6 @@ from pathlib import Path
 import numpy as np
 
 
-def _oracle(free, h=0.02):
-    import scipy.sparse as sp
-
-    lim = free.inner_half
-    xs = np.arange(-lim + h / 2, lim, h)
-    n = len(xs)
-    X, Y = np.meshgrid(xs, xs, indexing="ij")
-    cells = np.c_[X.ravel(), Y.ravel()]
-    ok_cell = free.is_free(np.c_[cells, np.zeros(len(cells))])
-    idx = np.arange(n * n).reshape(n, n)
-    rows, cols, w = [], [], []
-    for dx, dy in ((1, 0), (0, 1), (1, 1), (1, -1), (2, 1), (1, 2), (2, -1), (1, -2)):
-        ia, ja = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
-        ib, jb = ia + dx, ja + dy
-        m = (ib < n) & (jb >= 0) & (jb < n)
-        a, b = idx[ia[m], ja[m]], idx[ib[m], jb[m]]
-        mid = 0.5 * (cells[a] + cells[b])
-        keep = ok_cell[a] & ok_cell[b] & free.is_free(np.c_[mid, np.zeros(len(mid))])
-        rows.append(a[keep]), cols.append(b[keep])
-        w.append(np.full(keep.sum(), h * np.hypot(dx, dy)))
-    A = sp.csr_matrix((np.concatenate(w), (np.concatenate(rows), np.concatenate(cols))), shape=(n * n, n * n))
-
-    def cell(p):
-        i, j = np.clip(((np.asarray(p) + lim) / h).astype(int), 0, n - 1)
-        return idx[i, j]
-
-    return A, cell
-
-
 def _scenario():
     from gnosys_drake.world.scenario import load_scenario
 
@@ -94,7 +65,9 @@ def run(quick: bool = False) -> dict:
     sc = _scenario()
     free = BaseFreeSpace(sc)
     starts, goals = _goals(free)
-    A, cell = _oracle(free)
+    from gnosys_drake.world.free_space import grid_graph
+
+    A, cell = grid_graph(free)
     shortest = dijkstra(A, directed=False, indices=[cell(g) for g in goals])
     oracle = np.array([shortest[k, cell(s)] for k, s in enumerate(starts)])
     seeds = (0,) if quick else (0, 1, 2)

@@ -19,7 +19,9 @@ def test_learn_killed_midway_leaves_the_previous_memory(tmp_path, learnt_memory)
     seen = b""
     while time.time() < deadline and b"pushing exploration" not in seen:
         seen += proc.stderr.read1(4096) if hasattr(proc.stderr, "read1") else proc.stderr.read(64)
+    assert b"pushing exploration" in seen, "learn never got to its second phase"
     time.sleep(2.0)
+    assert proc.poll() is None, "learn must still be running when it is killed"
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
     assert Memory.load(tmp_path).header()["sha256"] == before

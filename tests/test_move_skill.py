@@ -12,7 +12,7 @@ import pytest
 from scipy.sparse.csgraph import dijkstra
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from test_sms_spatial_map import _oracle  # noqa: E402  (the independent grid oracle)
+from gnosys_drake.world.free_space import grid_graph  # noqa: E402  (the independent grid oracle)
 
 from gnosys_drake.diagram import build_diagram
 from gnosys_drake.learning.spatial_map import CHAPTER_STEPS, SpatialMap
@@ -28,7 +28,7 @@ def setting():
     sc = load_scenario(SCENARIO)
     sm, _ = SpatialMap.learn(sc, CHAPTER_STEPS, rng=np.random.default_rng(0))
     free = BaseFreeSpace(sc)
-    A, cell = _oracle(free)
+    A, cell = grid_graph(free)
     rng = np.random.default_rng(2026)
     pts = rng.uniform(-free.inner_half, free.inner_half, (4000, 2))
     pts = pts[free.is_free(np.c_[pts, np.zeros(len(pts))])]

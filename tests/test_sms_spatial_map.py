@@ -4,12 +4,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 
 from gnosys_drake.learning.spatial_map import (CHAPTER_NEURONS, CHAPTER_STEPS, SpatialMap,
                                                rollout)
-from gnosys_drake.world.free_space import BaseFreeSpace
+from gnosys_drake.world.free_space import BaseFreeSpace, grid_graph
 from gnosys_drake.world.scenario import load_scenario
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "playground.yaml"
@@ -51,39 +50,6 @@ def test_map_size_and_no_neuron_or_connection_on_the_table(learnt):
     assert not on_table.any()
 
 
-def _oracle(free, h=0.02):
-    """Shortest paths on a 2 cm grid of the base's free space (θ = 0), 16-neighbourhood.
-
-    An edge joins two free cells whose midpoint is free too; the 16-neighbourhood's paths
-    overestimate a straight line by at most 2.7 %, so the oracle is slightly generous.
-    """
-    lim = free.inner_half
-    xs = np.arange(-lim + h / 2, lim, h)
-    n = len(xs)
-    X, Y = np.meshgrid(xs, xs, indexing="ij")
-    cells = np.c_[X.ravel(), Y.ravel()]
-    ok_cell = free.is_free(np.c_[cells, np.zeros(len(cells))])
-    idx = np.arange(n * n).reshape(n, n)
-    rows, cols, w = [], [], []
-    for dx, dy in ((1, 0), (0, 1), (1, 1), (1, -1), (2, 1), (1, 2), (2, -1), (1, -2)):
-        ia, ja = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
-        ib, jb = ia + dx, ja + dy
-        m = (ib < n) & (jb >= 0) & (jb < n)
-        a, b = idx[ia[m], ja[m]], idx[ib[m], jb[m]]
-        mid = 0.5 * (cells[a] + cells[b])
-        keep = ok_cell[a] & ok_cell[b] & free.is_free(np.c_[mid, np.zeros(len(mid))])
-        rows.append(a[keep]), cols.append(b[keep])
-        w.append(np.full(keep.sum(), h * np.hypot(dx, dy)))
-    A = sp.csr_matrix((np.concatenate(w), (np.concatenate(rows), np.concatenate(cols))),
-                      shape=(n * n, n * n))
-
-    def cell(p):
-        i, j = np.clip(((np.asarray(p) + lim) / h).astype(int), 0, n - 1)
-        return idx[i, j]
-
-    return A, cell
-
-
 def test_navigation_to_200_random_goals(learnt):
     sc, sm, _ = learnt
     free = sm.free
@@ -91,7 +57,7 @@ def test_navigation_to_200_random_goals(learnt):
     pts = rng.uniform(-free.inner_half, free.inner_half, (4000, 2))
     pts = pts[free.is_free(np.c_[pts, np.zeros(len(pts))])]
     starts, goals = pts[:200], pts[200:400]
-    A, cell = _oracle(free)
+    A, cell = grid_graph(free)
     shortest = dijkstra(A, directed=False, indices=[cell(g) for g in goals])
     reached, ratios = 0, []
     for k, (s, g) in enumerate(zip(starts, goals)):

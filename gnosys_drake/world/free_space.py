@@ -149,3 +149,41 @@ class BaseFreeSpace:
                 sep |= (lo > c + r) | (hi < c - r)
             free &= sep
         return free
+
+
+def grid_graph(free: "BaseFreeSpace", h: float = 0.02):
+    """A reference graph of the base's free space (θ = 0): a grid of cells ``h`` apart,
+    16-neighbourhood, for shortest paths with ``scipy.sparse.csgraph`` — the oracle the
+    spatial map's navigation is measured against (it knows only the free space, nothing the
+    robot learnt). Returns (sparse adjacency with lengths, ``cell(point) -> index``).
+
+    An edge joins two free cells whose midpoint is free too; the 16-neighbourhood's paths
+    overestimate a straight line by at most 2.7 %, so the oracle is slightly generous.
+    """
+    import scipy.sparse as sp
+
+    lim = free.inner_half
+    xs = np.arange(-lim + h / 2, lim, h)
+    n = len(xs)
+    X, Y = np.meshgrid(xs, xs, indexing="ij")
+    cells = np.c_[X.ravel(), Y.ravel()]
+    ok_cell = free.is_free(np.c_[cells, np.zeros(len(cells))])
+    idx = np.arange(n * n).reshape(n, n)
+    rows, cols, w = [], [], []
+    for dx, dy in ((1, 0), (0, 1), (1, 1), (1, -1), (2, 1), (1, 2), (2, -1), (1, -2)):
+        ia, ja = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
+        ib, jb = ia + dx, ja + dy
+        m = (ib < n) & (jb >= 0) & (jb < n)
+        a, b = idx[ia[m], ja[m]], idx[ib[m], jb[m]]
+        mid = 0.5 * (cells[a] + cells[b])
+        keep = ok_cell[a] & ok_cell[b] & free.is_free(np.c_[mid, np.zeros(len(mid))])
+        rows.append(a[keep]), cols.append(b[keep])
+        w.append(np.full(keep.sum(), h * np.hypot(dx, dy)))
+    A = sp.csr_matrix((np.concatenate(w), (np.concatenate(rows), np.concatenate(cols))),
+                      shape=(n * n, n * n))
+
+    def cell(p):
+        i, j = np.clip(((np.asarray(p) + lim) / h).astype(int), 0, n - 1)
+        return idx[i, j]
+
+    return A, cell
