@@ -57,10 +57,15 @@ def learnt_memory_folder(pytestconfig):
 
     Learnt once (about 2.5 min on 2 cores) and cached under the pytest cache, keyed by a hash of
     the code, models and scenario it depends on, so a stale memory is never used;
-    ``pytest --cache-clear`` or ``GNOSYS_RELEARN=1`` forces a new one."""
+    ``pytest --cache-clear`` or ``GNOSYS_RELEARN=1`` forces a new one. While developing,
+    ``GNOSYS_TEST_MEMORY=FOLDER`` uses the memory in FOLDER as it is (never in CI)."""
+    from pathlib import Path
+
     from gnosys_drake.learning.phases import learn_memory
     from gnosys_drake.mind.memory import Memory, MemoryFileError
 
+    if os.environ.get("GNOSYS_TEST_MEMORY") and not os.environ.get("CI"):
+        return Path(os.environ["GNOSYS_TEST_MEMORY"])
     key = _learning_key(pytestconfig.rootpath)
     folder = pytestconfig.cache.mkdir(f"gnosys-memory-{key}")
     if os.environ.get("GNOSYS_RELEARN") != "1" and (folder / "memory.npz").exists():
