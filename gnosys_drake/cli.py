@@ -157,6 +157,9 @@ def _solve(args) -> int:
     if scenario.goal is None:
         raise UsageError(f"{args.scenario}: the scenario has no goal to solve")
     memory = Memory.load(args.memory)
+    stale = memory.stale_reason()
+    if stale:
+        print(f"note: {args.memory}: {stale}; plans may differ from a fresh memory's (`gnosys-drake learn` makes one)", file=sys.stderr)
     json_out = _writable(args.json) if args.json else None
     html_out = _writable(args.html) if args.html else None
     report = run_solve(scenario, memory, imagine_only=args.imagine_only, html=html_out)

@@ -26,29 +26,15 @@ def repo_root(pytestconfig):
 
 # -- the learnt memory (issue 5; the executive's tests use it too) ----------------------------
 
-# What the learnt memory depends on: a change to any of these invalidates the cached memory.
-_LEARNING_SOURCES = ("gnosys_drake", "models/sdf", "scenarios/push_move_reach.yaml")
 _LEARN_BUDGET, _LEARN_SEED = "small", 0
 
 
-def _learning_key(root) -> str:
-    import hashlib
+def _learning_key() -> str:
+    """The cached memory's key: the budget, the seed and the learning code's fingerprint (the
+    one memory headers record, :mod:`gnosys_drake.provenance`)."""
+    from gnosys_drake.provenance import learning_fingerprint
 
-    import numpy
-    import pydrake
-
-    h = hashlib.sha256(f"{_LEARN_BUDGET}:{_LEARN_SEED}:{numpy.__version__}:{getattr(pydrake, '__version__', '')}".encode())
-    for name in _LEARNING_SOURCES:
-        path = root / name
-        files = sorted(p for p in path.rglob("*") if p.is_file() and p.suffix in (".py", ".sdf", ".yaml", ".xml")) if path.is_dir() else [path]
-        for f in files:
-            if "__pycache__" in f.parts or f.parts[-2:-1] == ("mind",) and f.name != "memory.py":
-                continue  # the executive (mind/, except the memory store) does not shape learning
-            if f.parts[-2:-1] == ("viz",) or f.name == "batch.py":
-                continue  # nor do the figures or the batch runner
-            h.update(str(f.relative_to(root)).encode())
-            h.update(f.read_bytes())
-    return h.hexdigest()[:16]
+    return f"{_LEARN_BUDGET}-{_LEARN_SEED}-{learning_fingerprint()}"
 
 
 @pytest.fixture(scope="session")
@@ -66,7 +52,7 @@ def learnt_memory_folder(pytestconfig):
 
     if os.environ.get("GNOSYS_TEST_MEMORY") and not os.environ.get("CI"):
         return Path(os.environ["GNOSYS_TEST_MEMORY"])
-    key = _learning_key(pytestconfig.rootpath)
+    key = _learning_key()
     folder = pytestconfig.cache.mkdir(f"gnosys-memory-{key}")
     if os.environ.get("GNOSYS_RELEARN") != "1" and (folder / "memory.npz").exists():
         try:

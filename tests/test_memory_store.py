@@ -103,3 +103,65 @@ def test_save_killed_midway_leaves_a_loadable_memory(tmp_path):
         proc.join()
         memory = Memory.load(tmp_path)  # whatever was last renamed in: complete and consistent
         assert memory.get("spatial_map").arrays["s"].shape == (400, 3)
+
+
+def _rewrite_header(folder, edit):
+    """Rewrite memory.npz with ``edit(header)`` applied (arrays untouched)."""
+    path = folder / FILENAME
+    with np.load(path, allow_pickle=False) as data:
+        arrays = {k: data[k] for k in data.files}
+    header = json.loads(bytes(arrays["__header__"]).decode())
+    edit(header)
+    arrays["__header__"] = np.frombuffer(json.dumps(header).encode(), dtype=np.uint8)
+    np.savez(path, **arrays)
+
+
+def test_the_header_records_the_code_that_learnt_it(tmp_path):
+    from gnosys_drake.provenance import code_provenance
+
+    m = _memory()
+    m.save(tmp_path)
+    back = Memory.load(tmp_path)
+    assert back.code == code_provenance() and back.stale_reason() is None
+    _rewrite_header(tmp_path, lambda h: h["code"].update(learning="0123456789abcdef"))
+    older = Memory.load(tmp_path)  # same layout, other learning code: it loads, and says so
+    assert "learnt by other code" in older.stale_reason() and "0123456789abcdef" in older.stale_reason()
+    _rewrite_header(tmp_path, lambda h: h.pop("code"))
+    assert "did not record its code" in Memory.load(tmp_path).stale_reason()
+    older.save(tmp_path / "again")  # saving keeps where it came from
+    assert Memory.load(tmp_path / "again").code["learning"] == "0123456789abcdef"
+
+
+def test_the_fingerprint_follows_the_learning_code_only(tmp_path):
+    from gnosys_drake.provenance import PACKAGE, learning_sources
+
+    names = {p.relative_to(PACKAGE.parent).as_posix() for p in learning_sources()}
+    assert {"gnosys_drake/learning/pushing.py", "gnosys_drake/sms/growing_map.py", "gnosys_drake/mind/memory.py",
+            "gnosys_drake/mind/mind.py", "models/sdf/katana.sdf", "scenarios/push_move_reach.yaml"} <= names
+    assert not names & {"gnosys_drake/mind/executive.py", "gnosys_drake/cli.py", "gnosys_drake/viz/figures.py"}
+
+
+def test_a_cached_memory_of_other_code_is_kept_aside_and_relearnt(tmp_path, monkeypatch):
+    """``load_or_learn`` (the demo's cache): a stale memory is copied to memory-<fingerprint>.npz
+    and a new one learnt; a current one is used as it is. Learning itself (minutes) is tested
+    elsewhere: here it is the fast spatial-map phase alone."""
+    from gnosys_drake.learning import phases
+    from gnosys_drake.learning.spatial_map import learn_spatial_map_phase
+
+    def learn_spatial_map_only(budget, seed, progress=None):
+        m = Memory()
+        arrays, params = learn_spatial_map_phase(phases.learning_scenario(), "small", rng=np.random.default_rng(seed))
+        m.put("spatial_map", arrays, params, seed)
+        return m
+
+    monkeypatch.setattr(phases, "learn_memory", learn_spatial_map_only)
+    _memory().save(tmp_path)
+    _rewrite_header(tmp_path, lambda h: h["code"].update(learning="0123456789abcdef"))
+    said = []
+    memory, learnt = phases.load_or_learn(tmp_path, say=said.append)
+    assert learnt and "spatial_map" in memory and memory.stale_reason() is None
+    assert "out of date" in said[0] and "memory-0123456789abcdef.npz" in said[0]
+    kept = Memory.load(tmp_path / "memory-0123456789abcdef.npz")
+    assert kept.get("push_reward").arrays["R"].shape == (50,), "the stale memory is kept, not lost"
+    again, learnt_again = phases.load_or_learn(tmp_path, say=said.append)
+    assert not learnt_again and len(said) == 1 and again.header()["sha256"] == memory.header()["sha256"]

@@ -10,6 +10,7 @@ about this robot's body and this table; the ball, stick and traps of later scena
 
 from __future__ import annotations
 
+import shutil
 import time
 from pathlib import Path
 
@@ -55,12 +56,22 @@ def learn_memory(budget: str = "small", seed: int = 0, scenario: Scenario | None
     return memory
 
 
-def load_or_learn(folder: str | Path, budget: str = "small", seed: int = 0, progress=None) -> tuple[Memory, bool]:
-    """The memory in ``folder`` if there is one, else learn it and save it there.
-    Returns (memory, learnt_now)."""
+def load_or_learn(folder: str | Path, budget: str = "small", seed: int = 0, progress=None, say=print) -> tuple[Memory, bool]:
+    """The memory in ``folder`` if there is one learnt by this code, else learn it and save it
+    there. Returns (memory, learnt_now).
+
+    ``folder`` is a cache: a memory in it that other learning code made (see
+    :mod:`gnosys_drake.provenance`) is copied to ``memory-<its fingerprint>.npz`` (nothing is
+    lost), ``say`` tells why, and a new one is learnt in its place."""
     folder = Path(folder)
     if (folder / "memory.npz").exists():
-        return Memory.load(folder), False
+        memory = Memory.load(folder)
+        stale = memory.stale_reason()
+        if stale is None:
+            return memory, False
+        kept = folder / f"memory-{(memory.code or {}).get('learning', 'unrecorded')}.npz"
+        shutil.copy2(folder / "memory.npz", kept)  # the stale one stays in place until the new one is saved
+        say(f"the memory in {folder} is out of date: {stale}; kept it as {kept.name} and learning a new one")
     memory = learn_memory(budget, seed, progress=progress)
     memory.save(folder)
     return memory, True

@@ -6,8 +6,8 @@ a *section*: a flat dict of fixed-shape numpy arrays (e.g. ``spatial_map``, ``pu
 ``push_reward``, ``experiences``), plus the parameters and seed it was learnt with.
 
 On disk a memory is one ``memory.npz`` whose entry ``__header__`` is the JSON header (format
-version, sections, parameters, seeds, every array's dtype and shape, and a SHA-256 of the
-arrays), and a human-readable copy of that header, ``memory.json``. The ``.npz`` is written to a
+version, the code that learnt it (:mod:`gnosys_drake.provenance`), sections, parameters,
+seeds, every array's dtype and shape, and a SHA-256 of the arrays), and a human-readable copy of that header, ``memory.json``. The ``.npz`` is written to a
 temporary file and renamed over the old one, so a save killed at any moment leaves the previous
 memory intact. Loading uses ``allow_pickle=False`` and checks the header: a wrong version, shape
 or checksum, a truncated or foreign file, each gets one clear :class:`MemoryFileError`.
@@ -43,10 +43,32 @@ class Section:
 
 
 class Memory:
-    """Named sections of learnt arrays."""
+    """Named sections of learnt arrays.
+
+    ``code`` is the provenance of the code that learnt it: the running code's for a new
+    memory, the header's for a loaded one (``None`` for a file written before headers had
+    it)."""
 
     def __init__(self):
+        from ..provenance import code_provenance
+
         self.sections: dict[str, Section] = {}
+        self.code: dict | None = code_provenance()
+
+    def stale_reason(self) -> str | None:
+        """Why this memory may not be what the running code would learn, or None if it is.
+
+        It still loads and plans (the layout is checked on load); plans may differ from a
+        memory learnt by this code."""
+        from ..provenance import code_provenance
+
+        now = code_provenance()
+        if self.code is None:
+            return f"it was learnt by an older gnosys_drake that did not record its code (this code's learning fingerprint is {now['learning']})"
+        if self.code.get("learning") != now["learning"]:
+            return (f"it was learnt by other code (gnosys_drake {self.code.get('gnosys_drake')}, learning fingerprint "
+                    f"{self.code.get('learning')}; this is {now['gnosys_drake']}, {now['learning']})")
+        return None
 
     def put(self, name: str, arrays: dict, params: dict | None = None, seed: int | None = None) -> None:
         checked = {}
@@ -73,6 +95,7 @@ class Memory:
         return {
             "format": FORMAT,
             "version": FORMAT_VERSION,
+            "code": self.code,
             "sections": {
                 name: {
                     "params": s.params,
@@ -129,6 +152,8 @@ class Memory:
         if header.get("version") != FORMAT_VERSION:
             raise MemoryFileError(f"{path}: memory format version {header.get('version')!r}, this gnosys_drake reads version {FORMAT_VERSION}; run `gnosys-drake learn` again")
         memory = cls()
+        code = header.get("code")
+        memory.code = code if isinstance(code, dict) else None
         for name, info in header.get("sections", {}).items():
             section_arrays = {}
             for key, spec in info.get("arrays", {}).items():
