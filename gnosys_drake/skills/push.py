@@ -24,6 +24,7 @@ from pydrake.math import RigidTransform, RotationMatrix
 from ..pmp.katana import HOME, katana_chain
 from ..pmp.relaxation import reach as pmp_reach
 from ..world.ports import object_positions
+from .reach import object_pose
 
 STICK_TILT = np.deg2rad(50.0)  # the held stick's slope down into the groove
 GRIP_FROM_TIP = 0.35  # the hand holds the stick this far from its tip
@@ -47,13 +48,20 @@ class PushOutcome:
 class GroovePusher:
     """Pushes with a held stick in a physical-world :class:`~gnosys_drake.diagram.GnosysDiagram`."""
 
-    def __init__(self, gd, stick: str, ball: str, stand_y: float | None = None):
+    def __init__(self, gd, stick: str, ball: str, stand_y: float | None = None, joined=()):
+        """``stick`` the held stick; ``joined`` the names of sticks coupled end to end with it
+        (skills/couple.py): the tool is then all of them, its tip the end farthest along the
+        held stick's axis, and the grip stays GRIP_FROM_TIP from that tip."""
         self.gd = gd
         self.scenario = gd.world.scenario
         self.stick = self.scenario.object(stick)
         self.ball = ball
         self.ball_index = self.scenario.object_names().index(ball)
         self.stick_index = self.scenario.object_names().index(stick)
+        # The joined sticks' poses in the held stick's frame, as perceived now (they are rigid).
+        X_WS = object_pose(gd, self.stick_index)
+        self.joined = {n: X_WS.inverse() @ object_pose(gd, self.scenario.object_names().index(n)) for n in joined}
+        self.tip_offset = self._tip_offset()
         table = self.scenario.table
         # Stand with the chassis 2.5 cm from the table's −y edge, facing +y.
         self.stand_y = stand_y if stand_y is not None else table.center[1] - table.width / 2 - 0.255 - 0.025
@@ -114,7 +122,10 @@ class GroovePusher:
             pp.set_arm_positions(ctx, self.q_high)
         X_WT = pp.tcp_frame.CalcPoseInWorld(ctx)
         X_TS = self._grip_in_tcp()
-        pp.set_object_pose(ctx, self.stick.name, X_WT @ X_TS)
+        X_WS = X_WT @ X_TS
+        pp.set_object_pose(ctx, self.stick.name, X_WS)
+        for name, X_SJ in self.joined.items():  # a joined tool is re-gripped as one piece
+            pp.set_object_pose(ctx, name, X_WS @ X_SJ)
         gd.command(arm_position=self.q_high, gripper=[1.0], grasp=[1.0], base_velocity=[0.0, 0.0, 0.0])
         gd.world.supervise(gd.world_context)
         if gd.output("held_object")[0] != self.stick_index:
@@ -132,13 +143,30 @@ class GroovePusher:
         tip = np.array([0.0, self.scenario.table.center[1], self.tip_z])
         return X_WT_low.inverse() @ self._stick_pose(tip)
 
+    def _tip_offset(self) -> float:
+        """Where the tool's tip is along the held stick's x axis, from its centre: a lone stick's
+        +x end (length/2); with joined sticks, the end of the tool farthest from the centre."""
+        ends = [self.stick.length / 2, -self.stick.length / 2]
+        for name, X_SJ in self.joined.items():
+            half = self.scenario.object(name).length / 2
+            ends += [float((X_SJ @ np.array([e, 0.0, 0.0]))[0]) for e in (half, -half)]
+        return max(ends, key=lambda x: (abs(round(x, 6)), x))
+
+    @property
+    def tool_length(self) -> float:
+        """The held tool's length: the stick, plus the sticks joined to it."""
+        return self.stick.length + sum(self.scenario.object(n).length for n in self.joined)
+
     def _stick_pose(self, tip) -> RigidTransform:
         x_axis = self.direction
         z_axis = np.cross(x_axis, [1.0, 0.0, 0.0])
         z_axis /= np.linalg.norm(z_axis)
         R = RotationMatrix(np.column_stack([x_axis, np.cross(z_axis, x_axis), z_axis]))
-        # The stick's +x end is the tip.
-        return RigidTransform(R, np.asarray(tip) - (self.stick.length / 2) * x_axis)
+        # The tool's tip is the held stick's +x side (a lone stick: its +x end); if it is the −x
+        # side, the stick is turned half round its z axis so that side points to the tip.
+        if self.tip_offset < 0:
+            R = R @ RotationMatrix.MakeZRotation(np.pi)
+        return RigidTransform(R, np.asarray(tip) - abs(self.tip_offset) * x_axis)
 
     # -- perception -------------------------------------------------------------------------
 
