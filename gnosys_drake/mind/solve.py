@@ -173,6 +173,7 @@ class Actor:
         self.gd = build_diagram(scenario, "physical", mind=Mind(), meshcat=meshcat, prefix="real")
         self.pusher = None
         self.last_plan = None
+        self.draws = []  # skills.draw.DrawResult of each draw, in order
 
     # -- perception -------------------------------------------------------------------------
 
@@ -318,7 +319,8 @@ class Actor:
         from ..skills.push import GroovePusher
 
         if "draw_to" in step.args:
-            raise ActionFailed(f"drawing the {step.object} in with the {step.args['with']} in the physical world is not implemented yet (imagined only)")
+            self._do_draw(step)
+            return
         stick = step.args["with"]
         if self.held() != stick:
             raise ActionFailed(f"the hand does not hold the {stick}")
@@ -333,3 +335,19 @@ class Actor:
             raise ActionFailed(f"the {step.object} fell into a trap at x={ep.path[-1]:.2f}: the world contradicted the pushing model")
         if not ep.end:
             raise ActionFailed(f"pushing did not bring the {step.object} within reach ({ep.pushes} pushes)")
+
+    def _do_draw(self, step) -> None:
+        """The two-stick paradigm's middle: with the held stick, draw the far stick in until the
+        hand reaches it (skills/draw.py), then lay the held stick aside for the release."""
+        from ..skills.draw import draw_in
+
+        tool = step.args["with"]
+        if self.held() != tool:
+            raise ActionFailed(f"the hand does not hold the {tool}")
+        result = draw_in(self.gd, tool, step.object, step.args["draw_to"], avoid=self.scenario.object_names())
+        self.draws.append(result)
+        # Each extra time the tip had to be put down is the world disagreeing with the plan's
+        # one smooth draw (the stick slipped away or turned): counted as a contradiction.
+        self.log.contradictions += result.placements - 1
+        if not result.drawn:
+            raise ActionFailed(f"drawing the {step.object} in with the {tool} failed: {result.reason}")

@@ -1,0 +1,342 @@
+"""Drawing a stick in with another (the two-stick paradigm), in the physical world.
+
+The hand holds a short stick; a longer one lies on the table beyond the hand's reach. Holding the
+short stick in a *drawing grip* (along the hand's approach axis, 5 cm from its end: the very tool
+the executive imagined with, ``executive._stick_tool``), the robot
+
+1. puts the stick's tip beyond the far stick (on its far side from the robot), just above the
+   table, and lowers it onto the table;
+2. draws the tip toward the robot in short PMP reaches at table height: the tip presses on the
+   far stick's far face and drags it along (a hook-less drag; contact and friction are the
+   physics engine's);
+3. watches the far stick after every step (its perceived pose): if it turned, the next press is
+   off its centre toward the end that lags, which turns it back; if the tip slipped past it (it
+   is no longer on the far side) or the stick did not move, the tip is lifted and put down
+   beyond it again;
+4. stops when the stick is at the target, or when the tip can come no closer and the PMP says
+   the hand reaches the stick's middle (with the grasp's wrist orientation) from where the robot
+   stands;
+5. lays the drawing stick down out of the way (its tip on the table beside the drawn stick's
+   end, where its fall clears the other objects), ready to be let go.
+
+The drawing grip is put by a regrip, like the pushing grip (docs/decisions.md, "Pushing grip"
+and "Drawing in"): the hand grasped the stick across from above, and a 5-joint arm cannot turn a
+stick lying across its reach into one pointing away along its approach axis without a second
+hand. Everything after the regrip is contact simulation.
+
+Generalises to any pair of sticks (and so to a chain short → medium → long, one draw per link):
+the skill knows only the held stick, the stick to draw and where to.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.math import RigidTransform
+
+from ..pmp.katana import HOME, katana_chain
+from ..pmp.relaxation import reach as pmp_reach
+from .reach import arm_base_pose, held_index, object_pose, reach, stick_tip_position, tcp_pose
+
+DRAW_GRIP_FROM_END = 0.05  # the hand holds the drawing stick this far from its back end
+STEP = 0.03  # m the tip is drawn per reach
+TIP_HEIGHT = 0.008  # the tip's centre this far above the table top while it draws
+APPROACH_BEYOND = 0.035  # the tip comes down this far beyond the far face
+LIFT = 0.05  # the tip's height above the table when it is carried over a stick
+DONE_WITHIN = 0.02  # m from the target along the drawing direction: drawn
+YAW_GAIN = 1.0  # m of press offset along the stick per radian it turned
+YAW_TOLERANCE = math.radians(8.0)  # a drawn stick turned more than this is turned back
+STALL = 0.004  # m: a tip that moved less than this in a step cannot come closer
+MAX_PLACEMENTS = 5  # times the tip is put down beyond the stick (first + retries)
+MAX_STEPS = 40
+GRASP_ACROSS = ((0.0, 0.0, 1.0), (1.0, 0.0, 0.0))  # the stick grasp's wrist field (TCP z along x)
+
+
+@dataclass
+class DrawResult:
+    """The end of a draw: did the drawn stick get within the hand's reach; its path (the centre's
+    (x, y) and yaw after each step); how far it moved; how often the tip was put down."""
+
+    drawn: bool
+    reason: str
+    start: np.ndarray  # (3,) the drawn stick's centre before
+    end: np.ndarray  # (3,) and after
+    yaw_start: float
+    yaw_end: float
+    placements: int = 0
+    steps: int = 0
+    slips: int = 0
+    path: list = field(default_factory=list)
+    sim_seconds: float = 0.0
+
+    @property
+    def moved(self) -> float:
+        return float(np.linalg.norm((self.end - self.start)[:2]))
+
+
+class Drawer:
+    """Draws ``target`` toward the robot with the held stick ``tool`` in a physical-world
+    :class:`~gnosys_drake.diagram.GnosysDiagram` (built with ``mind=Mind()``)."""
+
+    def __init__(self, gd, tool: str, target: str):
+        if gd.world.kind != "physical":
+            raise ValueError("the draw skill acts in the physical world (imagination uses the PMP's reach instead)")
+        self.gd = gd
+        self.scenario = gd.world.scenario
+        names = self.scenario.object_names()
+        self.tool, self.target = self.scenario.object(tool), self.scenario.object(target)
+        self.tool_index, self.target_index = names.index(tool), names.index(target)
+        self.top = self.scenario.table.height
+        self.chain = katana_chain()
+
+    # -- perception -------------------------------------------------------------------------
+
+    def target_pose(self) -> tuple[np.ndarray, float]:
+        X = object_pose(self.gd, self.target_index)
+        R = X.rotation().matrix()
+        return X.translation().copy(), math.atan2(R[1, 0], R[0, 0])
+
+    def arm_base(self) -> np.ndarray:
+        return arm_base_pose(self.gd.output("base_pose")).translation()
+
+    def tip(self) -> np.ndarray:
+        return stick_tip_position(self.gd)
+
+    def hand_reaches(self, point, orientation=GRASP_ACROSS) -> bool:
+        """The PMP's answer (the robot's own arm model, no physics): does the hand get to
+        ``point`` (world) with the wrist field ``orientation`` from where the base stands?"""
+        X_AW = arm_base_pose(self.gd.output("base_pose")).inverse()
+        axis, direction = (np.asarray(v, float) for v in orientation)
+        result = pmp_reach(self.chain, HOME, np.atleast_2d(X_AW @ np.asarray(point, float)),
+                           orientation=(axis, X_AW.rotation() @ direction))
+        return bool(result.reached[0])
+
+    def _frame(self, centre, yaw):
+        """The drawn stick's axis u and its normal n pointing away from the robot."""
+        u = np.array([math.cos(yaw), math.sin(yaw), 0.0])
+        n = np.array([-u[1], u[0], 0.0])
+        if np.dot(n, centre - self.arm_base()) < 0:
+            n = -n
+        return u, n
+
+    # -- the grip ---------------------------------------------------------------------------
+
+    def take_drawing_grip(self) -> None:
+        """Regrip the held stick along the hand's approach axis, DRAW_GRIP_FROM_END from its back
+        end. First the hand is raised ahead of the arm, the approach axis pointing forward and a
+        little down, so the stick in its new grip is clear of the table."""
+        gd = self.gd
+        if held_index(gd) != self.tool_index:
+            raise RuntimeError(f"the draw skill needs the {self.tool.name} in the hand")
+        X_WA = arm_base_pose(gd.output("base_pose"))
+        forward = X_WA.rotation().matrix()[:, 0]
+        up = X_WA.translation() + 0.20 * forward
+        up[2] = self.top + 0.22
+        ahead = forward - [0.0, 0.0, 0.3]
+        reach(gd, up, tool=None, orientation=((1.0, 0.0, 0.0), ahead / np.linalg.norm(ahead)), close_gripper=False, grasp=False)
+        # The regrip (docs/decisions.md, "Drawing in"): let go, put the stick in the drawing grip
+        # relative to the hand, close again; the world ties it where it now is.
+        gd.command(grasp=[0.0])
+        gd.world.supervise(gd.world_context)
+        ctx = gd.world.plant_context(gd.world_context)
+        X_WT = gd.world.pp.tcp_frame.CalcPoseInWorld(ctx)
+        X_TS = RigidTransform([self.tool.length / 2 - DRAW_GRIP_FROM_END, 0.0, 0.0])
+        gd.world.pp.set_object_pose(ctx, self.tool.name, X_WT @ X_TS)
+        gd.command(gripper=[1.0], grasp=[1.0])
+        gd.world.supervise(gd.world_context)
+        if held_index(gd) != self.tool_index:
+            raise RuntimeError(f"the hand did not close on the {self.tool.name} in the drawing grip")
+        gd.advance(0.2)
+
+    # -- drawing ----------------------------------------------------------------------------
+
+    def _press_point(self, centre, yaw, yaw0):
+        """Where on the far face the tip presses: off the centre toward the lagging end by
+        YAW_GAIN per radian turned (a push off the centre of friction turns the stick back)."""
+        u, n = self._frame(centre, yaw)
+        turned = _wrap(yaw - yaw0)
+        # A positive turn moves the +u end toward +n (away from the robot) when n = +90° of u.
+        sign = 1.0 if np.allclose(n, [-u[1], u[0], 0.0]) else -1.0
+        half = self.target.length / 2 - 0.05
+        offset = float(np.clip(sign * YAW_GAIN * turned, -half, half))
+        return centre + offset * u + (self.target.thickness / 2) * n, n
+
+    def _tip_to(self, point, z) -> object:
+        return reach(self.gd, [point[0], point[1], z], close_gripper=False, grasp=False)
+
+    def _put_down_beyond(self, yaw0) -> None:
+        """Lift the tip, carry it over to beyond the far face, lower it onto the table."""
+        centre, yaw = self.target_pose()
+        p, n = self._press_point(centre, yaw, yaw0)
+        tip = self.tip()
+        if tip[2] < self.top + LIFT - 0.01:
+            self._tip_to(tip, self.top + LIFT)
+        beyond = p + APPROACH_BEYOND * n
+        self._tip_to(beyond, self.top + LIFT)
+        self._tip_to(beyond, self.top + TIP_HEIGHT)
+
+    def draw(self, to, max_placements: int = MAX_PLACEMENTS) -> DrawResult:
+        """Draw the target stick's centre toward ``to`` (world (x, y[, z])). The drawing grip must
+        be taken (:meth:`take_drawing_grip`)."""
+        gd = self.gd
+        t0 = gd.context.get_time()
+        to = np.asarray(to, float)[:2]
+        start, yaw0 = self.target_pose()
+        result = DrawResult(False, "", start, start, yaw0, yaw0)
+        result.path.append((*start[:2], yaw0))
+        stalled = False
+        while result.placements < max_placements and result.steps < MAX_STEPS:
+            self._put_down_beyond(yaw0)
+            result.placements += 1
+            stalled = False
+            while result.steps < MAX_STEPS:
+                centre, yaw = self.target_pose()
+                if self._remaining(centre, to) <= DONE_WITHIN and abs(_wrap(yaw - yaw0)) <= YAW_TOLERANCE:
+                    break
+                p, n = self._press_point(centre, yaw, yaw0)
+                direction = np.append(to - centre[:2], 0.0)
+                norm = np.linalg.norm(direction)
+                # Toward the target; once there (only turned), straight toward the robot.
+                direction = direction / norm if norm > DONE_WITHIN else -n
+                before_tip, before_centre = self.tip(), centre
+                self._tip_to(p + STEP * direction, self.top + TIP_HEIGHT)
+                result.steps += 1
+                centre, yaw = self.target_pose()
+                result.path.append((*centre[:2], yaw))
+                tip = self.tip()
+                _, n = self._frame(centre, yaw)
+                # The tip must still be on the far side of the stick, pressing on it.
+                beyond = np.dot(tip - centre, n)
+                if beyond < self.target.thickness / 2 - 0.004 or tip[2] > self.top + 0.03:
+                    result.slips += 1
+                    break
+                if np.linalg.norm((tip - before_tip)[:2]) < STALL:
+                    stalled = True
+                    break
+                if np.linalg.norm((centre - before_centre)[:2]) < 0.2 * STEP:
+                    # The tip moved but the stick did not: it is not pressing on it. Put it down again.
+                    result.slips += 1
+                    break
+            centre, yaw = self.target_pose()
+            done = self._remaining(centre, to) <= DONE_WITHIN or (stalled and self.hand_reaches(centre))
+            if done and abs(_wrap(yaw - yaw0)) <= YAW_TOLERANCE:
+                result.drawn = True
+                break
+        result.end, result.yaw_end = self.target_pose()
+        result.sim_seconds = gd.context.get_time() - t0
+        if result.drawn:
+            result.reason = f"the {self.target.name} is within the hand's reach ({result.moved:.2f} m drawn)"
+        elif not self.hand_reaches(result.end):
+            result.reason = f"the {self.target.name} is still out of the hand's reach after {result.placements} tries ({result.moved:.2f} m drawn)"
+        else:
+            result.reason = f"the {self.target.name} turned {math.degrees(_wrap(result.yaw_end - yaw0)):.0f}° while being drawn"
+        return result
+
+    def _remaining(self, centre, to) -> float:
+        """How far the centre still is from ``to``, along the way from the robot's side."""
+        return float(np.linalg.norm(to - centre[:2]))
+
+    # -- after ------------------------------------------------------------------------------
+
+    def lay_aside(self, avoid=()) -> None:
+        """Lift the tip and put it down where, when the hand lets go, the stick falls clear of
+        the drawn stick and of the objects named in ``avoid``: on the table if the PMP finds a
+        tip spot whose fallen stick (pivoting on its tip, its back end swinging down toward the
+        arm) lies wholly on the table top, else over the floor beside the robot."""
+        tip = self.tip()
+        self._tip_to(tip, self.top + LIFT)
+        spot = self._aside_spot(avoid)
+        if spot is not None:
+            self._tip_to(spot, self.top + LIFT)
+            self._tip_to(spot, self.top + TIP_HEIGHT + 0.004)
+            return
+        # Over the floor, beside the chassis on the side with more room to the wall: a stick
+        # hanging over the table's edge would be held by its support points only and could end
+        # half inside the table (its body does not touch static surfaces, plant.filter_flat_contacts).
+        X_WA = arm_base_pose(self.gd.output("base_pose"))
+        left = X_WA.rotation().matrix()[:, 1]
+        base = self.arm_base()
+        half = self.scenario.playground.size / 2
+        room = [min(half - abs((base + s * 0.6 * left)[k]) for k in (0, 1)) for s in (1.0, -1.0)]
+        side = 1.0 if room[0] >= room[1] else -1.0
+        over = base + side * 0.45 * left - 0.05 * X_WA.rotation().matrix()[:, 0]
+        self._tip_to(over, base[2] + 0.10)
+
+    def _aside_spot(self, avoid):
+        """Among tip spots around the arm, the one whose fallen stick keeps farthest (at least
+        5 cm) from the drawn stick and the other objects, lies wholly on the table, and whose
+        tip the PMP (with the held stick as its tool) reaches; None if there is none."""
+        from .reach import held_tool
+
+        base = self.arm_base()
+        X_WA = arm_base_pose(self.gd.output("base_pose"))
+        forward = X_WA.rotation().matrix()[:, 0]
+        heading = math.atan2(forward[1], forward[0])
+        hx, hy = self.scenario.table.half_extents()
+        cx, cy = self.scenario.table.center
+        segments = [self._segment(self.target_index)]
+        names = self.scenario.object_names()
+        for name in avoid:
+            if name in names and name not in (self.tool.name, self.target.name):
+                segments.append(self._segment(names.index(name)))
+
+        def on_table(p, margin):
+            return abs(p[0] - cx) <= hx - margin and abs(p[1] - cy) <= hy - margin
+
+        spots = []
+        for angle in np.radians(np.arange(-75.0, 76.0, 5.0)):
+            for radius in (0.52, 0.56, 0.60, 0.64, 0.68):
+                a = heading + angle
+                tip = base + radius * np.array([math.cos(a), math.sin(a), 0.0])
+                tip[2] = self.top + TIP_HEIGHT + 0.004
+                back = tip + self.tool.length * (base - tip) / np.linalg.norm((base - tip)[:2]) * np.array([1.0, 1.0, 0.0])
+                # The whole fallen stick on the table (5 cm from the edge: it slides as it falls).
+                if not (on_table(tip, 0.03) and on_table(back, 0.05)):
+                    continue
+                gap = min(_segment_distance(tip[:2], back[:2], *s) for s in segments)
+                if gap >= 0.05:
+                    spots.append((gap, tip))
+        if not spots:
+            return None
+        spots.sort(key=lambda g: -g[0])
+        tips = np.array([t for _, t in spots])
+        X_AW = X_WA.inverse()
+        local = np.array([X_AW @ t for t in tips])
+        reached = pmp_reach(self.chain, HOME, local, tool=held_tool(self.gd)).reached
+        for k in np.flatnonzero(reached):
+            return tips[k]
+        return None
+
+    def _segment(self, index):
+        spec = self.scenario.objects[index]
+        X = object_pose(self.gd, index)
+        if spec.type != "stick":
+            p = X.translation()[:2]
+            return p, p
+        half = X.rotation().matrix()[:2, 0] * spec.length / 2
+        return X.translation()[:2] - half, X.translation()[:2] + half
+
+
+def draw_in(gd, tool: str, target: str, to, avoid=()) -> DrawResult:
+    """The skill: holding ``tool``, take the drawing grip, draw ``target`` toward ``to``, lay the
+    tool aside (still held; the caller lets go). See the module's docstring."""
+    drawer = Drawer(gd, tool, target)
+    drawer.take_drawing_grip()
+    result = drawer.draw(to)
+    drawer.lay_aside(avoid)
+    return result
+
+
+def _wrap(angle: float) -> float:
+    """An angle in (−π/2, π/2]: a stick is the same stick turned by π."""
+    return (angle + math.pi / 2) % math.pi - math.pi / 2
+
+
+def _segment_distance(a, b, c, d) -> float:
+    """Distance between segments ab and cd in the plane (sampled; the segments are short)."""
+    s = np.linspace(0.0, 1.0, 21)[:, None]
+    p = a + s * (b - a)
+    q = c + s * (d - c)
+    return float(np.min(np.linalg.norm(p[:, None, :] - q[None, :, :], axis=2)))

@@ -1,0 +1,91 @@
+"""The two-stick paradigm in the physical world (issue 6): the short stick in reach draws the long
+one in (skills/draw.py: contact and friction by Drake's SAP solver, nothing teleported but the
+documented drawing grip), then the long stick pushes the ball to where the hand gets it."""
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from gnosys_drake.diagram import build_diagram
+from gnosys_drake.mind.mind import Mind
+from gnosys_drake.mind.solve import solve
+from gnosys_drake.skills.draw import GRASP_ACROSS, Drawer, _segment_distance, _wrap
+from gnosys_drake.skills.reach import object_pose, reach, release, tcp_pose
+from gnosys_drake.world.scenario import _check_robot, load_scenario
+
+
+def _scenario(repo_root, name="two_sticks"):
+    return load_scenario(repo_root / "scenarios" / f"{name}.yaml")
+
+
+def _grasp_across(gd, index):
+    """Grasp a stick lying on the table across its middle from above, as the Actor does."""
+    p = object_pose(gd, index).translation()
+    reach(gd, p + [0.0, 0.0, 0.05], orientation=GRASP_ACROSS, close_gripper=False, grasp=False)
+    reach(gd, p + [0.0, 0.0, 0.002], orientation=GRASP_ACROSS)
+    assert int(gd.output("held_object")[0]) == index, "grasped"
+    reach(gd, p + [0.0, 0.0, 0.08], orientation=GRASP_ACROSS, close_gripper=False, grasp=False)
+
+
+def test_the_short_stick_draws_the_long_one_within_reach(repo_root):
+    s = _scenario(repo_root)
+    # The robot at the stand the executive plans for the short stick (beside the table's −y edge).
+    s = replace(s, robot=replace(s.robot, pose=(0.0, -0.88, math.pi / 2)))
+    _check_robot(s, s.source)
+    gd = build_diagram(s, "physical", mind=Mind())
+    names = s.object_names()
+    i_short, i_long = names.index("short_stick"), names.index("long_stick")
+    _grasp_across(gd, i_short)
+    drawer = Drawer(gd, "short_stick", "long_stick")
+    before = object_pose(gd, i_long).translation()
+    assert not drawer.hand_reaches(before), "the long stick starts beyond the hand's reach"
+
+    drawer.take_drawing_grip()
+    result = drawer.draw([0.0, -0.48, s.table.height])
+    after = object_pose(gd, i_long).translation()
+    print(f"drawn {result.moved:.3f} m in {result.steps} steps, {result.placements} placements, {result.slips} slips, "
+          f"turned {math.degrees(_wrap(result.yaw_end - result.yaw_start)):.1f}°, {result.sim_seconds:.1f} s simulated")
+    assert result.drawn, result.reason
+    assert before[1] - after[1] > 0.2, "the long stick came toward the robot (perceived poses)"
+    assert abs(math.degrees(_wrap(result.yaw_end - result.yaw_start))) < 8.0, "and did not turn"
+    assert abs(after[2] - before[2]) < 0.005, "it stayed lying on the table"
+    assert drawer.hand_reaches(after), "the PMP now says the hand reaches it"
+
+    # Lay the short stick aside, let go: it must fall clear of the drawn stick, on the table.
+    drawer.lay_aside(avoid=names)
+    release(gd)
+    gd.advance(0.6)
+    X_short, X_long = object_pose(gd, i_short), object_pose(gd, i_long)
+    assert X_short.translation()[2] > s.table.height, "the short stick lies on the table"
+    assert np.linalg.norm((X_long.translation() - after)[:2]) < 0.01, "letting go did not disturb the long stick"
+    seg = lambda X, L: (X.translation()[:2] - X.rotation().matrix()[:2, 0] * L / 2, X.translation()[:2] + X.rotation().matrix()[:2, 0] * L / 2)
+    gap = _segment_distance(*seg(X_short, 0.30), *seg(X_long, 0.70))
+    assert gap > 0.03, f"the short stick fell {gap:.3f} m from the long one"
+
+    # The hand now grasps the long stick across its middle, from above, where it lies.
+    reach(gd, tcp_pose(gd).translation() + [0.0, 0.0, 0.08], close_gripper=False, grasp=False)
+    _grasp_across(gd, i_long)
+
+
+@pytest.fixture(scope="module")
+def two_sticks_report(repo_root, learnt_memory):
+    return solve(_scenario(repo_root), learnt_memory)
+
+
+def test_two_sticks_solved_physically(repo_root, two_sticks_report):
+    """Imagine, then act: move, grasp the short stick, draw the long one in, swap sticks, push the
+    ball to an end, walk there, grasp it: the ball ends in the closed gripper, above the table."""
+    s = _scenario(repo_root)
+    report = two_sticks_report
+    assert report["outcome"] == "success", report["reason"]
+    skills = [(st["skill"], st["object"]) for st in report["plan"]]
+    assert skills[:5] == [("move", None), ("grasp", "short_stick"), ("push", "long_stick"), ("release", "short_stick"), ("grasp", "long_stick")]
+    assert "draw_to" in report["plan"][2]
+    final = report["final"]
+    assert final["held"] == "green_ball"
+    assert final["objects"]["green_ball"][2] > s.table.height + 0.03, "lifted above the table"
+    assert report["physical"]["actions"] >= len(report["plan"])
+    long_start = np.array(s.object("long_stick").pose[:2])
+    assert np.linalg.norm(np.array(final["objects"]["long_stick"][:2]) - long_start) > 0.2, "the long stick was used"
