@@ -2,10 +2,15 @@
 
 1. the spatial map: random exploration of the playground (section 17.4.2);
 2. pushing: the pushing SMS from real pushes, the reward structure from trials, experiences of
-   traps (sections 17.4.3–17.4.5).
+   traps (sections 17.4.3–17.4.5);
+3. play: which objects join end to end (the coupling affordance of Betty's hook), found by
+   handling sticks in the physical world (:mod:`gnosys_drake.learning.play`).
 
 Each phase learns on the chapter's playground with the Push–Move–Reach table (the memory is
 about this robot's body and this table; the ball, stick and traps of later scenarios vary).
+Play needs sticks of both kinds, which the learning scenario lacks: it uses a play room made
+from the learning scenario with its objects replaced by three short sticks
+(:func:`gnosys_drake.learning.play.play_room`).
 """
 
 from __future__ import annotations
@@ -32,6 +37,7 @@ def learning_scenario() -> Scenario:
 def learn_memory(budget: str = "small", seed: int = 0, scenario: Scenario | None = None, progress=None) -> Memory:
     """Run every phase; ``progress(phase, done, total)`` reports as they go."""
     from .pushing import BUDGETS as PUSH_BUDGETS
+    from .play import play as learn_play
     from .pushing import learn_pushing
     from .spatial_map import SpatialMap, learn_spatial_map_phase
 
@@ -52,6 +58,9 @@ def learn_memory(budget: str = "small", seed: int = 0, scenario: Scenario | None
     stats = {k: v for k, v in pushing.stats.items() if k != "lessons"}
     for name, section in pushing.sections().items():
         memory.put(name, section, {"budget": budget, **stats}, seed)
+    played = learn_play(scenario, rng, progress=None if progress is None else (lambda d, t: progress("play", d, t)))
+    arrays, params = played.section()
+    memory.put("affordances", arrays, params, seed)
     memory.put("run", {"seconds": np.array([time.perf_counter() - t0])}, {"budget": budget, "scenario": scenario.name}, seed)
     return memory
 
