@@ -137,6 +137,20 @@ class Executive:
         tools = self._tool_options(start, exclude=ball)
         if not tools:
             longest = max([s.length for s in self.scenario.objects if s.type == "stick"], default=0.0)
+            unknown = self._joins_not_known(exclude=ball)
+            if unknown:
+                a, b = unknown[0]
+                found = ", ".join(self.affordances.get("joins", ()))
+                if "joins" not in self.affordances:
+                    why = "the robot has not found that they join (no coupling affordance from play in its memory)"
+                else:
+                    why = "nothing it found in play says they join (" + (
+                        f"it found that objects join when both are {found})" if found else "in play no property predicted joining)")
+                return Plan("impossible", (
+                    f"the {ball.replace('_', ' ')} is {shortfall:.2f} m beyond the hand's reach and no stick alone is long enough "
+                    f"to push it (pushing needs {PUSH_TOOL_MIN_LENGTH:.2f} m; the longest is {longest:.2f} m); the "
+                    f"{a.name.replace('_', ' ')} and the {b.name.replace('_', ' ')} end to end would be long "
+                    f"enough ({a.length + b.length:.2f} m), but {why}"))
             return Plan("impossible", (
                 f"the {ball.replace('_', ' ')} is {shortfall:.2f} m beyond the hand's reach and no stick, alone or joined, "
                 f"is long enough to push it (pushing needs {PUSH_TOOL_MIN_LENGTH:.2f} m; the longest stick the robot can get is "
@@ -201,18 +215,18 @@ class Executive:
                 options.append({"name": s.name, "length": s.length, "stand": stand.pose, "walk": stand.walk_neurons,
                                 "steps": [Step("move", None, {"to": stand.pose, "walk_neurons": stand.walk_neurons}),
                                           Step("grasp", s.name, {"at": point})]})
-        joins = set(self.affordances.get("joins", ()))
         for a, b in itertools.combinations(sticks, 2):
-            if not (a.magnetic and b.magnetic and "magnetic" in joins):
+            if not self._join_known(a, b):
                 continue
             if a.length + b.length < PUSH_TOOL_MIN_LENGTH or a.length >= PUSH_TOOL_MIN_LENGTH or b.length >= PUSH_TOOL_MIN_LENGTH:
                 continue
             if all(n in reach and reach[n][0].reach_distance <= REACH_TOLERANCE for n in (a.name, b.name)):
                 sa, pa = reach[a.name]
                 sb, pb = reach[b.name]
+                grip_pose, grip_walk = self._couple_stand(start, sa, a, pa, pb)
                 joined = f"{a.name}+{b.name}"
-                options.append({"name": joined, "length": a.length + b.length, "stand": sb.pose, "walk": sa.walk_neurons + sb.walk_neurons,
-                                "steps": [Step("move", None, {"to": sa.pose, "walk_neurons": sa.walk_neurons}),
+                options.append({"name": joined, "length": a.length + b.length, "stand": sb.pose, "walk": grip_walk + sb.walk_neurons,
+                                "steps": [Step("move", None, {"to": grip_pose, "walk_neurons": grip_walk}),
                                           Step("grasp", a.name, {"at": pa}),
                                           Step("couple", a.name, {"with": b.name, "at": pb, "length": a.length + b.length})]})
         for short, long_ in itertools.permutations(sticks, 2):
@@ -238,6 +252,40 @@ class Executive:
                                       Step("release", short.name),
                                       Step("grasp", long_.name, {"at": drawn})]})
         return options
+
+    def _join_known(self, a, b) -> bool:
+        """Whether play taught the robot that ``a`` and ``b`` join end to end: both have a
+        property that it found predicts joining (the memory's ``affordances``, learning/play.py)."""
+        from ..learning.play import object_properties
+
+        return bool(set(self.affordances.get("joins", ())) & object_properties(a) & object_properties(b))
+
+    def _couple_stand(self, start, stand, a, point_a, point_b) -> tuple[tuple, int]:
+        """Where to stand to grip stick ``a`` for coupling it to the stick at ``point_b``: the
+        stand ``stand`` shifted GRIP_SIDE along a's line toward b. The 5-joint arm grips a stick
+        level and across the fingers with the grip 0.10 m to the side of the arm, not straight in
+        front (docs/decisions.md, Reach (b)); straight in front, the held end ended 17 mm from
+        b's and the magnets did not catch. Falls back to ``stand`` when the body cannot stand or
+        walk there or the hand does not reach ``a`` from there. Returns (pose, walk neurons)."""
+        from ..learning.play import GRIP_SIDE
+
+        axis = np.array([np.cos(a.pose[2]), np.sin(a.pose[2])])
+        d = 1.0 if axis @ (np.asarray(point_b[:2]) - np.asarray(point_a[:2])) >= 0 else -1.0
+        x, y, heading = stand.pose
+        pose = (x + d * GRIP_SIDE * axis[0], y + d * GRIP_SIDE * axis[1], heading)
+        if not self.im.free.is_free(np.array([pose]))[0] or self.im.hand_reach(pose, [point_a])[0] > REACH_TOLERANCE:
+            return stand.pose, stand.walk_neurons
+        walk = self.im.walk(start, pose)
+        if not walk.reachable:
+            return stand.pose, stand.walk_neurons
+        return pose, len(walk.neurons)
+
+    def _joins_not_known(self, exclude: str) -> list:
+        """Pairs of short sticks that end to end would be long enough to push, but that the robot
+        does not know to join (for the reason of an impossible plan)."""
+        sticks = [s for s in self.scenario.objects if s.type == "stick" and s.name != exclude]
+        return [(a, b) for a, b in itertools.combinations(sticks, 2)
+                if max(a.length, b.length) < PUSH_TOOL_MIN_LENGTH <= a.length + b.length and not self._join_known(a, b)]
 
     # -- stack and fetch ----------------------------------------------------------------------
 

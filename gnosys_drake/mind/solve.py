@@ -173,6 +173,9 @@ class Actor:
         self.gd = build_diagram(scenario, "physical", mind=Mind(), meshcat=meshcat, prefix="real")
         self.pusher = None
         self.last_plan = None
+        # Tools made by coupling (skills/couple.py): name "a+b" -> (the stick the hand holds,
+        # the sticks joined to it).
+        self.joined_tools: dict[str, tuple[str, tuple[str, ...]]] = {}
         self.draws = []  # skills.draw.DrawResult of each draw, in order
 
     # -- perception -------------------------------------------------------------------------
@@ -300,7 +303,7 @@ class Actor:
     def _do_release(self, step) -> None:
         from ..skills.reach import reach, release
 
-        if self.pusher is not None and self.held() == step.object:
+        if self.pusher is not None and self.held() == self.joined_tools.get(step.object, (step.object,))[0]:
             self.pusher.lift()
             self.pusher = None
         release(self.gd)
@@ -312,7 +315,30 @@ class Actor:
         reach(self.gd, up, close_gripper=False, grasp=False)
 
     def _do_couple(self, step) -> None:
-        raise ActionFailed(f"joining the {step.object} and the {step.args['with']} in the physical world is not implemented yet (imagined only)")
+        """Join the held stick to another lying on the table, end to end (skills/couple.py), and
+        check by their poses that the other comes along: the hand then holds one long tool."""
+        from ..skills.couple import couple
+        from ..skills.reach import object_pose, tcp_pose
+
+        held, other = step.object, step.args["with"]
+        if self.held() != held:
+            raise ActionFailed(f"the hand does not hold the {held}")
+        # The grasp's lift may have tilted the stick in the air: first bring the hand back above
+        # where it gripped the stick, fingers across the line the stick lay on (its posture at the
+        # grip), so the stick hangs level for the carry.
+        names = self.scenario.object_names()
+        spec = self.scenario.object(held)
+        grip = next((s.args["at"] for s in (self.last_plan.steps if self.last_plan else ()) if s.skill == "grasp" and s.object == held),
+                    _initial_xyz(self.scenario, held))
+        axis = np.array([np.cos(spec.pose[2]), np.sin(spec.pose[2]), 0.0])
+        along = (object_pose(self.gd, names.index(held)).inverse() @ tcp_pose(self.gd).translation())[0]
+        hand_at = np.asarray(grip, float) + along * axis + [0.0, 0.0, 0.05]
+        out = couple(self.gd, other, level=(hand_at, axis))
+        if not out.joined:
+            raise ActionFailed(
+                f"the {held} did not join the {other}: with their ends {1000 * out.miss:.0f} mm apart, the {other} "
+                f"rose {100 * out.other_rise:.1f} cm as the hand lifted {100 * out.hand_rise:.1f} cm")
+        self.joined_tools[f"{held}+{other}"] = (held, (other,))
 
     def _do_push(self, step) -> None:
         from ..learning.pushing import push_to_an_end
@@ -322,9 +348,10 @@ class Actor:
             self._do_draw(step)
             return
         stick = step.args["with"]
+        stick, joined = self.joined_tools.get(stick, (stick, ()))  # a coupled tool: the held part
         if self.held() != stick:
             raise ActionFailed(f"the hand does not hold the {stick}")
-        self.pusher = GroovePusher(self.gd, stick, step.object)
+        self.pusher = GroovePusher(self.gd, stick, step.object, joined=joined)
         self.pusher.take_stick(regrip=True)
         pm = self.im.pushing
         traps = [self.scenario.table.groove_fraction(t) for t in self.scenario.trap_x()]
