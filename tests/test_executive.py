@@ -10,7 +10,7 @@ import pytest
 from gnosys_drake.mind.solve import solve
 from gnosys_drake.world.scenario import Trap, load_scenario
 
-SOLVABLE = ["push_move_reach", "trap_case_1", "trap_case_2", "trap_case_3", "stacking", "playground", "two_sticks"]
+SOLVABLE = ["push_move_reach", "trap_case_1", "trap_case_2", "trap_case_3", "stacking", "playground", "two_sticks", "magnetic_sticks"]
 IMPOSSIBLE = {
     "two_traps": "traps at 0.35, 0.70 of the groove block both ends",
     "no_long_tool": "no stick, alone or joined, is long enough",
