@@ -64,6 +64,9 @@ def play_room(scenario: Scenario) -> Scenario:
 
 @dataclass
 class PlayTrial:
+    """One trial: the stick gripped and the one its end was brought to; what the robot saw
+    (skills/couple.py, CoupleOutcome). ``miss`` is NaN when the grip missed (nothing learnt)."""
+
     held: str
     other: str
     grip_offset: float  # m along the held stick from its centre
@@ -75,6 +78,8 @@ class PlayTrial:
 
 @dataclass
 class PlayResult:
+    """A play phase: its trials, the evidence table and the properties found to predict joining."""
+
     trials: list
     joins: list  # the properties found to predict joining
     properties: list  # every candidate property, in the order of ``evidence``
