@@ -33,6 +33,17 @@ LIFT = 0.07  # how high the tip is raised out of the groove between pushes
 PUSH_SPEED = 0.2  # m/s, the base's speed while pushing
 TRAVEL_SPEED = 0.35  # m/s, the base's speed while repositioning
 SETTLE = 0.2  # s to let the arm settle after a posture change
+# A pushed ball rolls on after the stick stops (its damping time constant is about 0.25 s: it
+# still moves 6 cm/s 0.15 s after the slide and ends up ~2 cm further). Perception reads the
+# push's result once the ball is at rest, so that a push's outcome does not depend on how long
+# the next push's repositioning happens to take, and the next push starts from a ball at rest.
+REST_SPEED = 0.005  # m/s: the ball is at rest below this
+REST_CHECK = 0.02  # s between two looks at the ball
+REST_MIN, REST_MAX = 0.06, 1.2  # s: the shortest and the longest wait after a slide
+# The base coasts ~7 mm after a drive stops (its velocity servo lags), so the stick put in (or
+# brought back along the groove) beside the ball sometimes bumps it: the push's "before" is read
+# once the ball is at rest again, or a bump would count as the push's own move.
+PLACED_MIN = 0.04  # s: the shortest wait after the stick is placed
 
 
 @dataclass
@@ -223,15 +234,37 @@ class GroovePusher:
         else:
             # Along the groove on the ball's own side: approach it no faster than a push.
             self._drive_to(start_x, PUSH_SPEED)
+        self._wait_for_ball(PLACED_MIN)
         before = self.ball_fraction()
         start_x = gd.output("base_pose")[0]
         end_x = float(np.clip(start_x + displacement, lo + 0.005, hi - 0.005))
         self._drive_to(end_x, PUSH_SPEED)
-        gd.advance(0.15)
+        self._wait_for_ball()
         lost = self.ball_lost()
         if lost:
             self.lift()
         return PushOutcome(before, self.ball_fraction(), side, displacement, lost, gd.context.get_time() - t0)
+
+    def _wait_for_ball(self, min_wait: float = REST_MIN) -> None:
+        """Advance until the ball is at rest (moves less than REST_SPEED, in any direction: a
+        ball falling into a trap is still moving), between ``min_wait`` and REST_MAX seconds."""
+        gd = self.gd
+        gd.advance(min_wait)
+        p = self.ball_position()
+        waited = min_wait
+        while waited < REST_MAX:
+            gd.advance(REST_CHECK)
+            waited += REST_CHECK
+            q = self.ball_position()
+            if np.linalg.norm(q - p) < REST_SPEED * REST_CHECK:
+                break
+            p = q
+
+    def reset(self) -> None:
+        """The world back to its initial state (a fresh context), the stick not yet taken: an
+        exploration episode that starts here depends on nothing that happened before it."""
+        self.gd.reset()
+        self.down_side = 0
 
     def place_ball(self, at: float) -> None:
         """The experimenter puts the ball back in the groove at fraction ``at`` (between trials)."""
