@@ -19,6 +19,7 @@ pushing from trials, and experience fields from traps.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -34,37 +35,98 @@ REPRESENTATIONAL_DENSITY = 1.5  # 17.21
 # 1. Exploration: real pushes
 
 
+EXPLORE_WORKERS = 2  # processes the exploration episodes run in (each with its own world)
+
+
 def explore_pushing(pusher, rng: np.random.Generator, episodes: int = 30, pushes: int = 8,
-                    persist: int = 4, progress=None) -> list[dict]:
+                    persist: int = 4, progress=None, workers: int = 1) -> list[dict]:
     """Random incremental pushes in the physical world; returns one record per episode:
     ``before`` and ``after`` (the ball's x around each push), ``side``, ``displacement``.
 
     Pushes come in bouts of ``persist``: one side of the ball and one direction, random amounts
     (lifting the stick out and over the ball between every push would only be slower, and a
     bout toward the ball carries it through several neurons). A lost ball ends its episode.
+
+    Every episode has its own generator, spawned from one ``numpy.random.SeedSequence`` drawn
+    from ``rng``, and starts from the world's initial state (a fresh context: the experimenter
+    puts the ball down, the robot takes its pushing stance beside it), so an episode is a
+    function of its seed alone and the pushes do not depend on ``workers``: with more than one,
+    the episodes run in that many spawned processes, each building its own physical world of
+    ``pusher``'s scenario, stick and ball (more data for the same wall time; issue 7).
     """
-    data = []
+    seeds = np.random.SeedSequence(int(rng.integers(2**63))).spawn(episodes)
+    if workers <= 1 or episodes <= 1:
+        data = []
+        for e, seed in enumerate(seeds):
+            data.append(_explore_episode(pusher, seed, pushes, persist))
+            if progress is not None:
+                progress(e + 1, episodes)
+    else:
+        data = _explore_in_workers(pusher, seeds, pushes, persist, workers, progress)
+    return [d for d in data if d is not None]
+
+
+def _explore_episode(pusher, seed, pushes: int, persist: int) -> dict | None:
+    """One exploration episode from the world's initial state (see :func:`explore_pushing`)."""
+    rng = np.random.default_rng(seed)
     table = pusher.scenario.table
-    for e in range(episodes):
-        pusher.place_ball(rng.uniform(0.05, 0.95))
-        rec = {"before": [], "after": [], "side": [], "displacement": []}
-        side, direction = 1, 1.0
-        for k in range(pushes):
-            if k % persist == 0:  # a bout: one side, one direction, random amounts
-                side = int(rng.choice([-1, 1]))
-                direction = float(rng.choice([-1.0, 1.0]))
-            step = direction * float(rng.uniform(0.0, MAX_STEP))
-            outcome = pusher.push(side, step)
-            if outcome.lost:
-                break
-            rec["before"].append(table.groove_x(outcome.before))
-            rec["after"].append(table.groove_x(outcome.after))
-            rec["side"].append(side)
-            rec["displacement"].append(step)
-        if rec["side"]:
-            data.append({k: np.array(v) for k, v in rec.items()})
-        if progress is not None:
-            progress(e + 1, episodes)
+    pusher.reset()
+    pusher.place_ball(rng.uniform(0.05, 0.95))
+    pusher.take_stick()
+    rec = {"before": [], "after": [], "side": [], "displacement": []}
+    side, direction = 1, 1.0
+    for k in range(pushes):
+        if k % persist == 0:  # a bout: one side, one direction, random amounts
+            side = int(rng.choice([-1, 1]))
+            direction = float(rng.choice([-1.0, 1.0]))
+        step = direction * float(rng.uniform(0.0, MAX_STEP))
+        outcome = pusher.push(side, step)
+        if outcome.lost:
+            break
+        rec["before"].append(table.groove_x(outcome.before))
+        rec["after"].append(table.groove_x(outcome.after))
+        rec["side"].append(side)
+        rec["displacement"].append(step)
+    return {k: np.array(v) for k, v in rec.items()} if rec["side"] else None
+
+
+_WORKER_PUSHER = None
+
+
+def _worker_init(scenario, stick: str, ball: str) -> None:
+    """A worker process's own physical world and pusher (Drake's systems do not cross processes)."""
+    global _WORKER_PUSHER
+    from ..diagram import build_diagram
+    from ..models import ensure_offline_parsing
+    from ..skills.push import GroovePusher
+
+    ensure_offline_parsing()
+    _WORKER_PUSHER = GroovePusher(build_diagram(scenario, "physical"), stick, ball)
+
+
+def _worker_episodes(seeds, pushes: int, persist: int) -> list:
+    return [_explore_episode(_WORKER_PUSHER, s, pushes, persist) for s in seeds]
+
+
+def _explore_in_workers(pusher, seeds, pushes: int, persist: int, workers: int, progress) -> list:
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    # Small chunks (two episodes) so that the workers finish together; each chunk's results go
+    # back to their episodes' places, so the order is the seeds' whatever finishes first.
+    chunks = [list(range(k, min(k + 2, len(seeds)))) for k in range(0, len(seeds), 2)]
+    data = [None] * len(seeds)
+    done = 0
+    ctx = multiprocessing.get_context("spawn")  # Drake does not survive a fork
+    args = (pusher.scenario, pusher.stick.name, pusher.ball)
+    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_worker_init, initargs=args) as pool:
+        futures = {pool.submit(_worker_episodes, [seeds[i] for i in c], pushes, persist): c for c in chunks}
+        for f in as_completed(futures):
+            for i, ep in zip(futures[f], f.result()):
+                data[i] = ep
+            done += len(futures[f])
+            if progress is not None:
+                progress(done, len(seeds))
     return data
 
 
@@ -514,8 +576,12 @@ class PushingMemory:
 
 
 def learn_pushing(scenario, spatial_map, rng: np.random.Generator, budget: PushingBudget = BUDGETS["small"],
-                  ball: str = "green_ball", stick: str = "blue_stick", progress=None) -> PushingMemory:
+                  ball: str = "green_ball", stick: str = "blue_stick", progress=None,
+                  workers: int | None = None) -> PushingMemory:
     """The whole pushing phase (section 17.4) on ``scenario``'s table, with its ball and stick.
+
+    ``workers``: processes for the exploration episodes (default EXPLORE_WORKERS, at most the
+    machine's cores); the memory does not depend on it.
 
     ``progress(stage, done, total)`` is called as it goes. Returns the learnt memory.
     """
@@ -534,7 +600,9 @@ def learn_pushing(scenario, spatial_map, rng: np.random.Generator, budget: Pushi
     gd = build_diagram(free, "physical")
     pusher = GroovePusher(gd, stick, ball)
     pusher.take_stick()
-    episodes = explore_pushing(pusher, rng, budget.explore_episodes, budget.explore_pushes, progress=report("pushing exploration"))
+    workers = min(EXPLORE_WORKERS, os.cpu_count() or 1) if workers is None else workers
+    episodes = explore_pushing(pusher, rng, budget.explore_episodes, budget.explore_pushes,
+                               progress=report("pushing exploration"), workers=workers)
     model = PushingSMS.learn(episodes, rng)
     get = make_get_the_ball(scenario, spatial_map)
     stand_y = stand_beside_table(scenario)
