@@ -10,11 +10,14 @@ the ball, so no connection conducts for it, and the model anticipates that the b
 
 * anticipation (17.13): the drive Σ_j M_kj W_kj x_j of every neuron under a command, decoded
   as the drive-weighted mean of the neurons' sensory weights (a population vector; the
-  chapter's s_k quantizes to the neuron spacing), with a weak self-connection so that a
-  command no connection conducts for anticipates "no move";
+  chapter's s_k quantizes to the neuron spacing), each connection's move scaled by how much of
+  its push the command contains (17.11's inner product: the map is locally linear in the
+  push), with a weak self-connection so that a command no connection conducts for anticipates
+  "no move";
 * the bifurcation parameter β (17.12) from anticipated and sensed ball positions;
-* the value field (17.16–17.20) over the map graph, from a reward per neuron, and the planned
-  command (17.14): the motor weight of the connection toward the best neighbour.
+* the value field (17.16–17.20) over the map graph, from a reward per neuron, with the places
+  where a loss is expected absorbing, and the planned command (17.14): the motor weight of the
+  connection toward the best neighbour.
 """
 
 from __future__ import annotations
@@ -51,6 +54,11 @@ CONDUCTS = 0.05  # a connection conducting less than this (of a perfect 1) does 
 GAP_SIGMA = 0.05  # m: how far around a place with no learnt push the model looks for one
 REPLAYS = 8  # passes over the pushing data (growth needs more samples than pushes were made)
 POOL_SIGMA = 0.02  # m: the width of the activity that 17.14 sums the planned commands over
+# A push that moved the ball less than this left it where it was (its winner may still change
+# when the ball sits between two neurons): it makes no connection, or a command that did not
+# move the ball would be learnt as one that did.
+STAY = 0.003  # m
+RATIO_MAX = 1.5  # the most of a connection's move that a longer push of its kind anticipates
 MIN_MOVE = 0.008  # m: a push anticipated to move the ball less than this is not planned
 
 
@@ -97,6 +105,8 @@ class PushingSMS:
             for ep in episodes:
                 m = motor_vector(ep["side"], ep["displacement"])
                 for x0, x1, mk in zip(ep["before"], ep["after"], m):
+                    if abs(x1 - x0) < STAY:
+                        continue
                     # Each push is its own transition (the stick's repositioning between two
                     # pushes is not part of either); the pad after it is "no move".
                     g.fit(np.array([[x0], [x1]]), np.vstack([mk, np.zeros(2)]))
@@ -125,12 +135,18 @@ class PushingSMS:
         """Where the model expects the ball after pushing it from ``x`` with this command (17.13).
 
         Every learnt connection i→j conducts in proportion to the activity of i at the sensed
-        place (17.10) and to how well its motor weight matches the command (17.11); the
-        anticipated move is the conduction-weighted mean of the connections' moves s_j − s_i (a
-        population vector over the anticipated activity), against an implicit "no move"
-        connection of weight SELF_DRIVE. Where the robot never pushed that way nearby (nothing
-        conducts within σ_s), the activity is looked at over GAP_SIGMA before concluding that
-        the ball stays.
+        place (17.10) and to how well its motor weight matches the command (17.11, a Gaussian of
+        σ_m); the anticipated move is the conduction-weighted mean of the connections' moves
+        s_j − s_i (a population vector over the anticipated activity), against an implicit "no
+        move" connection of weight SELF_DRIVE. Each connection contributes its move scaled by the
+        part of its own push that the command contains (17.11's inner product on the
+        displacement, ⟨d_ij, d⟩ / d_ij², clipped to [0, RATIO_MAX]): the map is locally linear in
+        the push, a shorter push of the same kind moves the ball less and a push the other way
+        does not move it along this connection at all. Without it every command near a learnt
+        one anticipated that one's whole move (only pushes that carried the ball over to another
+        neuron leave a connection, so short pushes were over-anticipated by ~1 cm). Where the
+        robot never pushed that way nearby (nothing conducts within σ_s), the activity is
+        looked at over GAP_SIGMA before concluding that the ball stays.
         """
         src, dst, m = self._transitions()
         if len(src) == 0:
@@ -138,7 +154,10 @@ class PushingSMS:
         M = motor_vector(side, displacement)
         sm = self.params.sigma_m
         match = np.exp(-np.sum((m - M) ** 2, axis=1) / (2 * sm * sm))
-        move = self.sensory[dst] - self.sensory[src]
+        d_k = m[:, 1]
+        known = np.abs(d_k) > 1e-3  # a connection whose push had a length to compare with
+        ratio = np.where(known, float(displacement) / np.where(known, d_k, 1.0), 1.0)
+        move = (self.sensory[dst] - self.sensory[src]) * np.clip(ratio, 0.0, RATIO_MAX)
         for sigma in (self.params.sigma_s, GAP_SIGMA):
             w = match * np.exp(-((self.sensory[src] - x) ** 2) / (2 * sigma**2))
             if w.max(initial=0.0) >= CONDUCTS:
