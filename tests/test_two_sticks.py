@@ -29,10 +29,13 @@ def _grasp_across(gd, index):
     reach(gd, p + [0.0, 0.0, 0.08], orientation=GRASP_ACROSS, close_gripper=False, grasp=False)
 
 
-def test_the_short_stick_draws_the_long_one_within_reach(repo_root):
+@pytest.mark.parametrize("long_pose", [None, (0.10, -0.115, 0.15)], ids=["as_in_the_scenario", "turned_and_off_centre"])
+def test_the_short_stick_draws_the_long_one_within_reach(repo_root, long_pose):
     s = _scenario(repo_root)
     # The robot at the stand the executive plans for the short stick (beside the table's −y edge).
     s = replace(s, robot=replace(s.robot, pose=(0.0, -0.88, math.pi / 2)))
+    if long_pose is not None:  # turned 8.6° and 10 cm off the arm's line: pressed off its middle
+        s = replace(s, objects=tuple(replace(o, pose=long_pose) if o.name == "long_stick" else o for o in s.objects))
     _check_robot(s, s.source)
     gd = build_diagram(s, "physical", mind=Mind())
     names = s.object_names()

@@ -38,7 +38,15 @@ from pydrake.math import RigidTransform
 
 from ..pmp.katana import HOME, katana_chain
 from ..pmp.relaxation import reach as pmp_reach
-from .reach import arm_base_pose, held_index, object_pose, reach, stick_tip_position, tcp_pose
+from .reach import (
+    GRASP_WITHIN,
+    arm_base_pose,
+    held_index,
+    held_tool,
+    object_pose,
+    reach,
+    stick_tip_position,
+)
 
 DRAW_GRIP_FROM_END = 0.05  # the hand holds the drawing stick this far from its back end
 STEP = 0.03  # m the tip is drawn per reach
@@ -106,12 +114,14 @@ class Drawer:
 
     def hand_reaches(self, point, orientation=GRASP_ACROSS) -> bool:
         """The PMP's answer (the robot's own arm model, no physics): does the hand get to
-        ``point`` (world) with the wrist field ``orientation`` from where the base stands?"""
+        ``point`` (world) with the wrist field ``orientation`` from where the base stands, close
+        enough for the fingers to close (the reach skill's GRASP_WITHIN: the wrist field can
+        leave the 5-joint arm a millimetre or two short of its 1 mm "reached")?"""
         X_AW = arm_base_pose(self.gd.output("base_pose")).inverse()
         axis, direction = (np.asarray(v, float) for v in orientation)
         result = pmp_reach(self.chain, HOME, np.atleast_2d(X_AW @ np.asarray(point, float)),
                            orientation=(axis, X_AW.rotation() @ direction))
-        return bool(result.reached[0])
+        return bool(result.reached[0] or result.distance[0] <= GRASP_WITHIN)
 
     def _frame(self, centre, yaw):
         """The drawn stick's axis u and its normal n pointing away from the robot."""
@@ -220,14 +230,20 @@ class Drawer:
                     result.slips += 1
                     break
             centre, yaw = self.target_pose()
-            done = self._remaining(centre, to) <= DONE_WITHIN or (stalled and self.hand_reaches(centre))
+            reaches = stalled and self.hand_reaches(centre)
+            done = self._remaining(centre, to) <= DONE_WITHIN or reaches
             if done and abs(_wrap(yaw - yaw0)) <= YAW_TOLERANCE:
                 result.drawn = True
                 break
+            if stalled and not reaches:
+                break  # the tip can come no closer and the hand does not reach: putting it down again cannot help
         result.end, result.yaw_end = self.target_pose()
         result.sim_seconds = gd.context.get_time() - t0
         if result.drawn:
             result.reason = f"the {self.target.name} is within the hand's reach ({result.moved:.2f} m drawn)"
+        elif stalled and not self.hand_reaches(result.end):
+            result.reason = (f"the {self.target.name} is still out of the hand's reach ({result.moved:.2f} m drawn) and the "
+                             f"{self.tool.name}'s tip can come no closer")
         elif not self.hand_reaches(result.end):
             result.reason = f"the {self.target.name} is still out of the hand's reach after {result.placements} tries ({result.moved:.2f} m drawn)"
         else:
@@ -235,7 +251,7 @@ class Drawer:
         return result
 
     def _remaining(self, centre, to) -> float:
-        """How far the centre still is from ``to``, along the way from the robot's side."""
+        """How far (m, in the table's plane) the drawn stick's centre still is from ``to``."""
         return float(np.linalg.norm(to - centre[:2]))
 
     # -- after ------------------------------------------------------------------------------
@@ -268,8 +284,6 @@ class Drawer:
         """Among tip spots around the arm, the one whose fallen stick keeps farthest (at least
         5 cm) from the drawn stick and the other objects, lies wholly on the table, and whose
         tip the PMP (with the held stick as its tool) reaches; None if there is none."""
-        from .reach import held_tool
-
         base = self.arm_base()
         X_WA = arm_base_pose(self.gd.output("base_pose"))
         forward = X_WA.rotation().matrix()[:, 0]
