@@ -6,7 +6,13 @@ value field's solve time against Dijkstra, and the spatial map at the chapter's 
   2-D samples with the same parameters (λ = 100, ε_b = 0.2, ε_n = 0.006, a_max = 50, α = 0.5,
   d = 0.995, 100 neurons). The reference is installed for the benchmark only
   (``pip install minigng``); when it is missing its fields are ``null`` and
-  ``reference`` says so.
+  ``reference`` says so. Fair by construction: both are warm (our kernel loaded or compiled,
+  the reference run once on other samples first), both learn the SAME first
+  ``reference_samples`` samples from zero (the same growth from 2 to 100 neurons; a map's
+  cost per sample grows with its size), timed as wall clock, ours and the reference in turn,
+  median of ``REPEATS`` runs; ``speedup`` is the ratio of those two medians.
+  ``samples_per_s`` is ours on all ``samples`` (mostly at the full 100 neurons, the slower
+  case for us), also a median.
 - Quality: mean quantization error on held-out samples over the hexagonal-lattice optimum
   0.3772·√(A/N), and the topographic error, after growth and an annealed fine-tuning pass.
 - Value field: :meth:`ValueGraph.solve` (17.20, exact) against
@@ -24,33 +30,57 @@ import numpy as np
 
 HEX = 0.3772  # mean distance to the centre of a unit-area regular hexagon (tests derive it)
 PARAMS = dict(lam=100, eps_b=0.2, eps_n=0.006, max_age=50, alpha=0.5, decay=0.995)
+REPEATS = 3
 
 
 def _ours(X, nodes):
+    """A map learnt from zero on X, and its samples/s (wall clock)."""
     from gnosys_drake.sms.growing_map import GNGParams, GrowingMap
 
-    g = GrowingMap(2, 0, 128, GNGParams(max_nodes=nodes, **PARAMS))
-    g.fit(X[:1000])  # warm-up: loads or compiles the kernel
     g = GrowingMap(2, 0, 128, GNGParams(max_nodes=nodes, **PARAMS))
     t = time.perf_counter()
     g.fit(X)
     return g, len(X) / (time.perf_counter() - t)
 
 
-def _reference(X, nodes):
+def _reference_factory(nodes):
+    """A function X → samples/s of minigng learning X from zero, or None if not installed."""
     try:
         from minigng import MiniGNG
     except ImportError:
-        return "minigng (not installed: pip install minigng)", None
-    np.random.seed(0)  # minigng draws its two first units from numpy's global generator
-    ref = MiniGNG(n_epochs=1, sigma=PARAMS["lam"], max_units=nodes, eps_b=PARAMS["eps_b"],
-                  eps_n=PARAMS["eps_n"], max_edge_age=PARAMS["max_age"],
-                  alpha=PARAMS["alpha"], d=PARAMS["decay"], shuffle=False)
-    t = time.perf_counter()
-    ref.partial_fit(X)
+        return None
+
+    def rate(X):
+        np.random.seed(0)  # minigng draws its two first units from numpy's global generator
+        ref = MiniGNG(n_epochs=1, sigma=PARAMS["lam"], max_units=nodes, eps_b=PARAMS["eps_b"],
+                      eps_n=PARAMS["eps_n"], max_edge_age=PARAMS["max_age"],
+                      alpha=PARAMS["alpha"], d=PARAMS["decay"], shuffle=False)
+        t = time.perf_counter()
+        ref.partial_fit(X)
+        return len(X) / (time.perf_counter() - t)
+
+    return rate
+
+
+def _throughput(X, n_ref, nodes, repeats=REPEATS):
+    """(our map on X, our samples/s on X, ours and the reference's on X[:n_ref], reference)."""
     import importlib.metadata as md
 
-    return f"minigng {md.version('minigng')}", len(X) / (time.perf_counter() - t)
+    _ours(X[-1000:], nodes)  # warm-up: loads or compiles the kernel
+    ref = _reference_factory(nodes)
+    if ref is not None:
+        ref(X[-2000:])  # warm-up on other samples
+    ours_same, ref_same = [], []
+    for _ in range(repeats):  # in turn, so both see the same machine load
+        ours_same.append(_ours(X[:n_ref], nodes)[1])
+        if ref is not None:
+            ref_same.append(ref(X[:n_ref]))
+    runs = [_ours(X, nodes) for _ in range(repeats)]
+    g = runs[-1][0]
+    name = (f"minigng {md.version('minigng')}" if ref is not None
+            else "minigng (not installed: pip install minigng)")
+    return (g, float(np.median([r for _, r in runs])), float(np.median(ours_same)),
+            float(np.median(ref_same)) if ref_same else None, name)
 
 
 def _value_vs_dijkstra(sm, repeats):
@@ -106,8 +136,8 @@ def run(quick: bool = False) -> dict:
     nodes = 100
     n = 50_000 if quick else 200_000
     X = rng.random((n, 2))
-    g, rate = _ours(X, nodes)
-    ref_name, ref_rate = _reference(X[: (5_000 if quick else 20_000)], nodes)
+    n_ref = 5_000 if quick else 20_000
+    g, rate, same_rate, ref_rate, ref_name = _throughput(X, n_ref, nodes)
     g.fit(rng.random((n // 2, 2)), anneal_to=0.01)
     held = rng.random((20_000, 2))
     qe = g.quantization_error(held) / (HEX * np.sqrt(1.0 / g.n_nodes))
@@ -119,8 +149,10 @@ def run(quick: bool = False) -> dict:
         "samples": n,
         "samples_per_s": rate,
         "reference": ref_name,
+        "reference_samples": n_ref,
         "reference_samples_per_s": ref_rate,
-        "speedup": None if ref_rate is None else rate / ref_rate,
+        "samples_per_s_on_reference_samples": same_rate,
+        "speedup": None if ref_rate is None else same_rate / ref_rate,
         "qe_over_hex_optimum": float(qe),
         "topographic_error": g.topographic_error(held),
         "value_field_ms": vf_ms,

@@ -65,6 +65,31 @@ def test_same_data_same_map_and_per_sample_equals_batch():
         np.testing.assert_array_equal(v, single.to_arrays()[k], err_msg=k)
 
 
+def test_kernel_tables_stay_consistent_with_the_neighbour_table():
+    # The kernel keeps two tables derived from `neighbors` (the mirror slot of each connection
+    # and one past the last used slot of each row) in step with every change: creation,
+    # refresh, eviction from a full row, ageing out, pruning of isolated neurons, removal
+    # from outside the kernel. They must equal what a rebuild from `neighbors` gives.
+    from gnosys_drake.sms.growing_map import _rebuild_reverse
+
+    rng = np.random.default_rng(4)
+    for rule, dim in (("gng", 2), ("traversal", 2), ("gng", 1), ("gng", 3)):
+        g = GrowingMap(dim, 2, 96, GNGParams(max_nodes=80, lam=15, max_age=6, max_degree=4,
+                                             edge_rule=rule))
+        S = rng.random((6000, dim))
+        g.fit(S[:3000], rng.normal(size=(3000, 2)))
+        g.remove_edges(g.edges()[::3])
+        g.remove_edges_longer_than(0.3)
+        g.fit(S[3000:], rng.normal(size=(3000, 2)))
+        rev, end = np.full_like(g._reverse, -1), np.zeros_like(g._row_end)
+        _rebuild_reverse(g.neighbors, rev, end)
+        np.testing.assert_array_equal(g._reverse, rev)
+        np.testing.assert_array_equal(g._row_end, end)
+        i, k = np.nonzero(g.neighbors >= 0)
+        assert np.all(g.neighbors[g.neighbors[i, k], g._reverse[i, k]] == i)
+        assert g.active[i].all() and not np.any(g.active & (g._row_end == 0))
+
+
 def test_save_load_round_trip(tmp_path):
     rng = np.random.default_rng(2)
     S = rng.random((3000, 2))
