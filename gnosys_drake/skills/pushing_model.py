@@ -59,6 +59,9 @@ POOL_SIGMA = 0.02  # m: the width of the activity that 17.14 sums the planned co
 # move the ball would be learnt as one that did.
 STAY = 0.003  # m
 RATIO_MAX = 1.5  # the most of a connection's move that a longer push of its kind anticipates
+# A net reward below −LOST_BELOW (half of 17.21's R_net: a loss penalty of R_net at at least
+# half relevance) marks a place where the ball is expected to be lost (see value_field).
+LOST_BELOW = 25.0
 MIN_MOVE = 0.008  # m: a push anticipated to move the ball less than this is not planned
 
 
@@ -195,8 +198,20 @@ class PushingSMS:
         return self._graph
 
     def value_field(self, reward, gamma: float = DEFAULT_GAMMA) -> np.ndarray:
+        """v* of 17.20 over the map graph for a reward per neuron (17.17, 17.22).
+
+        Where the net reward is below −LOST_BELOW, a relevant experience's loss penalty outweighs
+        every reward there: the robot expects to lose the ball at that place, and a lost ball
+        goes nowhere, so those neurons are absorbing (v_i = R_i, no γ max_j W_ij v_j term).
+        Otherwise a large reward beyond a trap would flow back through it (17.20 subtracts a
+        penalty only once along a path) and the plan would push the ball across the hole toward
+        it. (The far tails of experiences of other traps, a little below zero, are not losses.)
+        """
         reward = np.where(self.active, np.asarray(reward, float), 0.0)
-        return self.graph.solve(reward, gamma)
+        lost = reward < -LOST_BELOW
+        if not lost.any():
+            return self.graph.solve(reward, gamma)
+        return ValueGraph(np.where(lost[:, None], -1, self.map.neighbors), self.map.weight).solve(reward, gamma)
 
     def planned_commands(self, values, pool_sigma: float = POOL_SIGMA) -> tuple[np.ndarray, np.ndarray]:
         """Per neuron i, m_(i→k_i) of 17.14 with k_i = argmax_j W_ij v_j, and whether it climbs.
