@@ -106,8 +106,7 @@ def test_magnetic_sticks_physically(repo_root, learnt_memory):
     assert final["objects"]["green_ball"][2] > s.table.height + 0.03, "lifted above the table"
     a, b = (np.array(final["objects"][n]) for n in ("red_stick_a", "red_stick_b"))
     assert abs(np.linalg.norm(a - b) - 0.30) < 0.005, "the two sticks are still one, end to end"
-    # The push itself follows the value field and may end at the other end than imagined (no
-    # trap tells the ends apart here): then the robot imagines again from what it sees and walks
-    # there, one failed attempt (the pushing and replanning are not what this test is about).
-    assert report["physical"]["failed_attempts"] <= 1
-    assert report["physical"]["actions"] >= len(report["plan"])
+    # With a memory learnt by this code the joined tool pushes as the pushing model anticipates:
+    # no contradiction, no failed attempt (measured: 0 and 0; docs/decisions.md, Play).
+    assert report["physical"]["actions"] == len(report["plan"])
+    assert report["physical"]["failed_attempts"] == 0
