@@ -36,8 +36,8 @@ def learning_scenario() -> Scenario:
 
 def learn_memory(budget: str = "small", seed: int = 0, scenario: Scenario | None = None, progress=None) -> Memory:
     """Run every phase; ``progress(phase, done, total)`` reports as they go."""
-    from .pushing import BUDGETS as PUSH_BUDGETS
     from .play import play as learn_play
+    from .pushing import BUDGETS as PUSH_BUDGETS
     from .pushing import learn_pushing
     from .spatial_map import SpatialMap, learn_spatial_map_phase
 

@@ -25,6 +25,7 @@ of the same colour.
 
 from __future__ import annotations
 
+import itertools
 import time
 from dataclasses import dataclass, replace
 
@@ -139,7 +140,7 @@ def _candidate_pairs(room: Scenario) -> list[tuple[str, str]]:
     """Ordered (held, other) pairs of neighbouring sticks in the row."""
     sticks = sorted((s for s in room.objects if s.type == "stick"), key=lambda s: s.pose[0])
     pairs = []
-    for left, right in zip(sticks, sticks[1:]):
+    for left, right in itertools.pairwise(sticks):
         pairs += [(left.name, right.name), (right.name, left.name)]
     return pairs
 
@@ -158,7 +159,7 @@ def play_trial(gd, held: str, other: str, grip_offset: float) -> PlayTrial:
     pp = gd.world.pp
     ctx = gd.world.plant_context(gd.world_context)
     pp.set_base_pose(ctx, [grip[0] + d * GRIP_SIDE, PLAY_STAND_Y, np.pi / 2])
-    hold = dict(tool=None, orientation=GRIP_ORIENTATION, close_gripper=False, grasp=False)
+    hold = {"tool": None, "orientation": GRIP_ORIENTATION, "close_gripper": False, "grasp": False}
     reach(gd, grip + [0.0, 0.0, 0.05], **hold)
     r = reach(gd, grip + [0.0, 0.0, 0.002], orientation=GRIP_ORIENTATION)
     if r.held < 0 or room.objects[r.held].name != held:
