@@ -24,8 +24,9 @@ and "Drawing in"): the hand grasped the stick across from above, and a 5-joint a
 stick lying across its reach into one pointing away along its approach axis without a second
 hand. Everything after the regrip is contact simulation.
 
-Generalises to any pair of sticks (and so to a chain short → medium → long, one draw per link):
-the skill knows only the held stick, the stick to draw and where to.
+The skill knows only the held stick, the stick to draw and where to, so a chain short → medium
+→ long would be one draw per link; the executive plans one link only, because on the chapter's
+table a longer chain is never needed (docs/decisions.md, "Drawing in").
 """
 
 from __future__ import annotations
