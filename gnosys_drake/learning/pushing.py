@@ -246,6 +246,14 @@ def distribute_reward(model: PushingSMS, positions, reward: float, decay: float 
     return best / visits
 
 
+def visited(model: PushingSMS, positions) -> np.ndarray:
+    """The pushing neurons active along a path (activity > 0.5 at some step, the Gaussian of
+    CREDIT_SIGMA that :func:`distribute_reward` credits): the trial counts for them."""
+    xs = np.asarray(list(positions), float)
+    act = np.exp(-((model.sensory[None, :] - xs[:, None]) ** 2) / (2 * CREDIT_SIGMA**2))
+    return model.active & (act > 0.5).any(axis=0)
+
+
 def mental_trial(model: PushingSMS, x0: float, rng: np.random.Generator, graspable, max_pushes: int = 300, bout: int = 6):
     """Random exploratory pushing in imagination from ``x0`` until the ball is graspable from
     an end of the table (or ``max_pushes``): the ball's path, the end (0: none), the last place."""
@@ -280,8 +288,12 @@ def learn_reward_structure(model: PushingSMS, get: GetTheBall, stand_y: float, x
         if end:
             reward, dist = get.reward((x0, stand_y), end)
             share = distribute_reward(model, path, reward)
-            total += share
-            count += share > 0
+            # The trial counts for the neurons it visited, not for every neuron its Gaussian
+            # credit reaches (those tails are never exactly 0: counting them averaged over all
+            # trials, so an end's reward said how often random pushing ended there).
+            seen = visited(model, path)
+            total += np.where(seen, share, 0.0)
+            count += seen
             stats["successes"] += 1
             stats["walk_neurons"].append(dist)
         if progress is not None:
