@@ -176,6 +176,16 @@ class Imagination:
         hw = self.pushing.experiences.capture_halfwidth()
         return None if hw is None else hw + 0.01
 
+    def push_reward(self, traps_x, toward: int | None = None) -> np.ndarray:
+        """The reward over the pushing SMS's neurons that drives its value field: the default
+        reward with the experiences relevant to ``traps_x`` (17.22), or, ``toward`` an end,
+        only that end's learnt (positive) default reward. The physical push uses the same
+        reward as the imagined one, so both go to the same end."""
+        if toward is None:
+            return self.pushing.reward([self.scenario.table.groove_fraction(t) for t in traps_x])
+        side = np.sign(self.pushing.model.sensory - self.scenario.table.center[0])
+        return np.where(side == toward, np.maximum(self.pushing.default_reward, 0.0), 0.0)
+
     def imagine_push(self, ball_x: float, traps_x, toward: int | None = None, max_pushes: int = 80) -> ImaginedPush:
         """Push the ball in imagination by the value field (default reward + relevant trap
         experiences), or toward one end (``toward``: only that end's learnt reward). The ball
@@ -183,12 +193,7 @@ class Imagination:
         effect the robot has experienced."""
         self.trials += 1
         model = self.pushing.model
-        fractions = [self.scenario.table.groove_fraction(t) for t in traps_x]
-        reward = self.pushing.reward(fractions)
-        if toward is not None:
-            side = np.sign(model.sensory - self.scenario.table.center[0])
-            reward = np.where(side == toward, np.maximum(self.pushing.default_reward, 0.0), 0.0)
-        values = model.value_field(reward)
+        values = model.value_field(self.push_reward(traps_x, toward))
         policy = model.planned_commands(values)
         hw = self.trap_knowledge()
         x = float(ball_x)

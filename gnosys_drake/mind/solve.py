@@ -353,15 +353,23 @@ class Actor:
             raise ActionFailed(f"the hand does not hold the {stick}")
         self.pusher = GroovePusher(self.gd, stick, step.object, joined=joined)
         self.pusher.take_stick(regrip=True)
+        # The plan may push toward the end that costs less walking rather than the value field's
+        # own choice; then the physical push is driven toward that end, as it was imagined.
+        traps_x = self.scenario.trap_x()
+        to_end = step.args.get("to_end")
+        ball_x = float(self.positions()[step.object][0])
+        toward = None if to_end is None or self.im.imagine_push(ball_x, traps_x).end == to_end else to_end
         pm = self.im.pushing
-        traps = [self.scenario.table.groove_fraction(t) for t in self.scenario.trap_x()]
-        ep = push_to_an_end(self.pusher, pm.model, pm.reward(traps), self.im.graspable_end, self.rng)
+        ep = push_to_an_end(self.pusher, pm.model, self.im.push_reward(traps_x, toward), self.im.graspable_end, self.rng)
         self.log.explorations += ep.explorations
         self.log.contradictions += ep.contradictions
         if ep.lost:
             raise ActionFailed(f"the {step.object} fell into a trap at x={ep.path[-1]:.2f}: the world contradicted the pushing model")
         if not ep.end:
             raise ActionFailed(f"pushing did not bring the {step.object} within reach ({ep.pushes} pushes)")
+        if to_end is not None and ep.end != to_end:
+            # Exploration after a contradiction took it to the other end: walk there instead.
+            raise ActionFailed(f"pushing brought the {step.object} to the {'left' if ep.end < 0 else 'right'} end, not the planned one")
 
     def _do_draw(self, step) -> None:
         """The two-stick paradigm's middle: with the held stick, draw the far stick in until the
