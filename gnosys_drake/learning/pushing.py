@@ -315,7 +315,11 @@ class TrapExperiences:
 
     n_neurons: int
     capacity: int = 16
-    sigma_t: float = 0.04  # relevance width, in groove fractions
+    # Relevance width (17.22), in groove fractions: about a trap's own length (5 cm = 0.032), so
+    # an experience speaks for traps within a hole or two of its own. At 0.04 an experience 0.10
+    # away still weighed 44 % of a full one, and the held-out traps the plan got wrong were all
+    # such far experiences applied with the ball on the other side of the trap.
+    sigma_t: float = 0.03
     fields: np.ndarray = None
     traps: np.ndarray = None
     count: int = 0
