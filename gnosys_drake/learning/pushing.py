@@ -532,10 +532,13 @@ class PushingBudget:
     reward_trials: int = 50
     trap_configs: tuple = (
         # (trap, ball) in groove fractions: each trap lies between the ball and the end the
-        # default plan pushes toward, so the default plan meets it (learning only happens on
-        # contradiction). Case 1 of section 17.4.5 first.
-        (0.733, 0.60), (0.30, 0.43), (0.65, 0.56), (0.37, 0.47), (0.60, 0.53), (0.24, 0.36),
-        (0.78, 0.66), (0.42, 0.49),
+        # default plan pushes toward, and its hole at least partly before the place where the
+        # ball becomes graspable from that end (fractions 0.25…0.75 here), so the default plan
+        # meets it (learning only happens on contradiction). Case 1 of section 17.4.5 first.
+        # (0.24 and 0.78 were used before: their holes lie wholly inside the graspable zones,
+        # the ball was grasped before it reached them, and nothing was learnt there.)
+        (0.733, 0.60), (0.30, 0.43), (0.65, 0.56), (0.37, 0.47), (0.60, 0.53), (0.27, 0.38),
+        (0.72, 0.62), (0.42, 0.49),
     )
 
 
