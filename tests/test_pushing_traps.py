@@ -35,7 +35,6 @@ def test_at_most_eight_experiences(learnt_memory, su):
     assert 1 <= su.pushing.experiences.count <= 8
 
 
-@pytest.mark.xfail(strict=False, reason="issue 5 open: case 1 comes out as in the chapter (the default meets the trap; then the ball is pushed left to the end) but the learnt push still has spurious contradictions on the way")
 def test_case_1_default_meets_the_trap_then_pushes_left(su):
     # The default field alone pushes right, into the trap: a contradiction, then exploration.
     ep, trap, ball = _episode(su, "trap_case_1", with_experiences=False)
@@ -70,7 +69,7 @@ def grid(su):
     return g
 
 
-@pytest.mark.xfail(strict=False, reason="issue 5 open: first push away from the trap on 86-89 % of the held-out grid in imagination; target 95 %")
+@pytest.mark.xfail(strict=False, reason="issue 5 open: first push away from the trap on 37 of 39 held-out configurations (0.949; target 0.95), no ball lost; the two misses are the trap at 0.20 with the ball at 0.30/0.34, pushed left toward it: the ball is graspable before it reaches the hole, so no contradiction can teach 'away' there")
 def test_held_out_grid_first_push_away_from_the_trap(su, grid):
     correct = np.array([bench.first_push(su, t, b) == np.sign(b - t) for t, b in grid])
     wrong = [c for c, ok in zip(grid, correct) if not ok]
@@ -82,7 +81,6 @@ def test_held_out_grid_first_push_away_from_the_trap(su, grid):
     assert lost <= 0.05
 
 
-@pytest.mark.xfail(strict=False, reason="issue 5 open: physically 3-4 of 6 held-out configurations run with no loss and no exploration; target 95 %")
 def test_held_out_grid_physical_no_loss_no_exploration(su, grid):
     subset = grid[:: max(1, len(grid) // 6)][:6]
     eps = [bench.trap_episode(su, bench.physical_pusher(su.scenario, [t]), t, b, seed=k) for k, (t, b) in enumerate(subset)]
