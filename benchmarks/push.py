@@ -204,11 +204,39 @@ def first_push(su: PushingSetup, trap: float, ball: float, with_experiences: boo
 def trap_grid(su: PushingSetup, training, traps=np.arange(0.20, 0.801, 0.05), offsets=(-0.14, -0.1, -0.07, 0.07, 0.1, 0.14),
               exclude: float = 0.015) -> list[tuple[float, float]]:
     """Held-out single-trap configurations (trap, ball) in groove fractions: traps not within
-    ``exclude`` of a training trap, balls off the hole and out of reach from both ends."""
+    ``exclude`` of a training trap, balls off the hole and out of reach from both ends, and,
+    as for the training configurations (``PushingBudget.trap_configs``), a trap the ball can
+    meet: its hole at least partly outside the graspable zone of the end on its side. A hole
+    wholly inside that zone is never reached (the ball is grasped first), so "away from the
+    trap" is not what a right first push means there; :func:`unmeetable_grid` lists them."""
+    return [c for c in _grid(su, training, traps, offsets, exclude) if _meetable(su, *c)]
+
+
+def unmeetable_grid(su: PushingSetup, training, **kw) -> list[tuple[float, float]]:
+    """The configurations :func:`trap_grid` leaves out: the hole lies wholly where the ball is
+    already graspable from the end on the trap's side."""
+    return [c for c in _grid(su, training, **kw) if not _meetable(su, *c)]
+
+
+def _hole_halfwidth(t) -> float:
+    return 0.5 * (0.05 / t.groove_length if hasattr(t, "groove_length") else 0.05 / (t.groove_x_range[1] - t.groove_x_range[0]))
+
+
+def _meetable(su: PushingSetup, trap: float, ball: float) -> bool:
+    t = su.scenario.table
+    lo, hi = su.get.reach_limits
+    half = _hole_halfwidth(t)
+    if trap < ball:  # the left end's graspable zone is x <= lo
+        return t.groove_x(trap + half) > lo
+    return t.groove_x(trap - half) < hi
+
+
+def _grid(su: PushingSetup, training, traps=np.arange(0.20, 0.801, 0.05), offsets=(-0.14, -0.1, -0.07, 0.07, 0.1, 0.14),
+          exclude: float = 0.015) -> list[tuple[float, float]]:
     t = su.scenario.table
     lo, hi = su.get.reach_limits
     train = np.array([c[0] for c in training])
-    hole = 0.05 / t.groove_length if hasattr(t, "groove_length") else 0.05 / (t.groove_x_range[1] - t.groove_x_range[0])
+    hole = 2 * _hole_halfwidth(t)
     grid = []
     for trap in traps:
         trap = round(float(trap), 3)
@@ -280,6 +308,7 @@ def run(quick: bool = False) -> dict:
     phys_end_rate, phys_cheaper_rate = end_rates(phys)
     # (d) held-out trap grid
     grid = trap_grid(su, b.trap_configs)
+    unmeetable = unmeetable_grid(su, b.trap_configs)
     correct = np.array([first_push(su, trap, ball) == int(np.sign(ball - trap)) for trap, ball in grid])
     default_correct = np.array([first_push(su, trap, ball, False) == int(np.sign(ball - trap)) for trap, ball in grid])
     mental_eps = [trap_episode(su, mental_trap_pusher(su, trap), trap, ball) for trap, ball in grid]
@@ -306,6 +335,10 @@ def run(quick: bool = False) -> dict:
         "cheaper_end_rate_physical": phys_cheaper_rate,
         "end_trials_physical": len(phys),
         "trap_grid_configs": len(grid),
+        # Left out of the grid: holes wholly inside a graspable zone (trap_grid); how the first
+        # push goes there, for the record (toward such a trap is no mistake: nothing is lost).
+        "trap_grid_unmeetable_configs": len(unmeetable),
+        "trap_first_push_away_rate_unmeetable": float(np.mean([first_push(su, t, ball) == int(np.sign(ball - t)) for t, ball in unmeetable])) if unmeetable else None,
         "trap_first_push_correct_rate": float(correct.mean()),
         "trap_first_push_correct_rate_default_only": float(default_correct.mean()),
         "trap_ball_lost_rate_mental": float(np.mean([e.lost or e.end == 0 for e in mental_eps])),

@@ -69,7 +69,6 @@ def grid(su):
     return g
 
 
-@pytest.mark.xfail(strict=False, reason="issue 5 open: first push away from the trap on 37 of 39 held-out configurations (0.949; target 0.95), no ball lost; the two misses are the trap at 0.20 with the ball at 0.30/0.34, pushed left toward it: the ball is graspable before it reaches the hole, so no contradiction can teach 'away' there")
 def test_held_out_grid_first_push_away_from_the_trap(su, grid):
     correct = np.array([bench.first_push(su, t, b) == np.sign(b - t) for t, b in grid])
     wrong = [c for c, ok in zip(grid, correct) if not ok]
@@ -79,6 +78,16 @@ def test_held_out_grid_first_push_away_from_the_trap(su, grid):
     lost = np.mean([e.lost or e.end == 0 for e in mental])
     print(f"mental: ball lost or no end {lost:.3f}")
     assert lost <= 0.05
+
+
+def test_traps_left_out_of_the_grid_cannot_be_met(su):
+    """The grid leaves out holes wholly inside a graspable zone: pushed toward them, the ball
+    is graspable before it gets there, so it is never lost (this is why they are left out)."""
+    left_out = bench.unmeetable_grid(su, BUDGETS["small"].trap_configs)
+    assert left_out, "the grid's rule leaves some out on this table (traps at 0.20 and 0.80)"
+    eps = [bench.trap_episode(su, bench.mental_trap_pusher(su, t), t, b) for t, b in left_out]
+    print("left out:", [(c, e.first_direction, e.end, e.lost) for c, e in zip(left_out, eps)])
+    assert all(not e.lost and e.end != 0 for e in eps)
 
 
 def test_held_out_grid_physical_no_loss_no_exploration(su, grid):
