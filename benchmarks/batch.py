@@ -1,6 +1,6 @@
 """``gnosys-drake batch`` on 2 workers against the same batch solved serially.
 
-The jobs are renamed copies of one scenario (equal work, so the two workers are balanced):
+The jobs are renamed copies of one scenario (equal work, so the two workers are balanced): 12
 physical solves of ``stacking.yaml`` (about 10 s each: the arm's reaches, a grasp, a place, in
 the contact simulation); quick mode: imagine-only solves of ``magnetic_sticks.yaml`` (about 1 s
 each), where spawning the workers (import Drake, load the memory: about 2-3 s) is not small, so
@@ -23,6 +23,9 @@ import time
 from pathlib import Path
 
 WORKERS = 2
+# Researchers batch hundreds of variants; 12 keeps the run near 3 min while each worker's
+# start-up (2-3 s: import Drake, load the memory) is a small part of its ~55 s share.
+JOBS = 12
 
 
 def _copies(source: Path, n: int, folder: Path) -> list[Path]:
@@ -44,7 +47,7 @@ def run(quick: bool = False) -> dict:
     t0 = time.perf_counter()
     _, learnt = load_or_learn(memory_dir, "small", seed=0)
     learn_seconds = time.perf_counter() - t0
-    name, n, imagine_only = ("magnetic_sticks.yaml", 4, True) if quick else ("stacking.yaml", 8, False)
+    name, n, imagine_only = ("magnetic_sticks.yaml", 4, True) if quick else ("stacking.yaml", JOBS, False)
     with tempfile.TemporaryDirectory(prefix="gnosys-bench-batch-") as tmp:
         tmp = Path(tmp)
         files = _copies(scenario_path(name), n, tmp)
