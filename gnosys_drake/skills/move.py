@@ -15,8 +15,10 @@ value field 17.20, the greedy climb of 17.14 (k_i = argmax_j W_ij v_j) and the m
 
 Execution (docs/decisions.md, "Move"). The plan is a polyline at a held heading. A reference
 point runs along it with a trapezoidal speed profile (cruise ``CRUISE_SPEED``, acceleration
-``ACCEL``); the command is the reference's velocity plus ``K_POS`` times the position error,
-and ``K_HEADING`` times the heading error, every ``CONTROL_PERIOD``. Each move of the SMS is
+``ACCEL``); the command is the reference's velocity (in the physical world its speed taken
+``LAG_LEAD`` ahead, for the base's servo lag) plus ``K_POS`` times the position error, and ``K_HEADING`` times the
+heading error, every ``CONTROL_PERIOD``; the final approach ends within ``SETTLE_TOLERANCE``
+of the goal with the base nearly still (``SETTLE_SPEED``). Each move of the SMS is
 the reference advancing ``MAX_MOVE`` (14 cm) along the path; after it, β (17.12) compares the
 anticipated sensation — where the plan said the base would be, the reference point — with the
 sensed base position (σ_β = ``SIGMA_BETA`` = 5 cm: a normal move, tracked within ~1 cm, gives
@@ -64,7 +66,9 @@ SURPRISE = 0.5  # β below this is a contradiction
 EXPLORE_MOVES = 30  # random moves after a contradiction
 MAX_CONTRADICTIONS = 12
 SETTLE_TOLERANCE = 0.005  # m, the final approach ends this close (or after SETTLE_TIME)
+SETTLE_SPEED = 0.01  # m/s, ... and this slow (a base still moving would overshoot)
 SETTLE_TIME = 1.5  # s
+LAG_LEAD = 0.08  # s, the physical base's lag: the reference's speed is commanded this much ahead
 GOAL_TOLERANCE = 0.05  # m: reached
 HEADING_TOLERANCE = np.deg2rad(3.0)
 BLOCK_DEPTH = 0.03  # m, thickness of a learnt blocked box
@@ -164,6 +168,10 @@ class _Driver:
         self.result = result
         self.betas: list[float] = []
         self.last = np.asarray(gd.output("base_pose"), float)[:2].copy()
+        # Only the physical base lags its command; the mental world and the kinematic
+        # stand-in move exactly as commanded (a lead there would only make them lag behind).
+        world = getattr(gd, "world", None)
+        self.lead = LAG_LEAD if getattr(world, "kind", None) == "physical" else 0.0
 
     def pose(self) -> np.ndarray:
         p = np.asarray(self.gd.output("base_pose"), float).copy()
@@ -213,19 +221,29 @@ class _Driver:
             ahead = cum > s
             return float(np.min(np.sqrt(vc[ahead] ** 2 + 2 * ACCEL * (cum[ahead] - s)))) if ahead.any() else 0.0
 
-        s, v = 0.0, 0.0
+        def speed(s, v):  # the reference's speed over the next period, from speed v at s
+            w = min(CRUISE_SPEED, v + ACCEL * CONTROL_PERIOD, vmax(s) + 1e-3)
+            return min(w, (L - s) / CONTROL_PERIOD)
+
+        s, v = 0.0, speed(0.0, 0.0)
         next_move = min(MAX_MOVE, L)
         pose = self.pose()
+        prev = pose
         while s < L - 1e-9:
-            v = min(CRUISE_SPEED, v + ACCEL * CONTROL_PERIOD, vmax(s) + 1e-3)
-            v = min(v, (L - s) / CONTROL_PERIOD)
             ref, _ = at(s)  # where the base should be now
             _, u = at(min(s + 0.5 * v * CONTROL_PERIOD, L))
-            cmd = np.r_[v * u + K_POS * (ref - pose[:2]), K_HEADING * _wrap(heading - pose[2])]
+            s_next = min(L, s + v * CONTROL_PERIOD)
+            v_next = speed(s_next, v) if s_next < L - 1e-9 else 0.0
+            # Lead (physical world): the base's velocity lags its command (servo time constant
+            # m/kd = 20.8 kg / 300 N·s/m ≈ 0.07 s, plus the command held a period), so the
+            # speed commanded is the reference's LAG_LEAD ahead: the base slows in time and
+            # stops on the goal instead of overshooting by 1–1.5 cm and coming back.
+            lead = v + self.lead * (v_next - v) / CONTROL_PERIOD
+            cmd = np.r_[lead * u + K_POS * (ref - pose[:2]), K_HEADING * _wrap(heading - pose[2])]
             self.step(cmd)
-            s = min(L, s + v * CONTROL_PERIOD)
+            s, v = s_next, v_next
             ref, _ = at(s)
-            pose = self.pose()
+            prev, pose = pose, self.pose()
             if s >= next_move - 1e-9:
                 if self.beta(ref, pose[:2]) < SURPRISE:
                     return False, self.stop(), ref
@@ -234,9 +252,11 @@ class _Driver:
             goal = way[-1]
             t0 = _time(self.gd)
             while (np.linalg.norm(goal - pose[:2]) > SETTLE_TOLERANCE
-                   or abs(_wrap(heading - pose[2])) > HEADING_TOLERANCE) and _time(self.gd) - t0 < SETTLE_TIME:
+                   or abs(_wrap(heading - pose[2])) > HEADING_TOLERANCE
+                   or np.linalg.norm(pose[:2] - prev[:2]) > SETTLE_SPEED * CONTROL_PERIOD) \
+                    and _time(self.gd) - t0 < SETTLE_TIME:
                 self.step(np.r_[K_POS * (goal - pose[:2]), K_HEADING * _wrap(heading - pose[2])])
-                pose = self.pose()
+                prev, pose = pose, self.pose()
             pose = self.stop(0.1)
         return True, pose, way[-1]
 
