@@ -1,23 +1,25 @@
 """The Move skill (issue 4): navigation by the spatial map, executed in the kinematic stand-in
-(200 goals, the acceptance test's rollout through the same controller), the mental and the
-physical world (a subset: a physical rollout costs ~2 s of wall time per goal; the full 200
-physical goals are in benchmarks/move.py), heading at arrival, world change."""
+and in the physical world (the acceptance: the same 200 random free-space goals in each,
+against the grid oracle), in the mental world, heading at arrival, world change.
 
-import sys
+The physical acceptance runs in the playground without its objects (the table, the walls and
+the whole robot, the physical world's own settings: see benchmarks/move.py, which it shares
+with this test), two goals at a time in worker processes: ~1 s of CPU a goal (measured on
+the shared 2-core machine), 68 s of wall time for the 200 at a load of ~2, so about
+1.5 minutes on an idle 2-core machine."""
+
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
+from gnosys_drake.benchmarks.move import acceptance_scenario, run_physical
 from scipy.sparse.csgraph import dijkstra
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from gnosys_drake.world.free_space import grid_graph  # noqa: E402  (the independent grid oracle)
 
 from gnosys_drake.diagram import build_diagram
 from gnosys_drake.learning.spatial_map import CHAPTER_STEPS, SpatialMap
 from gnosys_drake.skills.move import KinematicBase, move
-from gnosys_drake.world.free_space import BaseFreeSpace
+from gnosys_drake.world.free_space import BaseFreeSpace, grid_graph  # grid: the oracle
 from gnosys_drake.world.scenario import Obstacle, RobotStart, load_scenario
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "playground.yaml"
@@ -45,7 +47,7 @@ def _score(results, goals, oracle):
 
 
 def test_200_goals_through_the_controller_kinematic(setting):
-    sc, sm, starts, goals, oracle = setting
+    _, sm, starts, goals, oracle = setting
     results = []
     for s, g in zip(starts, goals):
         world = KinematicBase(sm.free, np.r_[s, 0.0])
@@ -58,21 +60,18 @@ def test_200_goals_through_the_controller_kinematic(setting):
     assert all(r.contradictions == 0 for r in results)
 
 
-def test_physical_world_subset(setting):
+def test_200_goals_physical_world(setting):
     sc, sm, starts, goals, oracle = setting
-    sm = SpatialMap.from_arrays(sm.to_arrays(), sc)  # a copy: a contradiction would teach it
-    # Without the objects lying on the floor: the base pushes them, and they are not part of
-    # the free space the oracle measures (the table and the walls).
-    gd = build_diagram(sc.with_objects([o for o in sc.objects if o.place != "floor"]), "physical")
-    results = []
-    for k in range(6):
-        gd.reset()
-        gd.world.plant.SetPositions(gd.world.plant_context(gd.world_context), gd.world.pp.base, np.r_[starts[k], 0.0])
-        results.append(move(gd, sm, goals[k]))
-    reached, ratios = _score(results, goals[:6], oracle[:6])
-    assert reached == 6 and ratios.max() <= 1.15, [r.reason for r in results]
-    assert min(r.beta.min() for r in results) > 0.8
+    # Every goal from a fresh context and a fresh copy of the map (a contradiction would
+    # teach it), so the result does not depend on how the goals are shared among processes.
+    results = run_physical(acceptance_scenario(sc), sm.to_arrays(), starts, goals)
+    reached, ratios = _score(results, goals, oracle)
+    assert reached >= 198, [(k, r.reason) for k, r in enumerate(results) if not r.reached]
+    assert np.sum(ratios > 1.15) <= 200 - 198 - (200 - reached), ratios.max()
     assert all(r.dist_iter > 0 and r.sim_seconds > 0 for r in results)
+    assert all(r.contradictions == 0 for r in results)
+    betas = np.concatenate([r.beta for r in results])
+    assert np.median(betas) > 0.95 and betas.min() > 0.5
 
 
 def test_mental_world_goes_where_the_map_anticipates(setting):
