@@ -235,7 +235,7 @@ def _demo(args) -> int:
     memory_dir = Path(args.memory)
     progress = _Progress()
     try:
-        memory, learnt = load_or_learn(memory_dir, "small", seed=0, progress=progress)
+        memory, learnt = load_or_learn(memory_dir, "small", seed=0, progress=progress, relearn_stale=True)
     finally:
         progress.close()
     print(("learnt and saved" if learnt else "using the cached") + f" memory in {memory_dir}")

@@ -4,8 +4,8 @@ A memory's arrays can have the right layout and still be the product of older le
 (an older pushing model, another exploration policy, edited models). Such a memory loads, but
 plans with it may differ from what this code would learn. The memory header therefore records
 :func:`code_provenance`; :meth:`gnosys_drake.mind.memory.Memory.stale_reason` compares it with
-the running code's, ``load_or_learn`` (the demo's cache) relearns on a mismatch, and ``solve``
-says so in one line.
+the running code's, the demo (whose ``out/memory`` is a cache) relearns on a mismatch, and
+``solve``, the notebooks and the scripts say so in one line.
 
 The fingerprint hashes the package's sources that learning runs (the executive, imagination
 and solve in ``mind/``, the figures in ``viz/``, the CLI and the batch runner do not change

@@ -142,7 +142,7 @@ def test_the_fingerprint_follows_the_learning_code_only(tmp_path):
 
 
 def test_a_cached_memory_of_other_code_is_kept_aside_and_relearnt(tmp_path, monkeypatch):
-    """``load_or_learn`` (the demo's cache): a stale memory is copied to memory-<fingerprint>.npz
+    """``load_or_learn`` with ``relearn_stale`` (the demo's cache): a stale memory is copied to memory-<fingerprint>.npz
     and a new one learnt; a current one is used as it is. Learning itself (minutes) is tested
     elsewhere: here it is the fast spatial-map phase alone."""
     from gnosys_drake.learning import phases
@@ -158,10 +158,12 @@ def test_a_cached_memory_of_other_code_is_kept_aside_and_relearnt(tmp_path, monk
     _memory().save(tmp_path)
     _rewrite_header(tmp_path, lambda h: h["code"].update(learning="0123456789abcdef"))
     said = []
-    memory, learnt = phases.load_or_learn(tmp_path, say=said.append)
+    used, learnt = phases.load_or_learn(tmp_path, say=said.append)  # a notebook's or a script's: used, noted
+    assert not learnt and "push_reward" in used and "learnt by other code" in said.pop()
+    memory, learnt = phases.load_or_learn(tmp_path, say=said.append, relearn_stale=True)
     assert learnt and "spatial_map" in memory and memory.stale_reason() is None
     assert "out of date" in said[0] and "memory-0123456789abcdef.npz" in said[0]
     kept = Memory.load(tmp_path / "memory-0123456789abcdef.npz")
     assert kept.get("push_reward").arrays["R"].shape == (50,), "the stale memory is kept, not lost"
-    again, learnt_again = phases.load_or_learn(tmp_path, say=said.append)
+    again, learnt_again = phases.load_or_learn(tmp_path, say=said.append, relearn_stale=True)
     assert not learnt_again and len(said) == 1 and again.header()["sha256"] == memory.header()["sha256"]

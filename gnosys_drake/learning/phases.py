@@ -65,18 +65,23 @@ def learn_memory(budget: str = "small", seed: int = 0, scenario: Scenario | None
     return memory
 
 
-def load_or_learn(folder: str | Path, budget: str = "small", seed: int = 0, progress=None, say=print) -> tuple[Memory, bool]:
-    """The memory in ``folder`` if there is one learnt by this code, else learn it and save it
-    there. Returns (memory, learnt_now).
+def load_or_learn(folder: str | Path, budget: str = "small", seed: int = 0, progress=None, say=print,
+                  relearn_stale: bool = False) -> tuple[Memory, bool]:
+    """The memory in ``folder`` if there is one, else learn it and save it there. Returns
+    (memory, learnt_now).
 
-    ``folder`` is a cache: a memory in it that other learning code made (see
-    :mod:`gnosys_drake.provenance`) is copied to ``memory-<its fingerprint>.npz`` (nothing is
-    lost), ``say`` tells why, and a new one is learnt in its place."""
+    A memory there that other learning code made (:mod:`gnosys_drake.provenance`) is used as
+    it is, and ``say`` notes it; with ``relearn_stale`` (the demo, whose ``out/memory`` is a
+    cache) it is copied to ``memory-<its fingerprint>.npz`` (nothing is lost), ``say`` tells
+    why, and a new one is learnt in its place."""
     folder = Path(folder)
     if (folder / "memory.npz").exists():
         memory = Memory.load(folder)
         stale = memory.stale_reason()
         if stale is None:
+            return memory, False
+        if not relearn_stale:
+            say(f"note: the memory in {folder}: {stale}; plans may differ from a fresh memory's")
             return memory, False
         kept = folder / f"memory-{(memory.code or {}).get('learning', 'unrecorded')}.npz"
         shutil.copy2(folder / "memory.npz", kept)  # the stale one stays in place until the new one is saved
