@@ -125,7 +125,10 @@ class GroovePusher:
                 raise RuntimeError("take_stick(regrip=True) needs the stick in the hand")
             gd.command(arm_position=self.q_high)
             gd.advance(4 * SETTLE)
-            self._drive_to(x, TRAVEL_SPEED)
+            # The pushing grip is made for the base at the pushing stand (stand_y, facing the
+            # table): where the walk to the stick ended (2 cm off, say) the tip would meet the
+            # ball off its centre line and push it a third as far as the pushing SMS expects.
+            self._drive_to_stand(x, TRAVEL_SPEED)
             gd.command(grasp=[0.0])
             gd.world.supervise(gd.world_context)
         else:
@@ -194,6 +197,21 @@ class GroovePusher:
         return bool(self.ball_position()[2] < self.groove_z - 0.01)
 
     # -- motion -----------------------------------------------------------------------------
+
+    def _drive_to_stand(self, x: float, speed: float) -> None:
+        """Drive the base to (x, stand_y) facing the table (θ = π/2), in world-frame velocity."""
+        gd = self.gd
+        goal = np.array([x, self.stand_y, np.pi / 2])
+        for _ in range(int(20.0 / 0.02)):
+            error = goal - np.asarray(gd.output("base_pose"), float)[:3]
+            error[2] = (error[2] + np.pi) % (2 * np.pi) - np.pi
+            if np.all(np.abs(error) < [0.003, 0.002, 0.005]):
+                break
+            v = np.clip(8.0 * error[:2], -speed, speed)
+            w = np.clip(4.0 * error[2], -0.5, 0.5)
+            gd.command(base_velocity=[v[0], v[1], w])
+            gd.advance(0.02)
+        gd.command(base_velocity=[0.0, 0.0, 0.0])
 
     def _drive_to(self, x: float, speed: float) -> None:
         gd = self.gd
