@@ -41,7 +41,7 @@ def _learning_key() -> str:
 def learnt_memory_folder(pytestconfig):
     """A folder holding the memory ``learn_memory("small", seed=0)`` makes (``memory.npz``).
 
-    Learnt once (about 2.5 min on 2 cores) and cached under the pytest cache, keyed by a hash of
+    Learnt once (about 3 min on 2 cores) and cached under the pytest cache, keyed by a hash of
     the code, models and scenario it depends on, so a stale memory is never used;
     ``pytest --cache-clear`` or ``GNOSYS_RELEARN=1`` forces a new one. While developing,
     ``GNOSYS_TEST_MEMORY=FOLDER`` uses the memory in FOLDER as it is (never in CI)."""
@@ -52,15 +52,26 @@ def learnt_memory_folder(pytestconfig):
 
     if os.environ.get("GNOSYS_TEST_MEMORY") and not os.environ.get("CI"):
         return Path(os.environ["GNOSYS_TEST_MEMORY"])
+    import fcntl
+
     key = _learning_key()
     folder = pytestconfig.cache.mkdir(f"gnosys-memory-{key}")
-    if os.environ.get("GNOSYS_RELEARN") != "1" and (folder / "memory.npz").exists():
-        try:
-            Memory.load(folder)
-            return folder
-        except MemoryFileError:
-            pass
-    learn_memory(_LEARN_BUDGET, seed=_LEARN_SEED).save(folder)
+    # Under pytest-xdist every worker asks for the memory: one learns it, the others wait on
+    # the lock and then load it (``GNOSYS_RELEARN=1`` relearns once per run, not per worker).
+    run = os.environ.get("PYTEST_XDIST_TESTRUNUID", str(os.getpid()))
+    with open(folder / "learning.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        fresh = (folder / f"learnt-in-{run}").exists()
+        if (os.environ.get("GNOSYS_RELEARN") != "1" or fresh) and (folder / "memory.npz").exists():
+            try:
+                Memory.load(folder)
+                return folder
+            except MemoryFileError:
+                pass
+        learn_memory(_LEARN_BUDGET, seed=_LEARN_SEED).save(folder)
+        for old in folder.glob("learnt-in-*"):
+            old.unlink()
+        (folder / f"learnt-in-{run}").touch()
     return folder
 
 
