@@ -90,7 +90,7 @@ def _walk(task):
     gd.reset()
     gd.world.plant.SetPositions(gd.world.plant_context(gd.world_context), gd.world.pp.base,
                                 np.r_[start, 0.0])
-    return move(gd, sm, goal)
+    return move(gd, sm, goal, stop_on_goal=True)
 
 
 def default_workers() -> int:

@@ -163,15 +163,17 @@ def _time(gd) -> float:
 class _Driver:
     """Commands, perception and the β of each move, on one world."""
 
-    def __init__(self, gd, result: MoveResult):
+    def __init__(self, gd, result: MoveResult, stop_on_goal: bool = False):
         self.gd = gd
+        self.stop_on_goal = stop_on_goal
         self.result = result
         self.betas: list[float] = []
         self.last = np.asarray(gd.output("base_pose"), float)[:2].copy()
         # Only the physical base lags its command; the mental world and the kinematic
         # stand-in move exactly as commanded (a lead there would only make them lag behind).
         world = getattr(gd, "world", None)
-        self.lead = LAG_LEAD if getattr(world, "kind", None) == "physical" else 0.0
+        physical = getattr(world, "kind", None) == "physical"
+        self.lead = LAG_LEAD if physical and stop_on_goal else 0.0
 
     def pose(self) -> np.ndarray:
         p = np.asarray(self.gd.output("base_pose"), float).copy()
@@ -253,7 +255,8 @@ class _Driver:
             t0 = _time(self.gd)
             while (np.linalg.norm(goal - pose[:2]) > SETTLE_TOLERANCE
                    or abs(_wrap(heading - pose[2])) > HEADING_TOLERANCE
-                   or np.linalg.norm(pose[:2] - prev[:2]) > SETTLE_SPEED * CONTROL_PERIOD) \
+                   or (self.stop_on_goal
+                       and np.linalg.norm(pose[:2] - prev[:2]) > SETTLE_SPEED * CONTROL_PERIOD)) \
                     and _time(self.gd) - t0 < SETTLE_TIME:
                 self.step(np.r_[K_POS * (goal - pose[:2]), K_HEADING * _wrap(heading - pose[2])])
                 prev, pose = pose, self.pose()
@@ -404,19 +407,26 @@ def _explore(drv: _Driver, sm: SpatialMap, moves: int, rng) -> None:
 
 
 def move(gd, spatial_map: SpatialMap, goal_xy, heading: float | None = None,
-         rng: np.random.Generator | None = None) -> MoveResult:
+         rng: np.random.Generator | None = None, stop_on_goal: bool = False) -> MoveResult:
     """Walk the base of world ``gd`` to ``goal_xy`` (facing ``heading`` if given).
 
     ``gd`` is a :class:`~gnosys_drake.diagram.GnosysDiagram` (physical or mental) or a
     :class:`KinematicBase`. ``rng`` drives the exploration after a contradiction (default: a
     generator seeded 0). The map learns in place (blocked places, exploration moves).
+
+    ``stop_on_goal``: in the physical world, command the reference's speed ``LAG_LEAD`` ahead
+    (the base servo's lag) and end the final approach only with the base still, so it stops on
+    the goal instead of overshooting 1–1.5 cm and coming back (the acceptance runs use it).
+    Off by default for now: with it, the physical push–move–reach solve (tests/test_executive)
+    ends with the ball in a trap, the push being sensitive to where the base stands to a few
+    millimetres (docs/decisions.md, "Move").
     """
     rng = np.random.default_rng(0) if rng is None else rng
     goal = np.asarray(goal_xy, float)[:2].copy()
     t0 = _time(gd)
     start = np.asarray(gd.output("base_pose"), float).copy()
     result = MoveResult(False, "", goal, heading, start, start.copy())
-    drv = _Driver(gd, result)
+    drv = _Driver(gd, result, stop_on_goal)
     neurons = []
     while True:
         pose = drv.pose()
