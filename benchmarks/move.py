@@ -16,7 +16,9 @@ measures; the objects on the table cannot touch the base, and resting in contact
 almost half of every simulation step. ``run`` checks the latter on a few goals: with and
 without the table's objects the base ends in the same place (``table_objects_check``).
 
-:func:`run_physical` walks many goals in parallel processes (each builds its diagram once;
+The physical goals are walked with ``move(..., stop_on_goal=True)`` (the lead for the base
+servo's lag and the still stop; docs/decisions.md, "Move"). :func:`run_physical` walks many
+goals in parallel processes (each builds its diagram once;
 every goal starts from a fresh context and a fresh copy of the learnt map, so the results do
 not depend on the number of processes or the order); the Move test uses it too.
 """
