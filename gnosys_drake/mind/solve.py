@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..world.plant import HOME_POSTURE
 from ..world.ports import object_positions
 from ..world.scenario import Scenario
 from .executive import DOWN, Executive, Plan, plan_to_dicts
@@ -27,6 +28,7 @@ from .imagination import Imagination
 
 MAX_REPLANS = 3
 LIFT = 0.12  # m the hand lifts a grasped object to show it is held
+ARM_FOLD_SECONDS = 1.0  # to fold the empty arm home before a walk
 
 
 @dataclass
@@ -249,6 +251,12 @@ class Actor:
         from ..skills.move import move
 
         to = step.args["to"]
+        if self.held() is None:
+            # Walk with the arm folded: left out over the table where it let go of a tool, the
+            # hand sweeps the groove as the base turns round the table's end and knocks the
+            # ball out of the place the push brought it to.
+            self.gd.command(arm_position=np.array(HOME_POSTURE, float), gripper=[0.0])
+            self.gd.advance(ARM_FOLD_SECONDS)
         result = move(self.gd, self.im.spatial, to[:2], heading=to[2], rng=self.rng)
         self.log.contradictions += result.contradictions
         self.log.explorations += result.exploration_moves
