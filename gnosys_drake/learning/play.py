@@ -42,6 +42,9 @@ PLAY_STAND_Y = -0.93  # the base's y while playing (facing +y, 7.5 cm from the t
 GRIP_SIDE = 0.10
 GRIP_JITTER = 0.03  # m: the grip's place along the stick, drawn uniformly within ±this
 TRIALS = 3  # with the 4 neighbour pairs in a random order, any 3 include both kinds of pair
+# ...but a missed grip teaches nothing: play goes on (to at most this many trials) until it has
+# seen a join and a failure to join, else one miss could leave it believing nothing joins.
+MAX_TRIALS = 8
 GRIP_ORIENTATION = ((0.0, 0.0, 1.0), (1.0, 0.0, 0.0))  # fingers across a stick lying along x
 
 
@@ -180,12 +183,16 @@ def play(scenario: Scenario, rng: np.random.Generator, trials: int = TRIALS, pro
     gd = gd if gd is not None else build_diagram(room, "physical", mind=Mind())
     pairs = _candidate_pairs(room)
     # A random order of the possible pairs, repeated: every kind of pair gets tried early.
-    order = [pairs[i] for _ in range(-(-trials // len(pairs))) for i in rng.permutation(len(pairs))][:trials]
+    most = max(trials, MAX_TRIALS)
+    order = [pairs[i] for _ in range(-(-most // len(pairs))) for i in rng.permutation(len(pairs))][:most]
     done = []
     for n, (held, other) in enumerate(order):
+        outcomes = {t.joined for t in done if np.isfinite(t.miss)}
+        if n >= trials and outcomes == {True, False}:
+            break  # past the planned trials, play goes on until it has seen both outcomes
         done.append(play_trial(gd, held, other, float(rng.uniform(-GRIP_JITTER, GRIP_JITTER))))
         if progress is not None:
-            progress(n + 1, trials)
+            progress(n + 1, max(trials, n + 1))
     # A trial whose grasp missed taught nothing about joining.
     seen = [(room.object(t.held), room.object(t.other), t.joined) for t in done if np.isfinite(t.miss)]
     props, joins, evidence = learn_affordances(room, seen)
