@@ -24,9 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..skills.pushing_model import MAX_STEP, PushingSMS
-
-R_NET = 50.0  # 17.21
+from ..skills.pushing_model import MAX_STEP, R_NET, PushingSMS  # R_NET: 17.21
 ENERGY_SCALE = 125.0  # 17.21
 REPRESENTATIONAL_DENSITY = 1.5  # 17.21
 
@@ -298,7 +296,7 @@ def learn_reward_structure(model: PushingSMS, get: GetTheBall, stand_y: float, x
             stats["walk_neurons"].append(dist)
         if progress is not None:
             progress(t + 1, trials)
-    # Averaged per neuron over the trials that rewarded it, so that an end's reward says how
+    # Averaged per neuron over the trials that visited it, so that an end's reward says how
     # good reaching the ball there was, not how often random pushing happened to end there.
     return np.where(count > 0, total / np.maximum(count, 1), 0.0), stats
 

@@ -166,11 +166,6 @@ class GroovePusher:
             ends += [float((X_SJ @ np.array([e, 0.0, 0.0]))[0]) for e in (half, -half)]
         return max(ends, key=lambda x: (abs(round(x, 6)), x))
 
-    @property
-    def tool_length(self) -> float:
-        """The held tool's length: the stick, plus the sticks joined to it."""
-        return self.stick.length + sum(self.scenario.object(n).length for n in self.joined)
-
     def _stick_pose(self, tip) -> RigidTransform:
         x_axis = self.direction
         z_axis = np.cross(x_axis, [1.0, 0.0, 0.0])

@@ -59,9 +59,10 @@ POOL_SIGMA = 0.02  # m: the width of the activity that 17.14 sums the planned co
 # move the ball would be learnt as one that did.
 STAY = 0.003  # m
 RATIO_MAX = 1.5  # the most of a connection's move that a longer push of its kind anticipates
-# A net reward below −LOST_BELOW (half of 17.21's R_net: a loss penalty of R_net at at least
-# half relevance) marks a place where the ball is expected to be lost (see value_field).
-LOST_BELOW = 25.0
+R_NET = 50.0  # 17.21's net reward of a success (learning/pushing.py gives it)
+# A net reward below −LOST_BELOW (half of R_net: a loss penalty of R_net at at least half
+# relevance) marks a place where the ball is expected to be lost (see value_field).
+LOST_BELOW = R_NET / 2
 MIN_MOVE = 0.008  # m: a push anticipated to move the ball less than this is not planned
 
 
