@@ -113,6 +113,13 @@ def test_save_load_round_trip(tmp_path):
     bad["sensory"] = bad["sensory"][:10]
     with pytest.raises(ValueError, match="'sensory' has shape"):
         GrowingMap.from_arrays(bad)
+    bad = g.to_arrays()
+    i, k = map(int, np.argwhere(bad["neighbors"] >= 0)[0])
+    j = int(bad["neighbors"][i, k])
+    bad["neighbors"] = bad["neighbors"].copy()
+    bad["neighbors"][j][bad["neighbors"][j] == i] = -1  # j forgets i: a one-way connection
+    with pytest.raises(ValueError, match="one-way connections"):
+        GrowingMap.from_arrays(bad)
 
 
 def _walk_with_wall(rng, steps, half=0.05):

@@ -741,6 +741,13 @@ class GrowingMap:
                                  f"{got.shape}, expected {want.shape}")
             want[...] = got.astype(want.dtype, copy=False)
         _rebuild_reverse(g.neighbors, g._reverse, g._row_end)
+        # The kernel indexes a connection's mirror slot without a check (a −1 would wrap to the
+        # row's last slot): a saved map whose connections are not symmetric is refused here.
+        one_way = (g.neighbors >= 0) & (g._reverse < 0)
+        if one_way.any():
+            i, k = map(int, np.argwhere(one_way)[0])
+            raise ValueError(f"saved GrowingMap has {int(one_way.sum())} one-way connections "
+                             f"(neuron {i} lists {int(g.neighbors[i, k])}, which does not list it back)")
         return g
 
     def copy(self) -> "GrowingMap":
