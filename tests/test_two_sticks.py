@@ -89,6 +89,6 @@ def test_two_sticks_solved_physically(repo_root, two_sticks_report):
     final = report["final"]
     assert final["held"] == "green_ball"
     assert final["objects"]["green_ball"][2] > s.table.height + 0.03, "lifted above the table"
-    assert report["physical"]["actions"] >= len(report["plan"])
+    assert report["physical"]["actions"] == len(report["plan"]) and report["physical"]["failed_attempts"] == 0
     long_start = np.array(s.object("long_stick").pose[:2])
     assert np.linalg.norm(np.array(final["objects"]["long_stick"][:2]) - long_start) > 0.2, "the long stick was used"

@@ -15,10 +15,13 @@ value field 17.20, the greedy climb of 17.14 (k_i = argmax_j W_ij v_j) and the m
 
 Execution (docs/decisions.md, "Move"). The plan is a polyline at a held heading. A reference
 point runs along it with a trapezoidal speed profile (cruise ``CRUISE_SPEED``, acceleration
-``ACCEL``); the command is the reference's velocity (in the physical world its speed taken
-``LAG_LEAD`` ahead, for the base's servo lag) plus ``K_POS`` times the position error, and ``K_HEADING`` times the
-heading error, every ``CONTROL_PERIOD``; the final approach ends within ``SETTLE_TOLERANCE``
-of the goal with the base nearly still (``SETTLE_SPEED``). Each move of the SMS is
+``ACCEL``); the command is the reference's velocity (with ``stop_on_goal``, in the physical
+world, its speed taken ``LAG_LEAD`` ahead, for the base's servo lag) plus ``K_POS`` times the
+position error, and ``K_HEADING`` times the heading error, every ``CONTROL_PERIOD``; the final
+approach ends within ``SETTLE_TOLERANCE`` of the goal (with ``stop_on_goal``, only with the
+base nearly still, ``SETTLE_SPEED``). ``stop_on_goal`` is opt-in: the Move acceptance (the
+200 physical goals) uses it, the executive's walks not yet (docs/decisions.md, "Acting on the
+plan as it was imagined"). Each move of the SMS is
 the reference advancing ``MAX_MOVE`` (14 cm) along the path; after it, β (17.12) compares the
 anticipated sensation — where the plan said the base would be, the reference point — with the
 sensed base position (σ_β = ``SIGMA_BETA`` = 5 cm: a normal move, tracked within ~1 cm, gives
