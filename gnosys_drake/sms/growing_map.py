@@ -50,7 +50,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gnosys_drake.sms._jit import njit, warn_if_slow
+from gnosys_drake._jit import njit, warn_if_slow
 
 FORMAT_VERSION = 1
 

@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from gnosys_drake.sms._jit import njit
+from gnosys_drake._jit import njit
 
 DEFAULT_GAMMA = 0.9
 """γ of 17.16 ("γ ≈ 0.9" in the chapter): the value halves every ~6.6 connections."""

@@ -22,15 +22,18 @@ record of places where the base was blocked (``learning/spatial_map.py``).
 from __future__ import annotations
 
 import copy
+import math
 
 import numpy as np
+
+from gnosys_drake._jit import njit
 
 
 class BaseFreeSpace:
     """Free space of the mobile base in a scenario.
 
     ``margin`` grows the base by that much on every side (a safety clearance).
-    ``boxes`` is the list of (center (2,), half extents (2,), yaw) of every static obstacle,
+    ``boxes`` is the tuple of (center (2,), half extents (2,), yaw) of every static obstacle,
     the table first.
     """
 
@@ -42,16 +45,14 @@ class BaseFreeSpace:
         self.inner_half = 0.5 * pg.size - getattr(pg, "wall_thickness", 0.0)
         size = scenario.robot.base_size
         self.base_half = np.array([0.5 * size[0] + margin, 0.5 * size[1] + margin])
-        self.boxes = [(self.table_center.copy(), self.table_half.copy(), 0.0)]
-        for ob in getattr(scenario, "obstacles", ()):
-            self.boxes.append((np.array(ob.center[:2], float),
-                               0.5 * np.array(ob.size[:2], float), float(ob.yaw)))
+        self.boxes = [(self.table_center.copy(), self.table_half.copy(), 0.0)] + [
+            (np.array(ob.center[:2], float), 0.5 * np.array(ob.size[:2], float), float(ob.yaw))
+            for ob in getattr(scenario, "obstacles", ())]
 
     def with_boxes(self, boxes) -> "BaseFreeSpace":
         """A copy with more obstacle boxes, each (center (2,), half extents (2,), yaw)."""
         out = copy.copy(self)
-        out.boxes = list(self.boxes) + [(np.asarray(c, float), np.asarray(h, float), float(y))
-                                        for c, h, y in boxes]
+        out.boxes = list(self.boxes) + list(boxes)
         return out
 
     def grown(self, margin: float) -> "BaseFreeSpace":
@@ -60,35 +61,28 @@ class BaseFreeSpace:
         out.base_half = self.base_half + margin
         return out
 
+    @property
+    def boxes(self) -> tuple:
+        """The static obstacles, each (center (2,), half extents (2,), yaw); the table first."""
+        return self._boxes
+
+    @boxes.setter
+    def boxes(self, boxes) -> None:
+        # A tuple (cannot change behind the kernels' back) and its (n, 6) table, rows cx, cy,
+        # half x, half y, cos yaw, sin yaw: what the compiled tests read.
+        self._boxes = tuple((np.asarray(c, float), np.asarray(h, float), float(y)) for c, h, y in boxes)
+        self._table = np.array([[c[0], c[1], h[0], h[1], np.cos(y), np.sin(y)]
+                                for c, h, y in self._boxes], dtype=float).reshape(-1, 6)
+
     def is_free(self, poses) -> np.ndarray:
         """(N,) bool: does the base at each pose (x, y, θ) touch no obstacle and no wall?"""
         P = np.atleast_2d(np.asarray(poses, dtype=float))
         if P.shape[1] != 3:
             raise ValueError(f"poses must be (N, 3) rows of x, y, theta; got {P.shape}")
-        c, s = np.abs(np.cos(P[:, 2])), np.abs(np.sin(P[:, 2]))
-        bx, by = self.base_half
-        # Extent of the rotated base along the world axes.
-        ex = bx * c + by * s
-        ey = bx * s + by * c
-        free = ((np.abs(P[:, 0]) + ex <= self.inner_half)
-                & (np.abs(P[:, 1]) + ey <= self.inner_half))
-        cos, sin = np.cos(P[:, 2]), np.sin(P[:, 2])
-        for center, (ax, ay), yaw in self.boxes:
-            # Separating axes: the box's two axes and the base's two.
-            d = P[:, :2] - center
-            co, so = np.cos(yaw), np.sin(yaw)
-            du_o = d[:, 0] * co + d[:, 1] * so
-            dv_o = -d[:, 0] * so + d[:, 1] * co
-            rc = np.abs(cos * co + sin * so)  # |cos(θ − yaw)|
-            rs = np.abs(sin * co - cos * so)  # |sin(θ − yaw)|
-            sep = np.abs(du_o) > ax + bx * rc + by * rs
-            sep |= np.abs(dv_o) > ay + bx * rs + by * rc
-            du = d[:, 0] * cos + d[:, 1] * sin
-            dv = -d[:, 0] * sin + d[:, 1] * cos
-            sep |= np.abs(du) > ax * rc + ay * rs + bx
-            sep |= np.abs(dv) > ax * rs + ay * rc + by
-            free &= sep
-        return free
+        out = np.empty(len(P), dtype=np.bool_)
+        _poses_free(np.ascontiguousarray(P), self._table, float(self.base_half[0]),
+                    float(self.base_half[1]), float(self.inner_half), out)
+        return out
 
     def segment_free(self, p0, p1, step: float = 0.01) -> bool:
         """Is the straight motion p0 → p1 free? Poses (x, y, θ) or positions (x, y, θ = 0).
@@ -125,30 +119,83 @@ class BaseFreeSpace:
         return out
 
     def _translations_free(self, A, B) -> np.ndarray:
-        # Walls: for a fixed heading the allowed positions form a box, so the ends suffice.
-        free = self.is_free(A) & self.is_free(B)
-        theta = A[:, 2]
-        cos, sin = np.cos(theta), np.sin(theta)
-        bx, by = self.base_half
-        a, b = A[:, :2], B[:, :2]
-        d = b - a
-        L = np.linalg.norm(d, axis=1)
-        ns = np.where(L[:, None] > 1e-12, np.c_[-d[:, 1], d[:, 0]] / np.maximum(L, 1e-12)[:, None], 0.0)
-        for center, (ax, ay), yaw in self.boxes:
-            co, so = np.cos(yaw), np.sin(yaw)
-            uo, vo = np.array([co, so]), np.array([-so, co])
-            ub, vb = np.c_[cos, sin], np.c_[-sin, cos]
-            sep = np.zeros(len(A), dtype=bool)
-            axes = [np.broadcast_to(uo, a.shape), np.broadcast_to(vo, a.shape), ub, vb, ns]
-            for n in axes:
-                r = (ax * np.abs(n @ uo) + ay * np.abs(n @ vo)
-                     + bx * np.abs(np.sum(n * ub, axis=1)) + by * np.abs(np.sum(n * vb, axis=1)))
-                c = n @ center
-                pa, pb = np.sum(n * a, axis=1), np.sum(n * b, axis=1)
-                lo, hi = np.minimum(pa, pb), np.maximum(pa, pb)
-                sep |= (lo > c + r) | (hi < c - r)
-            free &= sep
-        return free
+        out = np.empty(len(A), dtype=np.bool_)
+        _translations_free(np.ascontiguousarray(A), np.ascontiguousarray(B), self._table,
+                           float(self.base_half[0]), float(self.base_half[1]),
+                           float(self.inner_half), out)
+        return out
+
+
+@njit
+def _pose_free(x, y, theta, boxes, bx, by, inner):
+    # Separating-axis test of the base rectangle against every box (the box's two axes and
+    # the base's two), and its corners' extent against the walls.
+    cos, sin = math.cos(theta), math.sin(theta)
+    c, s = abs(cos), abs(sin)
+    if abs(x) + bx * c + by * s > inner or abs(y) + bx * s + by * c > inner:
+        return False
+    for k in range(boxes.shape[0]):
+        cx, cy, ax, ay, co, so = boxes[k, 0], boxes[k, 1], boxes[k, 2], boxes[k, 3], boxes[k, 4], boxes[k, 5]
+        dx, dy = x - cx, y - cy
+        rc = abs(cos * co + sin * so)  # |cos(θ − yaw)|
+        rs = abs(sin * co - cos * so)  # |sin(θ − yaw)|
+        if abs(dx * co + dy * so) > ax + bx * rc + by * rs:
+            continue
+        if abs(-dx * so + dy * co) > ay + bx * rs + by * rc:
+            continue
+        if abs(dx * cos + dy * sin) > ax * rc + ay * rs + bx:
+            continue
+        if abs(-dx * sin + dy * cos) > ax * rs + ay * rc + by:
+            continue
+        return False
+    return True
+
+
+@njit
+def _poses_free(P, boxes, bx, by, inner, out):
+    for i in range(P.shape[0]):
+        out[i] = _pose_free(P[i, 0], P[i, 1], P[i, 2], boxes, bx, by, inner)
+
+
+@njit
+def _translations_free(A, B, boxes, bx, by, inner, out):
+    # A translation at a fixed heading sweeps the Minkowski sum of the footprint and the
+    # segment; against a box the separating axes are the box's, the base's and the segment's
+    # normal. The walls bound a box of allowed positions for a fixed heading: the ends suffice.
+    axes = np.empty((5, 2))
+    for i in range(A.shape[0]):
+        ok = (_pose_free(A[i, 0], A[i, 1], A[i, 2], boxes, bx, by, inner)
+              and _pose_free(B[i, 0], B[i, 1], B[i, 2], boxes, bx, by, inner))
+        if ok:
+            cos, sin = math.cos(A[i, 2]), math.sin(A[i, 2])
+            ddx, ddy = B[i, 0] - A[i, 0], B[i, 1] - A[i, 1]
+            L = math.hypot(ddx, ddy)
+            axes[2, 0], axes[2, 1] = cos, sin
+            axes[3, 0], axes[3, 1] = -sin, cos
+            if L > 1e-12:
+                axes[4, 0], axes[4, 1] = -ddy / L, ddx / L
+            else:
+                axes[4, 0], axes[4, 1] = 0.0, 0.0
+            for k in range(boxes.shape[0]):
+                cx, cy, ax, ay, co, so = (boxes[k, 0], boxes[k, 1], boxes[k, 2], boxes[k, 3],
+                                          boxes[k, 4], boxes[k, 5])
+                axes[0, 0], axes[0, 1] = co, so
+                axes[1, 0], axes[1, 1] = -so, co
+                sep = False
+                for j in range(5):
+                    nx, ny = axes[j, 0], axes[j, 1]
+                    r = (ax * abs(nx * co + ny * so) + ay * abs(-nx * so + ny * co)
+                         + bx * abs(nx * cos + ny * sin) + by * abs(-nx * sin + ny * cos))
+                    c = nx * cx + ny * cy
+                    pa = nx * A[i, 0] + ny * A[i, 1]
+                    pb = nx * B[i, 0] + ny * B[i, 1]
+                    if min(pa, pb) > c + r or max(pa, pb) < c - r:
+                        sep = True
+                        break
+                if not sep:
+                    ok = False
+                    break
+        out[i] = ok
 
 
 def grid_graph(free: "BaseFreeSpace", h: float = 0.02):

@@ -1,4 +1,4 @@
-"""Optional numba JIT for the SMS kernels.
+"""Optional numba JIT for the hot kernels (the SMS, the base's free space).
 
 The kernels are written in the subset of Python that numba compiles. With numba installed
 they run compiled (measured: the map learns ~1-3 µs a sample, see docs/decisions.md); without
