@@ -45,7 +45,6 @@ TRIALS = 3  # with the 4 neighbour pairs in a random order, any 3 include both k
 # ...but a missed grip teaches nothing: play goes on (to at most this many trials) until it has
 # seen a join and a failure to join, else one miss could leave it believing nothing joins.
 MAX_TRIALS = 8
-GRIP_ORIENTATION = ((0.0, 0.0, 1.0), (1.0, 0.0, 0.0))  # fingers across a stick lying along x
 
 
 def object_properties(spec: ObjectSpec) -> set[str]:
@@ -152,7 +151,7 @@ def play_trial(gd, held: str, other: str, grip_offset: float) -> PlayTrial:
     """One trial in a fresh context: the experimenter puts the robot beside ``held``; the robot
     grips it ``grip_offset`` from its centre, brings its end to ``other``'s and watches."""
     from ..skills.couple import couple
-    from ..skills.reach import reach
+    from ..skills.reach import grasp_stick_across
 
     room = gd.world.scenario
     gd.reset()
@@ -162,12 +161,9 @@ def play_trial(gd, held: str, other: str, grip_offset: float) -> PlayTrial:
     pp = gd.world.pp
     ctx = gd.world.plant_context(gd.world_context)
     pp.set_base_pose(ctx, [grip[0] + d * GRIP_SIDE, PLAY_STAND_Y, np.pi / 2])
-    hold = {"tool": None, "orientation": GRIP_ORIENTATION, "close_gripper": False, "grasp": False}
-    reach(gd, grip + [0.0, 0.0, 0.05], **hold)
-    r = reach(gd, grip + [0.0, 0.0, 0.002], orientation=GRIP_ORIENTATION)
+    r = grasp_stick_across(gd, grip, lift=0.05)
     if r.held < 0 or room.objects[r.held].name != held:
         return PlayTrial(held, other, grip_offset, False, float("nan"), 0.0, float("nan"))
-    reach(gd, grip + [0.0, 0.0, 0.05], **hold)
     out = couple(gd, other, above=None)
     return PlayTrial(held, other, grip_offset, out.joined, out.miss, out.other_rise, out.relative_change)
 

@@ -40,6 +40,7 @@ from pydrake.math import RigidTransform
 from ..pmp.katana import HOME, katana_chain
 from ..pmp.relaxation import reach as pmp_reach
 from .reach import (
+    ACROSS_FROM_ABOVE,
     GRASP_WITHIN,
     arm_base_pose,
     held_index,
@@ -60,7 +61,7 @@ YAW_TOLERANCE = math.radians(8.0)  # a drawn stick turned more than this is turn
 STALL = 0.004  # m: a tip that moved less than this in a step cannot come closer
 MAX_PLACEMENTS = 5  # times the tip is put down beyond the stick (first + retries)
 MAX_STEPS = 40
-GRASP_ACROSS = ((0.0, 0.0, 1.0), (1.0, 0.0, 0.0))  # the stick grasp's wrist field (TCP z along x)
+GRASP_ACROSS = ACROSS_FROM_ABOVE  # the stick grasp's wrist field (TCP z along x)
 
 
 @dataclass

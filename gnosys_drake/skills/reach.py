@@ -240,6 +240,25 @@ def reach(
     )
 
 
+ACROSS_FROM_ABOVE = ((0.0, 0.0, 1.0), (1.0, 0.0, 0.0))
+"""The wrist field of a grip across a stick lying along the world's x, from above: the TCP's
+z axis (the line the fingers close along) along x, the approach coming down to it."""
+
+
+def grasp_stick_across(gd, at, lift: float = 0.08, above: float = 0.05) -> ReachResult:
+    """Grip a stick lying along x across from above at ``at`` (world; the stick's axis height):
+    the hand comes ``above`` over it, goes down to 2 mm above and closes; if it then holds
+    something it lifts ``lift``. Returns the closing reach's result (``held`` says what the
+    hand holds: the caller judges whether it is the stick it meant)."""
+    at = np.asarray(at, float)
+    hold = {"tool": None, "orientation": ACROSS_FROM_ABOVE, "close_gripper": False, "grasp": False}
+    reach(gd, at + [0.0, 0.0, above], **hold)
+    r = reach(gd, at + [0.0, 0.0, 0.002], tool=None, orientation=ACROSS_FROM_ABOVE)
+    if r.held >= 0:
+        reach(gd, at + [0.0, 0.0, lift], **hold)
+    return r
+
+
 def _relax(gd, target_arm, tip, ori, hand_arm, trace):
     """One PMP relaxation (arm base frame) from the measured arm; the PMP's status at its end."""
     mind = gd.mind
