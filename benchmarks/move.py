@@ -16,8 +16,8 @@ measures; the objects on the table cannot touch the base, and resting in contact
 almost half of every simulation step. ``run`` checks the latter on a few goals: with and
 without the table's objects the base ends in the same place (``table_objects_check``).
 
-The physical goals are walked with ``move(..., stop_on_goal=True)`` (the lead for the base
-servo's lag and the still stop; docs/decisions.md, "Move"). :func:`run_physical` walks many
+The physical goals are walked with ``move``'s default ``stop_on_goal=True`` (the lead for the
+base servo's lag and the still stop; docs/decisions.md, "Move"). :func:`run_physical` walks many
 goals in parallel processes (each builds its diagram once;
 every goal starts from a fresh context and a fresh copy of the learnt map, so the results do
 not depend on the number of processes or the order); the Move test uses it too.
@@ -92,7 +92,7 @@ def _walk(task):
     gd.reset()
     gd.world.plant.SetPositions(gd.world.plant_context(gd.world_context), gd.world.pp.base,
                                 np.r_[start, 0.0])
-    return move(gd, sm, goal, stop_on_goal=True)
+    return move(gd, sm, goal)
 
 
 def default_workers() -> int:

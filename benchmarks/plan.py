@@ -1,7 +1,10 @@
 """Imagine, then act, over every example scenario (issue 6's targets).
 
-Side by side: the imagination's time (anchor: Push-Move-Reach imagined in under 100 ms), the
-physical execution's real-time factor, what was solved and what was detected impossible.
+Side by side: the imagination's time (anchor: Push-Move-Reach imagined in under 100 ms: the
+median of repeated warm imaginations of it alone), the physical execution's real-time factor,
+what was solved and what was detected impossible; per scenario its first (cold) imagination's
+time, its failed physical attempts and what the world said each time, and which code learnt
+the memory the run used.
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ def run(quick: bool = False) -> dict:
 
     memory_dir = Path(os.environ.get("GNOSYS_MEMORY", "out/memory"))
     memory, _ = load_or_learn(memory_dir, "small", seed=0)
+    stale = memory.stale_reason()
     folder = scenario_path("push_move_reach.yaml").parent
     names = sorted(p.stem for p in folder.glob("*.yaml"))
     if quick:
@@ -39,7 +43,19 @@ def run(quick: bool = False) -> dict:
     per = {}
     for name in names:
         report = solve(load_scenario(folder / f"{name}.yaml"), memory)
-        per[name] = {"outcome": report["outcome"], "reason": report["reason"][:160]}
+        phys = report["physical"]
+        per[name] = {
+            "outcome": report["outcome"],
+            "reason": report["reason"][:160],
+            # mental: the first imagination of this scenario in this process (no warm-up)
+            "mental_ms": round(1000 * report["mental"]["seconds"], 1),
+            "mental_trials": report["mental"]["trials"],
+            "actions": phys["actions"],
+            "failed_attempts": phys.get("failed_attempts", 0),
+            "failures": [f[:160] for f in phys.get("failures", [])],
+            "sim_seconds": phys["sim_seconds"],
+            "wall_seconds": phys["wall_seconds"],
+        }
         if name in IMPOSSIBLE:
             impossible += 1
             detected += report["outcome"] == "impossible" and report["physical"]["actions"] == 0
@@ -54,10 +70,14 @@ def run(quick: bool = False) -> dict:
             "scenarios": len(names),
             "solved_rate": round(solved / max(solvable, 1), 3),
             "impossible_detected_rate": round(detected / max(impossible, 1), 3),
+            # Push-Move-Reach alone, warm, median of repeated imaginations (the target's anchor)
             "mental_ms_median": round(statistics.median(mental_ms), 2),
+            "mental_ms_max": round(max(mental_ms), 2),
             "mental_ms_target": 100.0,
             "physical_failed_attempts": failed_attempts,
             "real_time_factor": round(sim / wall, 3) if wall else None,
             "per_scenario": per,
+            "memory": {"folder": str(memory_dir), "code": memory.code,
+                       "stale": stale},
         }
     }

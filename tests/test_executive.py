@@ -93,6 +93,45 @@ def test_push_move_reach_physically(repo_root, learnt_memory):
     assert report["physical"]["failed_attempts"] == 0, "the robot has experienced this trap: no failed attempt"
 
 
+def test_walks_see_the_objects_lying_on_the_floor(repo_root):
+    """What a walk goes round: the objects on the floor (from the scenario, or as perceived:
+    a stick that fell to the floor, at its yaw), not those on the table, not the held one."""
+    from pydrake.math import RigidTransform, RollPitchYaw
+
+    from gnosys_drake.mind.imagination import FLOOR_OBJECT_CLEARANCE as c
+    from gnosys_drake.mind.imagination import floor_object_boxes
+    from gnosys_drake.world.ports import pose_to_vector
+
+    s = _scenario(repo_root, "playground")
+    boxes = floor_object_boxes(s)
+    np.testing.assert_allclose(boxes, [[1.0, 1.0, 0.025 + c, 0.025 + c, 0.0],
+                                       [-1.1, 0.9, 0.03 + c, 0.03 + c, 0.0],
+                                       [1.1, -1.0, 0.035 + c, 0.035 + c, 0.0]], atol=1e-9)
+    poses = []
+    for spec in s.objects:
+        xyz = [spec.pose[0], spec.pose[1], 0.5 if spec.place != "floor" else 0.02]
+        if spec.name == "blue_stick":  # fallen off the table, turned 30°
+            xyz, yaw = [0.2, -0.8, 0.01], np.deg2rad(30.0)
+        else:
+            yaw = spec.pose[2]
+        poses.append(pose_to_vector(RigidTransform(RollPitchYaw(0.0, 0.0, yaw), xyz)))
+    seen = floor_object_boxes(s, np.concatenate(poses), held="red_ball")
+    assert len(seen) == 3  # the stick, the two cylinders; not the held ball, not the table's
+    stick = s.object("blue_stick")  # the first of them in the scenario's order
+    np.testing.assert_allclose(seen[0], [0.2, -0.8, stick.length / 2 + c, stick.thickness / 2 + c, np.deg2rad(30.0)], atol=1e-9)
+
+
+def test_playground_reach_physically(repo_root, learnt_memory):
+    """The walk to the red ball goes round it (and round the cylinders where it can): the hand
+    gets to the ball where it lay, first time."""
+    s = _scenario(repo_root, "playground")
+    report = solve(s, learnt_memory)
+    assert report["outcome"] == "success", report["reason"]
+    assert report["physical"]["failed_attempts"] == 0, report["physical"]["failures"]
+    ball = np.array(report["final"]["objects"]["red_ball"])
+    assert np.hypot(*(ball[:2] - s.object("red_ball").pose[:2])) < 0.01, "the walk did not knock the ball"
+
+
 def test_stacking_physically(repo_root, learnt_memory):
     s = _scenario(repo_root, "stacking")
     a = solve(s, learnt_memory)

@@ -89,3 +89,43 @@ def test_same_seed_same_map():
     np.testing.assert_array_equal(a.map.neighbors, b.map.neighbors)
     with pytest.raises(ValueError, match="seeded"):
         SpatialMap.learn(sc, 10)
+
+
+def test_walks_go_round_seen_objects_and_through_only_where_nothing_else_goes(learnt):
+    """Objects seen on the floor (``SpatialMap.see``) are walked round; where they close every
+    way, the walk goes through the one farthest from the goal and keeps clear of the nearer."""
+    sc, sm, _ = learnt
+    free = sm.free
+    start, goal = np.array([-0.2, -0.93]), np.array([0.63, 1.0])
+    ball = [1.0, 1.0, 0.045, 0.045, 0.0]  # beside the goal, in the way of the east route
+    east = [1.1, -1.0, 0.055, 0.055, 0.0]  # in the passage at the table's +x end
+    west = [-1.1, 0.9, 0.05, 0.05, 0.0]  # in the passage at the table's −x end
+
+    def touches(nav, box):
+        only = free.with_boxes([(np.array(box[:2]), np.array(box[2:4]), box[4])])
+        end, _, bumped = rollout(only, nav.waypoints)
+        return bumped
+
+    try:
+        sm.see([ball])
+        nav = sm.navigate(start, goal)
+        assert nav.reachable and not touches(nav, ball), "round the ball, by the west"
+        assert nav.waypoints[:, 0].min() < -0.9
+        sm.see([ball, east, west])
+        nav = sm.navigate(start, goal)
+        assert nav.reachable, nav.reason
+        # Every way is closed. Going through the cylinder farthest from the goal (east, 2.1 m
+        # from it) does not open one (the ball closes the east route at the table's corner);
+        # going through the west one (1.7 m) too does: never through the ball beside the goal.
+        assert not touches(nav, ball) and touches(nav, west) and not touches(nav, east)
+        np.testing.assert_array_equal(sm.seen_boxes, [ball, east, west])  # restored after
+        sm.see([east, west])
+        nav = sm.navigate(start, goal)
+        assert nav.reachable and touches(nav, east) != touches(nav, west), "through one passage only"
+        assert "seen_boxes" not in sm.to_arrays() and sm.to_arrays()["learnt_boxes"].shape == (0, 5)
+        sm.see([[*goal, 0.05, 0.05, 0.0]])
+        nav = sm.navigate(start, goal)
+        assert not nav.reachable and "an object is seen lying at the goal" in nav.reason
+    finally:
+        sm.see([])
+    assert sm.navigate(start, goal).reachable

@@ -151,13 +151,27 @@ class SpatialMap:
         # Places where the base was blocked although the map said it could go (a changed
         # world): boxes (cx, cy, hx, hy, yaw) the planner treats as obstacles from then on.
         self.learnt_boxes = np.zeros((0, 5))
+        # Movable objects the robot sees where it would walk (balls, cylinders, sticks on the
+        # floor): boxes like the learnt ones, avoided by the plans but neither learnt nor saved.
+        self.seen_boxes = np.zeros((0, 5))
         self.known = free_space
 
     def learn_blocked(self, box) -> None:
         """Record a box (cx, cy, hx, hy, yaw) where the base was blocked; plans avoid it."""
         self.learnt_boxes = np.vstack([self.learnt_boxes, np.asarray(box, float).reshape(1, 5)])
-        self.known = self.free.with_boxes([(b[:2], b[2:4], b[4]) for b in self.learnt_boxes])
+        self._update_known()
         self._version = None  # the graph is rebuilt (connections may have gone)
+
+    def see(self, boxes) -> None:
+        """The movable objects seen now, boxes (cx, cy, hx, hy, yaw): plans go round them as
+        round the fixed obstacles (the map's connections stay: the objects may be moved).
+        Each call replaces what was seen before; ``to_arrays`` does not save them."""
+        self.seen_boxes = np.asarray(boxes, float).reshape(-1, 5)
+        self._update_known()
+
+    def _update_known(self) -> None:
+        boxes = np.vstack([self.learnt_boxes, self.seen_boxes])
+        self.known = self.free.with_boxes([(b[:2], b[2:4], b[4]) for b in boxes])
 
     # ---- learning -------------------------------------------------------------------
     @classmethod
@@ -243,7 +257,29 @@ class SpatialMap:
         ``clearance``: the taut path keeps the base this far from the obstacles' corners
         (5 mm for an exact kinematic rollout; the Move skill asks for more, for the servo's
         tracking error).
+
+        The path goes round the objects seen (:meth:`see`) where it can. Where they close
+        every way (a cylinder in a passage beside the table), it goes through the ones
+        farthest from the goal, fewest first (the base pushes them aside), and keeps clear
+        of those near the goal: they are what the walk is for, or lie where the robot will
+        work. A goal where an object is seen lying is unreachable.
         """
+        nav = self._navigate(start_xy, goal_xy, heading, clearance)
+        if nav.reachable or not len(self.seen_boxes) or "seen lying at the goal" in nav.reason:
+            return nav
+        seen = self.seen_boxes
+        near_first = seen[np.argsort(np.linalg.norm(seen[:, :2] - np.asarray(goal_xy, float)[:2], axis=1))]
+        try:
+            for keep in range(len(seen) - 1, -1, -1):
+                self.see(near_first[:keep])
+                through = self._navigate(start_xy, goal_xy, heading, clearance)
+                if through.reachable:
+                    return through
+        finally:
+            self.see(seen)
+        return nav
+
+    def _navigate(self, start_xy, goal_xy, heading, clearance) -> Navigation:
         start = np.asarray(start_xy, dtype=float)[:2]
         goal = np.asarray(goal_xy, dtype=float)[:2]
         free = self.free
@@ -253,6 +289,9 @@ class SpatialMap:
                 why = f"the goal ({goal[0]:.2f}, {goal[1]:.2f}) is inside the table"
             elif np.any(np.abs(goal) > free.inner_half):
                 why = f"the goal ({goal[0]:.2f}, {goal[1]:.2f}) is outside the playground"
+            elif free.with_boxes([(b[:2], b[2:4], b[4]) for b in self.learnt_boxes]).is_free(
+                    np.r_[goal, heading][None])[0]:
+                why = f"an object is seen lying at the goal ({goal[0]:.2f}, {goal[1]:.2f})"
             elif free.is_free(np.r_[goal, heading][None])[0]:
                 why = (f"the base was blocked at the goal ({goal[0]:.2f}, {goal[1]:.2f}) "
                        "before: something stands there")
@@ -267,7 +306,7 @@ class SpatialMap:
                                      "(a place never explored)")
         R = goal_reward(g.sensory, g.active, goal, self.sigma_r)
         base = self.graph()
-        W = base.weights.copy()
+        W = base.weights if not len(self.seen_boxes) else self._without_seen(base, heading)
         i_start = g.winner(start)
         # Plan, and where a connection of the plan turns out blocked for the base at this
         # heading, drop it and plan again (what bumping into it would teach the robot).
@@ -295,6 +334,23 @@ class SpatialMap:
             W[b, base.neighbors[b] == a] = 0.0
         return Navigation(False, "unreachable: every path of the map is blocked for the base "
                                  "at this heading", neurons, motors)
+
+    def _without_seen(self, base: ValueGraph, heading: float) -> np.ndarray:
+        # The weights with the connections that the seen objects block for the base at this
+        # heading cut: found one by one by the replanning loop they would cost a value field
+        # each, and a ball in a passage blocks dozens of them.
+        g = self.map
+        rows, slots = np.nonzero(base.neighbors >= 0)
+        a, b = g.sensory[rows], g.sensory[base.neighbors[rows, slots]]
+        reach = (np.linalg.norm(b - a, axis=1)[:, None] + np.linalg.norm(self.free.base_half)
+                 + np.linalg.norm(self.seen_boxes[:, 2:4], axis=1)[None, :])
+        near = (np.linalg.norm(0.5 * (a + b)[:, None, :] - self.seen_boxes[None, :, :2], axis=2) < reach).any(axis=1)
+        h = np.full((int(near.sum()), 1), heading)
+        blocked = np.zeros(len(rows), dtype=bool)
+        blocked[near] = ~self.known.segments_free(np.c_[a[near], h], np.c_[b[near], h])
+        W = base.weights.copy()
+        W[rows[blocked], slots[blocked]] = 0.0
+        return W
 
     def _smooth(self, pts, heading, clearance=0.005):
         """Shortcut a waypoint path; returns (waypoints, None) or (None, index blocked at)."""

@@ -27,6 +27,34 @@ from ..world.scenario import ARM_MOUNT_XYZ, BASE_LENGTH, Scenario
 # The pushing grip holds the stick GRIP_FROM_TIP from its tip, with room for the hand behind.
 PUSH_TOOL_MIN_LENGTH = GRIP_FROM_TIP + 0.05
 STAND_GAP = 0.025  # the chassis this far from the table when standing beside it
+FLOOR_OBJECT_CLEARANCE = 0.02  # m a walk keeps from the objects it sees lying on the floor
+
+
+def floor_object_boxes(scenario: Scenario, object_poses=None, held: str | None = None,
+                       clearance: float = FLOOR_OBJECT_CLEARANCE) -> np.ndarray:
+    """Boxes (cx, cy, hx, hy, yaw) round the objects lying on the floor, ``clearance`` larger
+    on every side: what a walk goes round (the spatial map knows the fixed world; the
+    movable objects are seen, and a base that walks through them knocks them away).
+
+    ``object_poses``: the world's perceived ``object_poses`` vector (an object counts when it
+    lies lower than half the table's height); None: the scenario's own places
+    (``place: floor``). ``held``: the object in the hand, never an obstacle."""
+    boxes = []
+    for k, spec in enumerate(scenario.objects):
+        if spec.name == held:
+            continue
+        if object_poses is None:
+            if spec.place != "floor":
+                continue
+            x, y, yaw = spec.pose
+        else:
+            x, y, z, qw, qx, qy, qz = np.asarray(object_poses, float)[7 * k: 7 * k + 7]
+            if z > 0.5 * scenario.table.height:
+                continue
+            yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+        hx, hy = spec.footprint_half_extents()
+        boxes.append((x, y, hx + clearance, hy + clearance, yaw))
+    return np.array(boxes, float).reshape(-1, 5)
 
 
 @dataclass
@@ -73,6 +101,7 @@ class Imagination:
         self.stands_at_ends = end_stands(self.scenario)
         self.reach_limits = hand_reach_limits(self.scenario, self.stands_at_ends)
         self.stand_y = stand_beside_table(self.scenario)
+        self.spatial.see(floor_object_boxes(self.scenario))
 
     # -- the PMP ----------------------------------------------------------------------------
 

@@ -16,7 +16,7 @@ the hand reaches it.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -24,7 +24,7 @@ from ..world.plant import HOME_POSTURE
 from ..world.ports import object_positions
 from ..world.scenario import Scenario
 from .executive import DOWN, Executive, Plan, plan_to_dicts
-from .imagination import Imagination
+from .imagination import Imagination, floor_object_boxes
 
 MAX_REPLANS = 3
 LIFT = 0.12  # m the hand lifts a grasped object to show it is held
@@ -39,6 +39,7 @@ class PhysicalLog:
     sim_seconds: float = 0.0
     wall_seconds: float = 0.0
     failed_attempts: int = 0  # skills that failed in the world and sent the robot back to imagine
+    failures: list = field(default_factory=list)  # what the world said each time, in plain words
 
 
 class ActionFailed(RuntimeError):
@@ -89,6 +90,7 @@ def solve(scenario: Scenario, memory, imagine_only: bool = False, seed: int | No
         except ActionFailed as exc:
             reason = str(exc)
             log.failed_attempts += 1
+            log.failures.append(reason)
             replanned = actor.replan()
             if replanned is None or not replanned.feasible:
                 outcome = "failed"
@@ -158,6 +160,7 @@ def _report(outcome, reason, plan: Plan, mental, log: PhysicalLog, final, imagin
             "sim_seconds": round(log.sim_seconds, 3),
             "wall_seconds": round(log.wall_seconds, 3),
             "failed_attempts": log.failed_attempts,
+            "failures": list(log.failures),
         },
         "final": final,
         **({"imagined_only": True} if imagined else {}),
@@ -217,7 +220,12 @@ class Actor:
         base = tuple(float(v) for v in self.gd.output("base_pose"))
         scenario = replace(self.scenario, objects=tuple(specs), robot=RobotStart(pose=base))
         self.im = Imagination(scenario, self.im.spatial, self.im.pushing)
+        self.see_floor()  # as perceived: a stick laid aside on the floor is there now
         return Executive(scenario, self.im, affordances_from_memory(self.memory)).plan()
+
+    def see_floor(self) -> None:
+        """Show the spatial map the objects lying on the floor now, for the walks to go round."""
+        self.im.spatial.see(floor_object_boxes(self.scenario, self.gd.output("object_poses"), held=self.held()))
 
     def check_goal(self) -> tuple[bool, str]:
         goal = self.scenario.goal
@@ -257,6 +265,7 @@ class Actor:
             # ball out of the place the push brought it to.
             self.gd.command(arm_position=np.array(HOME_POSTURE, float), gripper=[0.0])
             self.gd.advance(ARM_FOLD_SECONDS)
+        self.see_floor()
         result = move(self.gd, self.im.spatial, to[:2], heading=to[2], rng=self.rng)
         self.log.contradictions += result.contradictions
         self.log.explorations += result.exploration_moves
@@ -264,20 +273,15 @@ class Actor:
             raise ActionFailed(f"could not walk to ({to[0]:.2f}, {to[1]:.2f}): {result.reason}")
 
     def _do_grasp(self, step) -> None:
-        from ..skills.reach import reach
+        from ..skills.reach import grasp_stick_across, reach
 
         name = step.object
         spec = self.scenario.object(name)
         p = self.positions()[name]
         if spec.type == "stick":
-            # Fingers across the stick, from above, 10 cm from its middle toward the robot's side.
-            at = p + np.array([0.0, 0.0, 0.0])
-            orient = ((0.0, 0.0, 1.0), (1.0, 0.0, 0.0))
-            reach(self.gd, [at[0], at[1], at[2] + 0.05], orientation=orient, close_gripper=False, grasp=False)
-            r = reach(self.gd, [at[0], at[1], at[2] + 0.002], orientation=orient)
+            r = grasp_stick_across(self.gd, p)  # at its middle
             if self.held() != name:
                 raise ActionFailed(f"the hand did not close on the {name} ({r.status}, {r.error:.3f} m off)")
-            reach(self.gd, [at[0], at[1], at[2] + 0.08], orientation=orient, close_gripper=False, grasp=False)
             return
         orient = DOWN if spec.type == "cylinder" else None
         top = spec.rest_height()

@@ -19,9 +19,8 @@ point runs along it with a trapezoidal speed profile (cruise ``CRUISE_SPEED``, a
 world, its speed taken ``LAG_LEAD`` ahead, for the base's servo lag) plus ``K_POS`` times the
 position error, and ``K_HEADING`` times the heading error, every ``CONTROL_PERIOD``; the final
 approach ends within ``SETTLE_TOLERANCE`` of the goal (with ``stop_on_goal``, only with the
-base nearly still, ``SETTLE_SPEED``). ``stop_on_goal`` is opt-in: the Move acceptance (the
-200 physical goals) uses it, the executive's walks not yet (docs/decisions.md, "Acting on the
-plan as it was imagined"). Each move of the SMS is
+base nearly still, ``SETTLE_SPEED``); it is on by default (the Move acceptance and the
+executive's walks), off only to measure what it gives. Each move of the SMS is
 the reference advancing ``MAX_MOVE`` (14 cm) along the path; after it, β (17.12) compares the
 anticipated sensation — where the plan said the base would be, the reference point — with the
 sensed base position (σ_β = ``SIGMA_BETA`` = 5 cm: a normal move, tracked within ~1 cm, gives
@@ -166,7 +165,7 @@ def _time(gd) -> float:
 class _Driver:
     """Commands, perception and the β of each move, on one world."""
 
-    def __init__(self, gd, result: MoveResult, stop_on_goal: bool = False):
+    def __init__(self, gd, result: MoveResult, stop_on_goal: bool = True):
         self.gd = gd
         self.stop_on_goal = stop_on_goal
         self.result = result
@@ -410,7 +409,7 @@ def _explore(drv: _Driver, sm: SpatialMap, moves: int, rng) -> None:
 
 
 def move(gd, spatial_map: SpatialMap, goal_xy, heading: float | None = None,
-         rng: np.random.Generator | None = None, stop_on_goal: bool = False) -> MoveResult:
+         rng: np.random.Generator | None = None, stop_on_goal: bool = True) -> MoveResult:
     """Walk the base of world ``gd`` to ``goal_xy`` (facing ``heading`` if given).
 
     ``gd`` is a :class:`~gnosys_drake.diagram.GnosysDiagram` (physical or mental) or a
@@ -419,10 +418,8 @@ def move(gd, spatial_map: SpatialMap, goal_xy, heading: float | None = None,
 
     ``stop_on_goal``: in the physical world, command the reference's speed ``LAG_LEAD`` ahead
     (the base servo's lag) and end the final approach only with the base still, so it stops on
-    the goal instead of overshooting 1–1.5 cm and coming back (the acceptance runs use it).
-    Off by default for now: with it, the physical push–move–reach solve (tests/test_executive)
-    ends with the ball in a trap, the push being sensitive to where the base stands to a few
-    millimetres (docs/decisions.md, "Move").
+    the goal (0.1–0.3 mm) instead of overshooting 1–1.5 cm and coming back and stopping a few
+    millimetres off (docs/decisions.md, "Move"). False: the plain servo, as before the lead.
     """
     rng = np.random.default_rng(0) if rng is None else rng
     goal = np.asarray(goal_xy, float)[:2].copy()
