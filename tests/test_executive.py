@@ -132,6 +132,19 @@ def test_playground_reach_physically(repo_root, learnt_memory):
     assert np.hypot(*(ball[:2] - s.object("red_ball").pose[:2])) < 0.01, "the walk did not knock the ball"
 
 
+@pytest.mark.parametrize("name", ["trap_case_1", "trap_case_2", "trap_case_3"])
+def test_the_trap_cases_physically(repo_root, learnt_memory, name):
+    """The chapter's three trap cases in the physical world: pushed away from the trap, the
+    ball ends in the closed gripper, lifted, with no failed attempt (the robot has met traps)."""
+    s = _scenario(repo_root, name)
+    report = solve(s, learnt_memory)
+    assert report["outcome"] == "success", report["reason"]
+    assert report["final"]["held"] == "green_ball"
+    assert report["final"]["objects"]["green_ball"][2] > s.table.height + 0.03
+    assert report["physical"]["failed_attempts"] == 0, report["physical"]["failures"]
+    assert report["physical"]["contradictions"] == 0
+
+
 def test_stacking_physically(repo_root, learnt_memory):
     s = _scenario(repo_root, "stacking")
     a = solve(s, learnt_memory)
