@@ -259,13 +259,14 @@ class SpatialMap:
         tracking error).
 
         The path goes round the objects seen (:meth:`see`) where it can. Where they close
-        every way (a cylinder in a passage beside the table), it goes through the ones
-        farthest from the goal, fewest first (the base pushes them aside), and keeps clear
-        of those near the goal: they are what the walk is for, or lie where the robot will
-        work. A goal where an object is seen lying is unreachable.
+        every way (a cylinder in a passage beside the table), it may go through some (the
+        base pushes them aside), given up one at a time, the farthest from the goal first,
+        until a way opens: those near the goal are what the walk is for, or lie where the
+        robot will work. A goal where an object is seen lying is unreachable.
         """
         nav = self._navigate(start_xy, goal_xy, heading, clearance)
-        if nav.reachable or not len(self.seen_boxes) or "seen lying at the goal" in nav.reason:
+        goal_pose = np.r_[np.asarray(goal_xy, float)[:2], heading][None]
+        if nav.reachable or not len(self.seen_boxes) or not self._seen_only().is_free(goal_pose)[0]:
             return nav
         seen = self.seen_boxes
         near_first = seen[np.argsort(np.linalg.norm(seen[:, :2] - np.asarray(goal_xy, float)[:2], axis=1))]
@@ -289,8 +290,7 @@ class SpatialMap:
                 why = f"the goal ({goal[0]:.2f}, {goal[1]:.2f}) is inside the table"
             elif np.any(np.abs(goal) > free.inner_half):
                 why = f"the goal ({goal[0]:.2f}, {goal[1]:.2f}) is outside the playground"
-            elif free.with_boxes([(b[:2], b[2:4], b[4]) for b in self.learnt_boxes]).is_free(
-                    np.r_[goal, heading][None])[0]:
+            elif not self._seen_only().is_free(np.r_[goal, heading][None])[0]:
                 why = f"an object is seen lying at the goal ({goal[0]:.2f}, {goal[1]:.2f})"
             elif free.is_free(np.r_[goal, heading][None])[0]:
                 why = (f"the base was blocked at the goal ({goal[0]:.2f}, {goal[1]:.2f}) "
@@ -335,10 +335,14 @@ class SpatialMap:
         return Navigation(False, "unreachable: every path of the map is blocked for the base "
                                  "at this heading", neurons, motors)
 
+    def _seen_only(self) -> BaseFreeSpace:
+        return self.free.only(self.seen_boxes)  # what the seen objects alone block
+
     def _without_seen(self, base: ValueGraph, heading: float) -> np.ndarray:
         # The weights with the connections that the seen objects block for the base at this
         # heading cut: found one by one by the replanning loop they would cost a value field
-        # each, and a ball in a passage blocks dozens of them.
+        # each, and a ball in a passage blocks dozens of them. (Connections that clip the
+        # table at this heading stay: the smoothing repairs them with a bend point.)
         g = self.map
         rows, slots = np.nonzero(base.neighbors >= 0)
         a, b = g.sensory[rows], g.sensory[base.neighbors[rows, slots]]
@@ -347,7 +351,7 @@ class SpatialMap:
         near = (np.linalg.norm(0.5 * (a + b)[:, None, :] - self.seen_boxes[None, :, :2], axis=2) < reach).any(axis=1)
         h = np.full((int(near.sum()), 1), heading)
         blocked = np.zeros(len(rows), dtype=bool)
-        blocked[near] = ~self.known.segments_free(np.c_[a[near], h], np.c_[b[near], h])
+        blocked[near] = ~self._seen_only().segments_free(np.c_[a[near], h], np.c_[b[near], h])
         W = base.weights.copy()
         W[rows[blocked], slots[blocked]] = 0.0
         return W

@@ -370,9 +370,7 @@ def _learn_block(sm: SpatialMap, pose, anticipated) -> int:
     if grazing or _explained(sm, box):
         return -1
     sm.learn_blocked(box)
-    only = sm.free.with_boxes([])
-    only.boxes = [(box[:2], box[2:4], box[4])]
-    only.inner_half = 1e9
+    only = sm.free.only([box])
     e = sm.map.edges()
     if len(e) == 0:
         return 0

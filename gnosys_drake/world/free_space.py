@@ -55,6 +55,14 @@ class BaseFreeSpace:
         out.boxes = list(self.boxes) + list(boxes)
         return out
 
+    def only(self, boxes) -> "BaseFreeSpace":
+        """A copy with just these boxes, each (cx, cy, hx, hy, yaw), and no table, no walls:
+        what they alone block."""
+        out = copy.copy(self)
+        out.boxes = [(np.asarray(b[:2], float), np.asarray(b[2:4], float), float(b[4])) for b in boxes]
+        out.inner_half = np.inf
+        return out
+
     def grown(self, margin: float) -> "BaseFreeSpace":
         """A copy whose base is ``margin`` larger on every side."""
         out = copy.copy(self)
