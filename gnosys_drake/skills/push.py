@@ -195,28 +195,25 @@ class GroovePusher:
 
     def _drive_to_stand(self, x: float, speed: float) -> None:
         """Drive the base to (x, stand_y) facing the table (θ = π/2), in world-frame velocity."""
+        self._servo(np.array([x, self.stand_y, np.pi / 2]), np.ones(3), speed)
+
+    def _drive_to(self, x: float, speed: float) -> None:
+        """Drive the base along x only (no sideways or turning command): a slide of the stick."""
+        self._servo(np.array([x, 0.0, 0.0]), np.array([1.0, 0.0, 0.0]), speed)
+
+    def _servo(self, goal, axes, speed: float) -> None:
+        # A P servo on the perceived base pose, for the axes set in ``axes`` (the others get no
+        # command), until within 3 mm / 2 mm / 0.3° of the goal.
         gd = self.gd
-        goal = np.array([x, self.stand_y, np.pi / 2])
         for _ in range(int(20.0 / 0.02)):
             error = goal - np.asarray(gd.output("base_pose"), float)[:3]
             error[2] = (error[2] + np.pi) % (2 * np.pi) - np.pi
+            error *= axes
             if np.all(np.abs(error) < [0.003, 0.002, 0.005]):
                 break
             v = np.clip(8.0 * error[:2], -speed, speed)
             w = np.clip(4.0 * error[2], -0.5, 0.5)
             gd.command(base_velocity=[v[0], v[1], w])
-            gd.advance(0.02)
-        gd.command(base_velocity=[0.0, 0.0, 0.0])
-
-    def _drive_to(self, x: float, speed: float) -> None:
-        gd = self.gd
-        for _ in range(int(20.0 / 0.02)):
-            bx = gd.output("base_pose")[0]
-            error = x - bx
-            if abs(error) < 0.003:
-                break
-            v = np.clip(8.0 * error, -speed, speed)
-            gd.command(base_velocity=[v, 0.0, 0.0])
             gd.advance(0.02)
         gd.command(base_velocity=[0.0, 0.0, 0.0])
 
