@@ -1,14 +1,15 @@
 """Imagine, then act (issue 6): every example scenario's outcome, decided by the executive from
-the learnt memory; the solvable ones verified physically in the Drake simulation."""
+the learnt memory (the solvable ones verified physically: test_executive_physical.py)."""
 
 import json
-from dataclasses import replace
 
 import numpy as np
 import pytest
+from solve_helpers import example_scenario as _scenario
+from solve_helpers import strip_timing as _strip_timing
 
 from gnosys_drake.mind.solve import solve
-from gnosys_drake.world.scenario import Trap, load_scenario
+from gnosys_drake.world.scenario import Trap
 
 SOLVABLE = ["push_move_reach", "trap_case_1", "trap_case_2", "trap_case_3", "stacking", "playground", "two_sticks", "magnetic_sticks"]
 IMPOSSIBLE = {
@@ -16,21 +17,6 @@ IMPOSSIBLE = {
     "no_long_tool": "no stick, alone or joined, is long enough",
     "outside_playground": "lies outside the playground",
 }
-TIMING = {"seconds", "wall_seconds", "sim_seconds"}
-
-
-def _scenario(repo_root, name):
-    return load_scenario(repo_root / "scenarios" / f"{name}.yaml")
-
-
-def _strip_timing(report):
-    if isinstance(report, dict):
-        return {k: _strip_timing(v) for k, v in report.items() if k not in TIMING}
-    if isinstance(report, list):
-        return [_strip_timing(v) for v in report]
-    return report
-
-
 @pytest.mark.parametrize("name", SOLVABLE)
 def test_solvable_scenarios_get_a_plan_in_imagination(repo_root, learnt_memory, name):
     report = solve(_scenario(repo_root, name), learnt_memory, imagine_only=True)
@@ -81,18 +67,6 @@ def test_same_seed_same_report(repo_root, learnt_memory):
     assert json.dumps(a, sort_keys=True) == json.dumps(b, sort_keys=True)
 
 
-def test_push_move_reach_physically(repo_root, learnt_memory):
-    """Fig. 17.14 in the physical world: the ball ends in the closed gripper, above the table."""
-    s = _scenario(repo_root, "push_move_reach")
-    report = solve(s, learnt_memory)
-    assert report["outcome"] == "success", report["reason"]
-    final = report["final"]
-    assert final["held"] == "green_ball"
-    assert final["objects"]["green_ball"][2] > s.table.height + 0.03, "lifted above the table"
-    assert report["physical"]["actions"] == len(report["plan"])
-    assert report["physical"]["failed_attempts"] == 0, "the robot has experienced this trap: no failed attempt"
-
-
 def test_walks_see_the_objects_lying_on_the_floor(repo_root):
     """What a walk goes round: the objects on the floor (from the scenario, or as perceived:
     a stick that fell to the floor, at its yaw), not those on the table, not the held one."""
@@ -119,40 +93,6 @@ def test_walks_see_the_objects_lying_on_the_floor(repo_root):
     assert len(seen) == 3  # the stick, the two cylinders; not the held ball, not the table's
     stick = s.object("blue_stick")  # the first of them in the scenario's order
     np.testing.assert_allclose(seen[0], [0.2, -0.8, stick.length / 2 + c, stick.thickness / 2 + c, np.deg2rad(30.0)], atol=1e-9)
-
-
-def test_playground_reach_physically(repo_root, learnt_memory):
-    """The walk to the red ball goes round it (and round the cylinders where it can): the hand
-    gets to the ball where it lay, first time."""
-    s = _scenario(repo_root, "playground")
-    report = solve(s, learnt_memory)
-    assert report["outcome"] == "success", report["reason"]
-    assert report["physical"]["failed_attempts"] == 0, report["physical"]["failures"]
-    ball = np.array(report["final"]["objects"]["red_ball"])
-    assert np.hypot(*(ball[:2] - s.object("red_ball").pose[:2])) < 0.01, "the walk did not knock the ball"
-
-
-@pytest.mark.parametrize("name", ["trap_case_1", "trap_case_2", "trap_case_3"])
-def test_the_trap_cases_physically(repo_root, learnt_memory, name):
-    """The chapter's three trap cases in the physical world: pushed away from the trap, the
-    ball ends in the closed gripper, lifted, with no failed attempt (the robot has met traps)."""
-    s = _scenario(repo_root, name)
-    report = solve(s, learnt_memory)
-    assert report["outcome"] == "success", report["reason"]
-    assert report["final"]["held"] == "green_ball"
-    assert report["final"]["objects"]["green_ball"][2] > s.table.height + 0.03
-    assert report["physical"]["failed_attempts"] == 0, report["physical"]["failures"]
-    assert report["physical"]["contradictions"] == 0
-
-
-def test_stacking_physically(repo_root, learnt_memory):
-    s = _scenario(repo_root, "stacking")
-    a = solve(s, learnt_memory)
-    assert a["outcome"] == "success", a["reason"]
-    y, p = (np.array(a["final"]["objects"][n]) for n in ("yellow_cylinder", "purple_cylinder"))
-    assert np.hypot(*(y[:2] - p[:2])) < 0.02 and abs(y[2] - p[2] - 0.09) < 0.01, "resting on the purple one"
-    b = solve(s, learnt_memory)
-    assert _strip_timing(a) == _strip_timing(b), "same seed, same physical run"
 
 
 def test_a_memory_of_another_layout_is_one_clear_error(tmp_path, repo_root, learnt_memory):

@@ -181,7 +181,7 @@ def reach(
     aimed past the target by the perceived miss (the PD arm sags under a load), while the miss
     exceeds CORRECT_BELOW.
     """
-    mind = _mind(gd)
+    _mind(gd)  # a clear error for a diagram without a Mind, before anything moves
     t_start = gd.context.get_time()
     target = np.asarray(target, float)
     X_WA = arm_base_pose(gd.output("base_pose"))

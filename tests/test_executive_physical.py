@@ -1,0 +1,56 @@
+"""Imagine, then act (issue 6), in the physical world: the example scenarios solved in the Drake
+simulation from the learnt memory (Betty's hook and the two sticks: test_tool_paradigms.py,
+test_two_sticks.py). A file of its own, so that the test workers share these long runs out."""
+
+import numpy as np
+import pytest
+from solve_helpers import example_scenario as _scenario
+from solve_helpers import strip_timing as _strip_timing
+
+from gnosys_drake.mind.solve import solve
+
+
+def test_push_move_reach_physically(repo_root, learnt_memory):
+    """Fig. 17.14 in the physical world: the ball ends in the closed gripper, above the table."""
+    s = _scenario(repo_root, "push_move_reach")
+    report = solve(s, learnt_memory)
+    assert report["outcome"] == "success", report["reason"]
+    final = report["final"]
+    assert final["held"] == "green_ball"
+    assert final["objects"]["green_ball"][2] > s.table.height + 0.03, "lifted above the table"
+    assert report["physical"]["actions"] == len(report["plan"])
+    assert report["physical"]["failed_attempts"] == 0, "the robot has experienced this trap: no failed attempt"
+
+
+def test_playground_reach_physically(repo_root, learnt_memory):
+    """The walk to the red ball goes round it (and round the cylinders where it can): the hand
+    gets to the ball where it lay, first time."""
+    s = _scenario(repo_root, "playground")
+    report = solve(s, learnt_memory)
+    assert report["outcome"] == "success", report["reason"]
+    assert report["physical"]["failed_attempts"] == 0, report["physical"]["failures"]
+    ball = np.array(report["final"]["objects"]["red_ball"])
+    assert np.hypot(*(ball[:2] - s.object("red_ball").pose[:2])) < 0.01, "the walk did not knock the ball"
+
+
+@pytest.mark.parametrize("name", ["trap_case_1", "trap_case_2", "trap_case_3"])
+def test_the_trap_cases_physically(repo_root, learnt_memory, name):
+    """The chapter's three trap cases in the physical world: pushed away from the trap, the
+    ball ends in the closed gripper, lifted, with no failed attempt (the robot has met traps)."""
+    s = _scenario(repo_root, name)
+    report = solve(s, learnt_memory)
+    assert report["outcome"] == "success", report["reason"]
+    assert report["final"]["held"] == "green_ball"
+    assert report["final"]["objects"]["green_ball"][2] > s.table.height + 0.03
+    assert report["physical"]["failed_attempts"] == 0, report["physical"]["failures"]
+    assert report["physical"]["contradictions"] == 0
+
+
+def test_stacking_physically(repo_root, learnt_memory):
+    s = _scenario(repo_root, "stacking")
+    a = solve(s, learnt_memory)
+    assert a["outcome"] == "success", a["reason"]
+    y, p = (np.array(a["final"]["objects"][n]) for n in ("yellow_cylinder", "purple_cylinder"))
+    assert np.hypot(*(y[:2] - p[:2])) < 0.02 and abs(y[2] - p[2] - 0.09) < 0.01, "resting on the purple one"
+    b = solve(s, learnt_memory)
+    assert _strip_timing(a) == _strip_timing(b), "same seed, same physical run"
