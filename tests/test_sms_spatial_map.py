@@ -106,8 +106,7 @@ def test_walks_go_round_seen_objects_and_through_only_where_nothing_else_goes(le
     west = [-1.1, 0.9, 0.05, 0.05, 0.0]  # in the passage at the table's −x end
 
     def touches(nav, box):
-        only = free.with_boxes([(np.array(box[:2]), np.array(box[2:4]), box[4])])
-        end, _, bumped = rollout(only, nav.waypoints)
+        _, _, bumped = rollout(free.only([box]), nav.waypoints)
         return bumped
 
     try:
