@@ -23,7 +23,7 @@ demo: $(STAMP)
 	$(BIN)/gnosys-drake demo --out out/demo
 
 test: $(STAMP)
-	$(BIN)/python -m pytest -q -n 2 --dist loadfile tests
+	$(BIN)/python -m pytest -q -n 2 --dist loadfile --no-loadscope-reorder tests
 
 bench: $(STAMP)
 	$(BIN)/gnosys-drake bench --json out/bench.json

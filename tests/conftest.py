@@ -19,6 +19,21 @@ def pytest_configure(config):
     ensure_offline_parsing()
 
 
+def pytest_collection_modifyitems(session, config, items):
+    """Files in the order that keeps both test workers busy (``make test``: ``--dist loadfile
+    --no-loadscope-reorder``): the first file that needs the learnt memory, then every file that
+    needs none, then the rest. The worker that takes the first learns the memory (~3.5 min)
+    while the other runs the files that need none, instead of waiting on the learning's lock."""
+    files = {}
+    for item in items:
+        if item.path not in files:  # a file's tests may ask for it indirectly (getfixturevalue)
+            files[item.path] = "learnt_memory" in item.path.read_text()
+    memory = [f for f, needs in files.items() if needs]
+    order = memory[:1] + [f for f, needs in files.items() if not needs] + memory[1:]
+    rank = {f: k for k, f in enumerate(order)}
+    items.sort(key=lambda item: rank[item.path])  # stable: a file's own order is kept
+
+
 @pytest.fixture(scope="session")
 def repo_root(pytestconfig):
     return pytestconfig.rootpath
