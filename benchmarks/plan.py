@@ -2,8 +2,9 @@
 
 Side by side: the imagination's time (anchor: Push-Move-Reach imagined in under 100 ms: the
 median of repeated warm imaginations of it alone), the physical execution's real-time factor,
-what was solved and what was detected impossible; per scenario its first (cold) imagination's
-time, its failed physical attempts and what the world said each time, and which code learnt
+what was solved and what was detected impossible; per scenario the imagination's time in its
+solve (its first in this run, after the Push-Move-Reach warm-up: compiled code and caches are
+warm), its failed physical attempts and what the world said each time, and which code learnt
 the memory the run used.
 """
 
@@ -47,12 +48,11 @@ def run(quick: bool = False) -> dict:
         per[name] = {
             "outcome": report["outcome"],
             "reason": report["reason"][:160],
-            # mental: the first imagination of this scenario in this process (no warm-up)
-            "mental_ms": round(1000 * report["mental"]["seconds"], 1),
+            "mental_ms": round(1000 * report["mental"]["seconds"], 1),  # in this solve
             "mental_trials": report["mental"]["trials"],
             "actions": phys["actions"],
-            "failed_attempts": phys.get("failed_attempts", 0),
-            "failures": [f[:160] for f in phys.get("failures", [])],
+            "failed_attempts": phys["failed_attempts"],
+            "failures": [f[:160] for f in phys["failures"]],
             "sim_seconds": phys["sim_seconds"],
             "wall_seconds": phys["wall_seconds"],
         }
@@ -62,7 +62,7 @@ def run(quick: bool = False) -> dict:
         else:
             solvable += 1
             solved += report["outcome"] == "success"
-        failed_attempts += report["physical"].get("failed_attempts", 0)
+        failed_attempts += phys["failed_attempts"]
         sim += report["physical"]["sim_seconds"]
         wall += report["physical"]["wall_seconds"]
     return {

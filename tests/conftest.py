@@ -23,7 +23,9 @@ def pytest_collection_modifyitems(session, config, items):
     """Files in the order that keeps both test workers busy (``make test``: ``--dist loadfile
     --no-loadscope-reorder``): the first file that needs the learnt memory, then every file that
     needs none, then the rest. The worker that takes the first learns the memory (~3.5 min)
-    while the other runs the files that need none, instead of waiting on the learning's lock."""
+    while the other runs the files that need none, instead of waiting on the learning's lock.
+    A file counts as needing the memory when its text names ``learnt_memory`` (some ask for the
+    fixture by name at run time); a wrong guess only costs time, never a result."""
     files = {}
     for item in items:
         if item.path not in files:  # a file's tests may ask for it indirectly (getfixturevalue)

@@ -36,7 +36,7 @@ def test_free_space_geometry():
     # One box alone: no table, no walls.
     box = f.only([[1.0, 1.0, 0.05, 0.05, 0.3]])
     assert box.is_free([[0.0, 0.0, 0.0], [5.0, 5.0, 0.0]]).all() and not box.is_free([[1.0, 1.2, 0.0]])[0]
-    assert len(f.boxes) == 1, "the original keeps its table"
+    assert len(f.boxes) == 1 and not f.is_free([[1.4, 1.4, 0.0]])[0], "the original keeps its table and walls"
 
 
 def test_map_size_and_no_neuron_or_connection_on_the_table(learnt):

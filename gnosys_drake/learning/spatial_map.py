@@ -260,9 +260,10 @@ class SpatialMap:
 
         The path goes round the objects seen (:meth:`see`) where it can. Where they close
         every way (a cylinder in a passage beside the table), it may go through some (the
-        base pushes them aside), given up one at a time, the farthest from the goal first,
-        until a way opens: those near the goal are what the walk is for, or lie where the
-        robot will work. A goal where an object is seen lying is unreachable.
+        base pushes them aside): they are given up cumulatively, the farthest from the goal
+        first, until a way opens (so a walk may go through more of them than it must); those
+        near the goal are kept longest: they are what the walk is for, or lie where the robot
+        will work. A goal where an object is seen lying is unreachable.
         """
         nav = self._navigate(start_xy, goal_xy, heading, clearance)
         goal_pose = np.r_[np.asarray(goal_xy, float)[:2], heading][None]
@@ -271,14 +272,18 @@ class SpatialMap:
         seen = self.seen_boxes
         near_first = seen[np.argsort(np.linalg.norm(seen[:, :2] - np.asarray(goal_xy, float)[:2], axis=1))]
         try:
-            for keep in range(len(seen) - 1, -1, -1):
+            self.see([])
+            through = self._navigate(start_xy, goal_xy, heading, clearance)
+            if not through.reachable:
+                return nav  # not for the objects: no way even through them all
+            for keep in range(len(seen) - 1, 0, -1):
                 self.see(near_first[:keep])
-                through = self._navigate(start_xy, goal_xy, heading, clearance)
-                if through.reachable:
-                    return through
+                fewer = self._navigate(start_xy, goal_xy, heading, clearance)
+                if fewer.reachable:
+                    return fewer
+            return through
         finally:
             self.see(seen)
-        return nav
 
     def _navigate(self, start_xy, goal_xy, heading, clearance) -> Navigation:
         start = np.asarray(start_xy, dtype=float)[:2]

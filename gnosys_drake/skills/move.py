@@ -415,9 +415,10 @@ def move(gd, spatial_map: SpatialMap, goal_xy, heading: float | None = None,
     generator seeded 0). The map learns in place (blocked places, exploration moves).
 
     ``stop_on_goal``: in the physical world, command the reference's speed ``LAG_LEAD`` ahead
-    (the base servo's lag) and end the final approach only with the base still, so it stops on
-    the goal (0.1–0.3 mm) instead of overshooting 1–1.5 cm and coming back and stopping a few
-    millimetres off (docs/decisions.md, "Move"). False: the plain servo, as before the lead.
+    (the base servo's lag), and in every world end the final approach only with the base still
+    (the mental and kinematic bases are still as soon as the command is), so the physical base
+    stops on the goal (0.1–0.3 mm) instead of overshooting 1–1.5 cm, coming back and stopping a
+    few millimetres off (docs/decisions.md, "Move"). False: the plain servo.
     """
     rng = np.random.default_rng(0) if rng is None else rng
     goal = np.asarray(goal_xy, float)[:2].copy()

@@ -5,18 +5,21 @@ The base is an oriented rectangle (``scenario.robot.base_size``: length along it
 along its y) at a pose (x, y, θ); the obstacles for the base are the table (an axis-aligned
 rectangle: ``scenario.table.center``, ``length`` along x, ``width`` along y), the scenario's
 optional static ``obstacles`` (boxes with a yaw) and the enclosure, whose inner faces are at
-±(size/2 − wall_thickness). Objects on the floor are not obstacles here (they are pushed or
-picked up, not walked round).
+±(size/2 − wall_thickness). Movable objects are not in the scenario's free space; the spatial
+map adds the ones it sees on the floor as boxes (``SpatialMap.see``).
 
-The tests are exact (separating-axis theorem for two rectangles, corners against the walls)
-and vectorized over many poses: the spatial-map exploration checks every move with it, which
-is far cheaper than SceneGraph queries on the full plant and gives the same answer for these
+The tests are exact (separating-axis theorem for two rectangles, corners against the walls),
+compiled loops over many poses (numba; see docs/decisions.md, "The footprint test
+compiled"): the spatial-map exploration and navigation check every move with them, which is
+far cheaper than SceneGraph queries on the full plant and gives the same answer for these
 boxes. A straight translation at a constant heading is tested exactly too (segment against
 the Minkowski sum of box and footprint, an octagon whose edge normals are the box's and the
 base's axes); a motion that also turns is checked at samples every centimetre and ~3°.
 
 :meth:`BaseFreeSpace.with_boxes` adds boxes that are not in the scenario: the spatial map's
-record of places where the base was blocked (``learning/spatial_map.py``).
+record of places where the base was blocked and the objects it sees
+(``learning/spatial_map.py``); :meth:`BaseFreeSpace.only` keeps just some boxes (what they
+alone block).
 """
 
 from __future__ import annotations
