@@ -56,7 +56,7 @@ def goals_and_starts(free, n=200):
     rng = np.random.default_rng(2026)
     pts = rng.uniform(-free.inner_half, free.inner_half, (20 * n, 2))
     pts = pts[free.is_free(np.c_[pts, np.zeros(len(pts))])]
-    return pts[:n], pts[n: 2 * n]
+    return pts[:n], pts[n : 2 * n]
 
 
 def oracle_lengths(free, starts, goals):
@@ -90,8 +90,7 @@ def _walk(task):
     gd = _WORKER["gd"]
     sm = SpatialMap.from_arrays(_WORKER["map"], _WORKER["scenario"])  # a fresh copy a goal
     gd.reset()
-    gd.world.plant.SetPositions(gd.world.plant_context(gd.world_context), gd.world.pp.base,
-                                np.r_[start, 0.0])
+    gd.world.plant.SetPositions(gd.world.plant_context(gd.world_context), gd.world.pp.base, np.r_[start, 0.0])
     return move(gd, sm, goal)
 
 
@@ -115,8 +114,9 @@ def run_physical(scenario, map_arrays, starts, goals, workers: int | None = None
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor
 
-    with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"),
-                             initializer=_init_worker, initargs=(scenario, map_arrays)) as ex:
+    with ProcessPoolExecutor(
+        workers, mp_context=mp.get_context("spawn"), initializer=_init_worker, initargs=(scenario, map_arrays)
+    ) as ex:
         return list(ex.map(_walk, tasks, chunksize=1))
 
 
@@ -134,14 +134,18 @@ def _score(results, goals, oracle):
     ok = np.array([r.reached for r in results]) & (err <= 0.05)
     good = ok & (ratio <= 1.15)
     betas = np.concatenate([r.beta for r in results]) if results else np.zeros(0)
-    return {"goals": len(results), "reached": int(ok.sum()), "reached_within_1_15": int(good.sum()),
-            "max_ratio": float(ratio[ok].max()) if ok.any() else None,
-            "mean_ratio": float(ratio[ok].mean()) if ok.any() else None,
-            "max_error_m": float(err[ok].max()) if ok.any() else None,
-            "beta_median": float(np.median(betas)) if len(betas) else None,
-            "beta_min": float(betas.min()) if len(betas) else None,
-            "contradictions": int(sum(r.contradictions for r in results)),
-            "sim_seconds": float(sum(r.sim_seconds for r in results))}
+    return {
+        "goals": len(results),
+        "reached": int(ok.sum()),
+        "reached_within_1_15": int(good.sum()),
+        "max_ratio": float(ratio[ok].max()) if ok.any() else None,
+        "mean_ratio": float(ratio[ok].mean()) if ok.any() else None,
+        "max_error_m": float(err[ok].max()) if ok.any() else None,
+        "beta_median": float(np.median(betas)) if len(betas) else None,
+        "beta_min": float(betas.min()) if len(betas) else None,
+        "contradictions": int(sum(r.contradictions for r in results)),
+        "sim_seconds": float(sum(r.sim_seconds for r in results)),
+    }
 
 
 def run(quick: bool = False) -> dict:
@@ -161,11 +165,12 @@ def run(quick: bool = False) -> dict:
         sm0, info = SpatialMap.learn(sc, CHAPTER_STEPS, rng=np.random.default_rng(seed))
         arrays = sm0.to_arrays()
         t = time.perf_counter()
-        kin = [move(KinematicBase(free, np.r_[s, 0.0]), SpatialMap.from_arrays(arrays, sc), g)
-               for s, g in zip(starts, goals)]
+        kin = [
+            move(KinematicBase(free, np.r_[s, 0.0]), SpatialMap.from_arrays(arrays, sc), g)
+            for s, g in zip(starts, goals)
+        ]
         kin_wall = time.perf_counter() - t
-        entry = {"neurons": info["neurons"],
-                 "kinematic": {**_score(kin, goals, oracle), "wall_seconds": kin_wall}}
+        entry = {"neurons": info["neurons"], "kinematic": {**_score(kin, goals, oracle), "wall_seconds": kin_wall}}
         if seed == seeds[0]:  # ~1 s of CPU a physical goal: first seed only
             n = n_phys
             cpu0 = _cpu_seconds()
@@ -175,18 +180,22 @@ def run(quick: bool = False) -> dict:
             cpu = _cpu_seconds() - cpu0
             # CPU seconds (this process and the workers, start-up included): on an idle
             # machine with `workers` cores the wall time is about cpu / workers.
-            entry["physical"] = {**_score(phys, goals[:n], oracle[:n]), "wall_seconds": wall,
-                                 "wall_seconds_per_goal": wall / n, "cpu_seconds": cpu,
-                                 "cpu_seconds_per_goal": cpu / n}
+            entry["physical"] = {
+                **_score(phys, goals[:n], oracle[:n]),
+                "wall_seconds": wall,
+                "wall_seconds_per_goal": wall / n,
+                "cpu_seconds": cpu,
+                "cpu_seconds_per_goal": cpu / n,
+            }
             if not quick:  # the table's objects change nothing for the base (module docstring)
                 k = 4
-                with_objects = run_physical(acceptance_scenario(table_objects=True), arrays,
-                                            starts[:k], goals[:k], 1)
+                with_objects = run_physical(acceptance_scenario(table_objects=True), arrays, starts[:k], goals[:k], 1)
                 entry["table_objects_check"] = {
                     "goals": k,
-                    "max_final_pose_difference_m": float(max(
-                        np.linalg.norm(a.final_pose[:2] - b.final_pose[:2])
-                        for a, b in zip(with_objects, phys[:k])))}
+                    "max_final_pose_difference_m": float(
+                        max(np.linalg.norm(a.final_pose[:2] - b.final_pose[:2]) for a, b in zip(with_objects, phys[:k]))
+                    ),
+                }
         out["seeds"][str(seed)] = entry
     return {"move": out}
 

@@ -77,7 +77,6 @@ def run(quick: bool = False) -> dict:
             "physical_failed_attempts": failed_attempts,
             "real_time_factor": round(sim / wall, 3) if wall else None,
             "per_scenario": per,
-            "memory": {"folder": str(memory_dir), "code": memory.code,
-                       "stale": stale},
+            "memory": {"folder": str(memory_dir), "code": memory.code, "stale": stale},
         }
     }

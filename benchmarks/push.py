@@ -1,8 +1,9 @@
 """Pushing benchmark (issue 5's acceptance, in numbers), and the evaluation helpers that the
 tests (``tests/test_pushing_*.py``) and the figures share.
 
-``run(quick)`` learns a memory (quick mode: or loads the one in ``GNOSYS_MEMORY``) (the spatial map, then the pushing phase: ``BUDGETS["paper"]``,
-or ``"small"`` in quick mode), then measures on it:
+``run(quick)`` learns a memory (in quick mode it may load the one in ``GNOSYS_MEMORY``): the
+spatial map, then the pushing phase (``BUDGETS["paper"]``, or ``"small"`` in quick mode). Then it
+measures on it:
 
 * ``anticipation_median_cm``: |anticipated − real| ball place over held-out physical pushes
   (a fresh exploration with another seed), and the same over the pushes that moved the ball;
@@ -110,8 +111,9 @@ def setup(memory, scenario=None) -> PushingSetup:
 
     scenario = scenario or learning_scenario()
     spatial = SpatialMap.from_arrays(memory.get("spatial_map").arrays, scenario)
-    return PushingSetup(scenario, PushingMemory.from_memory(memory), make_get_the_ball(scenario, spatial),
-                        stand_beside_table(scenario))
+    return PushingSetup(
+        scenario, PushingMemory.from_memory(memory), make_get_the_ball(scenario, spatial), stand_beside_table(scenario)
+    )
 
 
 def physical_pusher(scenario, traps=()):
@@ -185,8 +187,18 @@ def end_trials(su: PushingSetup, starts, pusher_factory, seed: int = 0) -> list[
         pusher.place_ball(float(t.groove_fraction(x0)))
         ep = push_to_an_end(pusher, su.model, reward, su.get.graspable, rng)
         want, margin = cheaper_end(su, x0)
-        out.append({"x0": float(x0), "end": ep.end, "lost": ep.lost, "pushes": ep.pushes,
-                    "explorations": ep.explorations, "cheaper": want, "walk_margin": margin, "path": ep.path})
+        out.append(
+            {
+                "x0": float(x0),
+                "end": ep.end,
+                "lost": ep.lost,
+                "pushes": ep.pushes,
+                "explorations": ep.explorations,
+                "cheaper": want,
+                "walk_margin": margin,
+                "path": ep.path,
+            }
+        )
     return out
 
 
@@ -201,8 +213,13 @@ def first_push(su: PushingSetup, trap: float, ball: float, with_experiences: boo
     return 0 if plan is None else int(np.sign(plan.displacement))
 
 
-def trap_grid(su: PushingSetup, training, traps=np.arange(0.20, 0.801, 0.05), offsets=(-0.14, -0.1, -0.07, 0.07, 0.1, 0.14),
-              exclude: float = 0.015) -> list[tuple[float, float]]:
+def trap_grid(
+    su: PushingSetup,
+    training,
+    traps=np.arange(0.20, 0.801, 0.05),
+    offsets=(-0.14, -0.1, -0.07, 0.07, 0.1, 0.14),
+    exclude: float = 0.015,
+) -> list[tuple[float, float]]:
     """Held-out single-trap configurations (trap, ball) in groove fractions: traps not within
     ``exclude`` of a training trap, balls off the hole and out of reach from both ends, and,
     as for the training configurations (``PushingBudget.trap_configs``), a trap the ball can
@@ -219,7 +236,9 @@ def unmeetable_grid(su: PushingSetup, training, **kw) -> list[tuple[float, float
 
 
 def _hole_halfwidth(t) -> float:
-    return 0.5 * (0.05 / t.groove_length if hasattr(t, "groove_length") else 0.05 / (t.groove_x_range[1] - t.groove_x_range[0]))
+    return 0.5 * (
+        0.05 / t.groove_length if hasattr(t, "groove_length") else 0.05 / (t.groove_x_range[1] - t.groove_x_range[0])
+    )
 
 
 def _meetable(su: PushingSetup, trap: float, ball: float) -> bool:
@@ -231,8 +250,13 @@ def _meetable(su: PushingSetup, trap: float, ball: float) -> bool:
     return t.groove_x(trap - half) < hi
 
 
-def _grid(su: PushingSetup, training, traps=np.arange(0.20, 0.801, 0.05), offsets=(-0.14, -0.1, -0.07, 0.07, 0.1, 0.14),
-          exclude: float = 0.015) -> list[tuple[float, float]]:
+def _grid(
+    su: PushingSetup,
+    training,
+    traps=np.arange(0.20, 0.801, 0.05),
+    offsets=(-0.14, -0.1, -0.07, 0.07, 0.1, 0.14),
+    exclude: float = 0.015,
+) -> list[tuple[float, float]]:
     t = su.scenario.table
     lo, hi = su.get.reach_limits
     train = np.array([c[0] for c in training])
@@ -271,9 +295,9 @@ def mental_trap_pusher(su: PushingSetup, trap: float) -> MentalPusher:
 
 
 def run(quick: bool = False) -> dict:
-    from gnosys_drake.learning.phases import learn_memory
-
     import os
+
+    from gnosys_drake.learning.phases import learn_memory
 
     budget = "small" if quick else "paper"
     t0 = time.perf_counter()
@@ -318,42 +342,51 @@ def run(quick: bool = False) -> dict:
         phys_eps.append(trap_episode(su, physical_pusher(su.scenario, [trap]), trap, ball, seed=k))
     lost = np.array([e.lost or e.end == 0 for e in phys_eps])
     explored = np.array([e.explorations > 0 or e.contradictions > 0 for e in phys_eps])
-    phys_first = np.array([e.first_direction == int(np.sign(ball - trap)) for e, (trap, ball) in zip(phys_eps, phys_grid)])
+    phys_first = np.array(
+        [e.first_direction == int(np.sign(ball - trap)) for e, (trap, ball) in zip(phys_eps, phys_grid)]
+    )
     trap_attempts = int(params.get("trap_attempts", 0))
     physical_trials = trap_attempts
-    return {"push": {
-        "budget": budget,
-        "anticipation_median_cm": ant["median_cm"],
-        "anticipation_moved_median_cm": ant["moved_median_cm"],
-        "anticipation_p90_cm": ant["p90_cm"],
-        "anticipation_pushes": ant["pushes"],
-        "anticipation_moved_pushes": ant["moved_pushes"],
-        "end_reached_rate": end_rate,
-        "cheaper_end_rate": cheaper_rate,
-        "end_trials_mental": len(mental),
-        "end_reached_rate_physical": phys_end_rate,
-        "cheaper_end_rate_physical": phys_cheaper_rate,
-        "end_trials_physical": len(phys),
-        "trap_grid_configs": len(grid),
-        # Left out of the grid: holes wholly inside a graspable zone (trap_grid); how the first
-        # push goes there, for the record (toward such a trap is no mistake: nothing is lost).
-        "trap_grid_unmeetable_configs": len(unmeetable),
-        "trap_first_push_away_rate_unmeetable": float(np.mean([first_push(su, t, ball) == int(np.sign(ball - t)) for t, ball in unmeetable])) if unmeetable else None,
-        "trap_first_push_correct_rate": float(correct.mean()),
-        "trap_first_push_correct_rate_default_only": float(default_correct.mean()),
-        "trap_ball_lost_rate_mental": float(np.mean([e.lost or e.end == 0 for e in mental_eps])),
-        "trap_physical_configs": len(phys_eps),
-        "trap_ball_lost_rate": float(lost.mean()),
-        "trap_exploration_rate": float(explored.mean()),
-        "trap_first_push_correct_rate_physical": float(phys_first.mean()),
-        "physical_trials_to_learn": physical_trials,
-        "physical_exploration_episodes": b.explore_episodes,
-        "mental_reward_trials": int(params.get("reward_trials", b.reward_trials)),
-        "experiences": int(params.get("experiences", 0)),
-        "chapter_trials": CHAPTER_TRIALS,
-        "chapter_experiences": CHAPTER_EXPERIENCES,
-        "physical_trials_ratio_to_chapter": physical_trials / (CHAPTER_TRIALS + CHAPTER_EXPERIENCES),
-        "trials_ratio_to_chapter": (int(params.get("reward_trials", 0)) + physical_trials) / (CHAPTER_TRIALS + CHAPTER_EXPERIENCES),
-        "learn_seconds": float(params.get("seconds", learn_seconds)),
-        "learn_memory_seconds": learn_seconds,
-    }}
+    return {
+        "push": {
+            "budget": budget,
+            "anticipation_median_cm": ant["median_cm"],
+            "anticipation_moved_median_cm": ant["moved_median_cm"],
+            "anticipation_p90_cm": ant["p90_cm"],
+            "anticipation_pushes": ant["pushes"],
+            "anticipation_moved_pushes": ant["moved_pushes"],
+            "end_reached_rate": end_rate,
+            "cheaper_end_rate": cheaper_rate,
+            "end_trials_mental": len(mental),
+            "end_reached_rate_physical": phys_end_rate,
+            "cheaper_end_rate_physical": phys_cheaper_rate,
+            "end_trials_physical": len(phys),
+            "trap_grid_configs": len(grid),
+            # Left out of the grid: holes wholly inside a graspable zone (trap_grid); how the first
+            # push goes there, for the record (toward such a trap is no mistake: nothing is lost).
+            "trap_grid_unmeetable_configs": len(unmeetable),
+            "trap_first_push_away_rate_unmeetable": float(
+                np.mean([first_push(su, t, ball) == int(np.sign(ball - t)) for t, ball in unmeetable])
+            )
+            if unmeetable
+            else None,
+            "trap_first_push_correct_rate": float(correct.mean()),
+            "trap_first_push_correct_rate_default_only": float(default_correct.mean()),
+            "trap_ball_lost_rate_mental": float(np.mean([e.lost or e.end == 0 for e in mental_eps])),
+            "trap_physical_configs": len(phys_eps),
+            "trap_ball_lost_rate": float(lost.mean()),
+            "trap_exploration_rate": float(explored.mean()),
+            "trap_first_push_correct_rate_physical": float(phys_first.mean()),
+            "physical_trials_to_learn": physical_trials,
+            "physical_exploration_episodes": b.explore_episodes,
+            "mental_reward_trials": int(params.get("reward_trials", b.reward_trials)),
+            "experiences": int(params.get("experiences", 0)),
+            "chapter_trials": CHAPTER_TRIALS,
+            "chapter_experiences": CHAPTER_EXPERIENCES,
+            "physical_trials_ratio_to_chapter": physical_trials / (CHAPTER_TRIALS + CHAPTER_EXPERIENCES),
+            "trials_ratio_to_chapter": (int(params.get("reward_trials", 0)) + physical_trials)
+            / (CHAPTER_TRIALS + CHAPTER_EXPERIENCES),
+            "learn_seconds": float(params.get("seconds", learn_seconds)),
+            "learn_memory_seconds": learn_seconds,
+        }
+    }

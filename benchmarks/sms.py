@@ -52,9 +52,17 @@ def _reference_factory(nodes):
 
     def rate(X):
         np.random.seed(0)  # minigng draws its two first units from numpy's global generator
-        ref = MiniGNG(n_epochs=1, sigma=PARAMS["lam"], max_units=nodes, eps_b=PARAMS["eps_b"],
-                      eps_n=PARAMS["eps_n"], max_edge_age=PARAMS["max_age"],
-                      alpha=PARAMS["alpha"], d=PARAMS["decay"], shuffle=False)
+        ref = MiniGNG(
+            n_epochs=1,
+            sigma=PARAMS["lam"],
+            max_units=nodes,
+            eps_b=PARAMS["eps_b"],
+            eps_n=PARAMS["eps_n"],
+            max_edge_age=PARAMS["max_age"],
+            alpha=PARAMS["alpha"],
+            d=PARAMS["decay"],
+            shuffle=False,
+        )
         t = time.perf_counter()
         ref.partial_fit(X)
         return len(X) / (time.perf_counter() - t)
@@ -77,10 +85,14 @@ def _throughput(X, n_ref, nodes, repeats=REPEATS):
             ref_same.append(ref(X[:n_ref]))
     runs = [_ours(X, nodes) for _ in range(repeats)]
     g = runs[-1][0]
-    name = (f"minigng {md.version('minigng')}" if ref is not None
-            else "minigng (not installed: pip install minigng)")
-    return (g, float(np.median([r for _, r in runs])), float(np.median(ours_same)),
-            float(np.median(ref_same)) if ref_same else None, name)
+    name = f"minigng {md.version('minigng')}" if ref is not None else "minigng (not installed: pip install minigng)"
+    return (
+        g,
+        float(np.median([r for _, r in runs])),
+        float(np.median(ours_same)),
+        float(np.median(ref_same)) if ref_same else None,
+        name,
+    )
 
 
 def _value_vs_dijkstra(sm, repeats):
@@ -96,8 +108,7 @@ def _value_vs_dijkstra(sm, repeats):
     e = g.edges()
     d = np.linalg.norm(g.sensory[e[:, 0]] - g.sensory[e[:, 1]], axis=1)
     n = g.capacity
-    A = sp.csr_matrix((np.r_[d, d], (np.r_[e[:, 0], e[:, 1]], np.r_[e[:, 1], e[:, 0]])),
-                      shape=(n, n))
+    A = sp.csr_matrix((np.r_[d, d], (np.r_[e[:, 0], e[:, 1]], np.r_[e[:, 1], e[:, 0]])), shape=(n, n))
     graph.solve(R, sm.gamma)
     dijkstra(A, indices=goal)
 
@@ -109,8 +120,7 @@ def _value_vs_dijkstra(sm, repeats):
             ts.append(time.perf_counter() - t)
         return 1e3 * float(np.median(ts))
 
-    return (median_ms(lambda: graph.solve(R, sm.gamma)),
-            median_ms(lambda: dijkstra(A, indices=goal)))
+    return (median_ms(lambda: graph.solve(R, sm.gamma)), median_ms(lambda: dijkstra(A, indices=goal)))
 
 
 def _spatial_map():
@@ -145,22 +155,24 @@ def run(quick: bool = False) -> dict:
     vf_ms = dj_ms = None
     if sm is not None:
         vf_ms, dj_ms = _value_vs_dijkstra(sm, 50 if quick else 500)
-    return {"sms": {
-        "samples": n,
-        "samples_per_s": rate,
-        "reference": ref_name,
-        "reference_samples": n_ref,
-        "reference_samples_per_s": ref_rate,
-        "samples_per_s_on_reference_samples": same_rate,
-        "speedup": None if ref_rate is None else same_rate / ref_rate,
-        "qe_over_hex_optimum": float(qe),
-        "topographic_error": g.topographic_error(held),
-        "value_field_ms": vf_ms,
-        "dijkstra_ms": dj_ms,
-        "value_field_over_dijkstra": None if vf_ms is None else vf_ms / dj_ms,
-        "spatial_map_neurons": neurons,
-        "spatial_map_seconds": seconds,
-    }}
+    return {
+        "sms": {
+            "samples": n,
+            "samples_per_s": rate,
+            "reference": ref_name,
+            "reference_samples": n_ref,
+            "reference_samples_per_s": ref_rate,
+            "samples_per_s_on_reference_samples": same_rate,
+            "speedup": None if ref_rate is None else same_rate / ref_rate,
+            "qe_over_hex_optimum": float(qe),
+            "topographic_error": g.topographic_error(held),
+            "value_field_ms": vf_ms,
+            "dijkstra_ms": dj_ms,
+            "value_field_over_dijkstra": None if vf_ms is None else vf_ms / dj_ms,
+            "spatial_map_neurons": neurons,
+            "spatial_map_seconds": seconds,
+        }
+    }
 
 
 if __name__ == "__main__":

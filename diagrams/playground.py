@@ -42,7 +42,9 @@ def main(argv=None) -> int:
     dot = gd.diagram.GetGraphvizString(max_depth=2)
     (out / "playground_diagram.dot").write_text(dot)
     if shutil.which("dot"):
-        subprocess.run(["dot", "-Tsvg", str(out / "playground_diagram.dot"), "-o", str(out / "playground_diagram.svg")], check=True)
+        subprocess.run(
+            ["dot", "-Tsvg", str(out / "playground_diagram.dot"), "-o", str(out / "playground_diagram.svg")], check=True
+        )
 
     visualizer = gd.visualizers[0]
     visualizer.StartRecording(False)

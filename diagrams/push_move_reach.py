@@ -28,9 +28,9 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
 
     from gnosys_drake.cli import run_solve
-    from gnosys_drake.viz.figures import push_move_reach_figure
     from gnosys_drake.learning.phases import load_or_learn
     from gnosys_drake.models import ensure_offline_parsing
+    from gnosys_drake.viz.figures import push_move_reach_figure
     from gnosys_drake.world.scenario import load_scenario
 
     ensure_offline_parsing()
@@ -38,7 +38,9 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     memory, _ = load_or_learn(args.memory, "small", seed=0)
     scenario = load_scenario(args.scenario)
-    report = run_solve(scenario, memory, imagine_only=args.quick, html=None if args.quick else out / "push_move_reach.html")
+    report = run_solve(
+        scenario, memory, imagine_only=args.quick, html=None if args.quick else out / "push_move_reach.html"
+    )
     (out / "push_move_reach.json").write_text(json.dumps(report, indent=2) + "\n")
     push_move_reach_figure(scenario, memory, report, out / "push_move_reach.png")
     print(f"{report['outcome']}: {report['reason']}")

@@ -48,8 +48,9 @@ def load_memory(folder=None, quick=False):
     arrays, params = learn_spatial_map_phase(sc, "paper", rng=rng)
     memory = Memory()
     memory.put("spatial_map", arrays, params, 0)
-    tiny = PushingBudget(explore_episodes=12, explore_pushes=8, reward_trials=30,
-                         trap_configs=PushingBudget().trap_configs[:2])
+    tiny = PushingBudget(
+        explore_episodes=12, explore_pushes=8, reward_trials=30, trap_configs=PushingBudget().trap_configs[:2]
+    )
     pushing = learn_pushing(sc, SpatialMap.from_arrays(arrays, sc), rng, tiny)
     for name, section in pushing.sections().items():
         memory.put(name, section, {"budget": "tiny"}, 0)
@@ -77,10 +78,18 @@ def sms_panel(ax, su):
     side = g.motor[src, slot, 0]
     for i, j, s in zip(src, dst, side):
         x0, x1 = g.sensory[i, 0], g.sensory[j, 0]
-        y = 0.25 if s < 0 else -0.25
-        ax.add_patch(FancyArrowPatch((x0, 0), (x1, 0), connectionstyle=f"arc3,rad={0.6 if s < 0 else -0.6}",
-                                     arrowstyle="-|>", mutation_scale=6, lw=0.6,
-                                     color="tab:blue" if s < 0 else "tab:orange", alpha=0.7))
+        ax.add_patch(
+            FancyArrowPatch(
+                (x0, 0),
+                (x1, 0),
+                connectionstyle=f"arc3,rad={0.6 if s < 0 else -0.6}",
+                arrowstyle="-|>",
+                mutation_scale=6,
+                lw=0.6,
+                color="tab:blue" if s < 0 else "tab:orange",
+                alpha=0.7,
+            )
+        )
     ax.plot(g.sensory[a, 0], np.zeros(a.sum()), "o", ms=3, color="k")
     _groove(ax, su)
     ax.set_ylim(-0.1, 0.1)
@@ -88,7 +97,9 @@ def sms_panel(ax, su):
     ax.plot([], [], color="tab:blue", label="stick left of the ball (side −1)")
     ax.plot([], [], color="tab:orange", label="stick right of the ball (side +1)")
     ax.legend(fontsize=7, loc="upper center", ncol=2)
-    ax.set_title(f"Pushing SMS: {int(a.sum())} neurons, {len(src)} learnt pushes (connections with motor weights)", fontsize=9)
+    ax.set_title(
+        f"Pushing SMS: {int(a.sum())} neurons, {len(src)} learnt pushes (connections with motor weights)", fontsize=9
+    )
 
 
 def reward_panel(ax, su, traps=(), label="default"):
@@ -134,8 +145,15 @@ def walk_panel(ax, su, spatial, path, end):
     g = spatial.map
     s = g.sensory[g.active]
     ax.plot(s[:, 0], s[:, 1], ".", ms=1.5, color="0.6")
-    ax.add_patch(Rectangle((t.center[0] - t.length / 2, t.center[1] - t.width / 2), t.length, t.width,
-                           color=(0.72, 0.55, 0.36), alpha=0.8))
+    ax.add_patch(
+        Rectangle(
+            (t.center[0] - t.length / 2, t.center[1] - t.width / 2),
+            t.length,
+            t.width,
+            color=(0.72, 0.55, 0.36),
+            alpha=0.8,
+        )
+    )
     ax.plot(path, np.full(len(path), t.center[1]), "o-", color="tab:green", ms=3, label="ball (pushes)")
     start = (path[0], su.stand_y)
     ax.plot(*start, "s", color="tab:blue", ms=8, label="robot while pushing")

@@ -12,7 +12,6 @@ physical world).
 from __future__ import annotations
 
 import argparse
-import os
 from pathlib import Path
 
 import matplotlib
@@ -31,11 +30,24 @@ def _playground(ax, sc):
     h = 0.5 * sc.playground.size - sc.playground.wall_thickness
     ax.add_patch(Rectangle((-h, -h), 2 * h, 2 * h, fill=False, lw=2, color="0.3"))
     t = sc.table
-    ax.add_patch(Rectangle((t.center[0] - t.length / 2, t.center[1] - t.width / 2), t.length, t.width,
-                           color=(0.72, 0.55, 0.36), alpha=0.8))
+    ax.add_patch(
+        Rectangle(
+            (t.center[0] - t.length / 2, t.center[1] - t.width / 2),
+            t.length,
+            t.width,
+            color=(0.72, 0.55, 0.36),
+            alpha=0.8,
+        )
+    )
     for ob in sc.obstacles:
-        ax.add_patch(Rectangle((ob.center[0] - ob.size[0] / 2, ob.center[1] - ob.size[1] / 2), ob.size[0], ob.size[1],
-                               color=(0.55, 0.35, 0.15)))
+        ax.add_patch(
+            Rectangle(
+                (ob.center[0] - ob.size[0] / 2, ob.center[1] - ob.size[1] / 2),
+                ob.size[0],
+                ob.size[1],
+                color=(0.55, 0.35, 0.15),
+            )
+        )
     ax.set_aspect("equal")
     ax.set_xlim(-h - 0.05, h + 0.05)
     ax.set_ylim(-h - 0.05, h + 0.05)
@@ -114,16 +126,19 @@ def main(argv=None):
     else:
         from gnosys_drake.diagram import build_diagram
 
-        world = build_diagram(sc.with_objects([o for o in sc.objects if o.place != "floor"]),
-                              "physical" if a.physical else "mental")
+        world = build_diagram(
+            sc.with_objects([o for o in sc.objects if o.place != "floor"]), "physical" if a.physical else "mental"
+        )
     rec = _Recorder(world)
     runs = []
     for goal in GOALS:
         rec.trajectory = [np.asarray(world.output("base_pose"))[:2].copy()]
         r = move(rec, sm, goal)
         runs.append((goal, {"trajectory": rec.trajectory, "reason": r.reason, "length": r.path_length}))
-        print(f"goal {goal}: {r.reason}, path {r.path_length:.2f} m, {r.dist_iter} neurons, "
-              f"beta min {r.beta.min() if len(r.beta) else float('nan'):.3f}")
+        print(
+            f"goal {goal}: {r.reason}, path {r.path_length:.2f} m, {r.dist_iter} neurons, "
+            f"beta min {r.beta.min() if len(r.beta) else float('nan'):.3f}"
+        )
     value_fields(sm, sc, runs, out / "spatial_map_value_fields.png")
     print(f"map: {info['neurons']} neurons after {info['steps']} steps; figures in {out}")
     return 0

@@ -49,7 +49,10 @@ def case_episode(su, name, with_experiences, physical, seed=0):
     from gnosys_drake.world.scenario import load_scenario
 
     sc = load_scenario(scenario_path(f"{name}.yaml"))
-    trap, ball = sc.traps[0].at, float(sc.table.groove_fraction(next(o for o in sc.objects if o.name == bench.BALL).pose[0]))
+    trap, ball = (
+        sc.traps[0].at,
+        float(sc.table.groove_fraction(next(o for o in sc.objects if o.name == bench.BALL).pose[0])),
+    )
     if physical:
         from gnosys_drake.diagram import build_diagram
         from gnosys_drake.skills.push import GroovePusher
@@ -93,12 +96,17 @@ def trials_figure(su, physical, path_png):
         ax.axvline(hi + 0.03, color="tab:green", ls=":")
         ax.set_xlim(*t.groove_x_range)
         outcome = "ball lost" if ep.lost else (f"end {ep.end:+d}" if ep.end else "no end")
-        ax.set_title(f"{name} ({'learnt' if exp else 'default only'})\n{outcome}, {ep.contradictions} contradictions, "
-                     f"{ep.explorations} exploration pushes", fontsize=8)
+        ax.set_title(
+            f"{name} ({'learnt' if exp else 'default only'})\n{outcome}, {ep.contradictions} contradictions, "
+            f"{ep.explorations} exploration pushes",
+            fontsize=8,
+        )
         ax.set_xlabel("ball x (m)")
         ax.legend(fontsize=6)
-        lines.append(f"{name} {'learnt' if exp else 'default'}: first push {ep.first_direction:+d}, {outcome}, "
-                     f"contradictions {ep.contradictions}, explorations {ep.explorations}, pushes {ep.pushes}")
+        lines.append(
+            f"{name} {'learnt' if exp else 'default'}: first push {ep.first_direction:+d}, {outcome}, "
+            f"contradictions {ep.contradictions}, explorations {ep.explorations}, pushes {ep.pushes}"
+        )
     axes[0].set_ylabel("push")
     fig.suptitle(f"Trials with traps (Fig. 17.12), {'physical' if physical else 'mental'} world")
     fig.savefig(path_png, dpi=110, bbox_inches="tight")
@@ -136,8 +144,9 @@ def main(argv=None):
     from gnosys_drake.models import ensure_offline_parsing
 
     ensure_offline_parsing()
-    from gnosys_drake.benchmarks import push as bench
     from pushing import load_memory
+
+    from gnosys_drake.benchmarks import push as bench
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")

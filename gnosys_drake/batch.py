@@ -55,7 +55,9 @@ def job_key(content: bytes | None, path: str, imagine_only: bool, seed: int | No
     return h.hexdigest()
 
 
-def make_jobs(paths, memory_dir: str | Path, memory_sha: str, imagine_only: bool = False, seed: int | None = None) -> list[dict]:
+def make_jobs(
+    paths, memory_dir: str | Path, memory_sha: str, imagine_only: bool = False, seed: int | None = None
+) -> list[dict]:
     """One job (a plain, picklable dict) per distinct scenario file, in the given order."""
     jobs, seen = [], set()
     memory_dir = str(Path(memory_dir).resolve())
@@ -68,8 +70,16 @@ def make_jobs(paths, memory_dir: str | Path, memory_sha: str, imagine_only: bool
         if key in seen:
             continue  # the same file (or the same bytes) twice: solved once
         seen.add(key)
-        jobs.append({"key": key, "scenario": str(p), "path": str(Path(p).resolve()), "memory": memory_dir,
-                     "imagine_only": bool(imagine_only), "seed": seed})
+        jobs.append(
+            {
+                "key": key,
+                "scenario": str(p),
+                "path": str(Path(p).resolve()),
+                "memory": memory_dir,
+                "imagine_only": bool(imagine_only),
+                "seed": seed,
+            }
+        )
     return jobs
 
 
@@ -279,13 +289,24 @@ class BatchSummary:
     failed: list = field(default_factory=list)  # the batch's error records (this run's and earlier ones)
 
     def line(self) -> str:
-        return (f"{self.total} scenarios: {self.ran} run now ({self.ok} ok, {self.errors} errors), "
-                f"{self.skipped} already in {self.out}; {len(self.failed)} with errors; {self.seconds:.1f} s")
+        return (
+            f"{self.total} scenarios: {self.ran} run now ({self.ok} ok, {self.errors} errors), "
+            f"{self.skipped} already in {self.out}; {len(self.failed)} with errors; {self.seconds:.1f} s"
+        )
 
 
-def run_batch(paths, memory_dir: str | Path, out: str | Path, *, imagine_only: bool = False, seed: int | None = None,
-              workers: int | None = None, scheduler: str | None = None, executor: Executor | None = None,
-              progress: bool = True) -> BatchSummary:
+def run_batch(
+    paths,
+    memory_dir: str | Path,
+    out: str | Path,
+    *,
+    imagine_only: bool = False,
+    seed: int | None = None,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    executor: Executor | None = None,
+    progress: bool = True,
+) -> BatchSummary:
     """Solve every scenario not yet in ``out`` and append its record there.
 
     ``executor`` (any :class:`concurrent.futures.Executor`) overrides ``workers``/``scheduler``;
@@ -333,8 +354,15 @@ def _drive(pending, log, summary, memory, memory_dir, workers, scheduler, execut
     else:
         slots = max(1, workers or 2)
     window = 2 * slots  # jobs in flight: enough to keep every worker busy, few to redo after a kill
-    bar = tqdm(total=summary.total, initial=summary.skipped, desc="batch", unit="scenario", file=sys.stderr,
-               disable=not progress, dynamic_ncols=True)
+    bar = tqdm(
+        total=summary.total,
+        initial=summary.skipped,
+        desc="batch",
+        unit="scenario",
+        file=sys.stderr,
+        disable=not progress,
+        dynamic_ncols=True,
+    )
     todo = iter(pending)
     inflight: dict = {}
     restarts = 0
@@ -366,7 +394,10 @@ def _drive(pending, log, summary, memory, memory_dir, workers, scheduler, execut
                 bar.update(1)
             if broken:
                 if not owned or restarts >= 3:
-                    raise BatchError("worker processes keep dying; the finished scenarios are saved, run the batch again to retry the rest")
+                    raise BatchError(
+                        "worker processes keep dying; the finished scenarios are saved, run the batch again to retry "
+                        "the rest"
+                    )
                 restarts += 1
                 for future, job in list(inflight.items()):  # they died with the pool
                     future.cancel()
@@ -390,5 +421,12 @@ def _drive(pending, log, summary, memory, memory_dir, workers, scheduler, execut
 
 
 def _internal(job: dict, message: str) -> dict:
-    return {"key": job["key"], "scenario": job["scenario"], "status": "error", "kind": "internal",
-            "error": _one_line(message), "seconds": 0.0, "pid": os.getpid()}
+    return {
+        "key": job["key"],
+        "scenario": job["scenario"],
+        "status": "error",
+        "kind": "internal",
+        "error": _one_line(message),
+        "seconds": 0.0,
+        "pid": os.getpid(),
+    }

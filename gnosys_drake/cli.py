@@ -31,7 +31,9 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _make_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="gnosys-drake", description="GNOSYS on Drake: a robot that imagines its actions before it acts.")
+    parser = _Parser(
+        prog="gnosys-drake", description="GNOSYS on Drake: a robot that imagines its actions before it acts."
+    )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
 
@@ -65,16 +67,33 @@ def _make_parser() -> argparse.ArgumentParser:
         "run the same command again after a kill and it skips what is done.",
     )
     batch.add_argument("scenarios", nargs="+", metavar="SCENARIO", help="scenario YAML files")
-    batch.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core; 1 solves in this process)")
-    batch.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler (e.g. tcp://host:8786) instead of local processes; needs gnosys_drake[dask]")
-    batch.add_argument("--memory", default="out/memory", help="memory folder from `learn`, readable by every worker (default out/memory)")
+    batch.add_argument(
+        "--workers", type=int, default=None, help="worker processes (default: one per core; 1 solves in this process)"
+    )
+    batch.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="a Dask scheduler (e.g. tcp://host:8786) instead of local processes; needs gnosys_drake[dask]",
+    )
+    batch.add_argument(
+        "--memory",
+        default="out/memory",
+        help="memory folder from `learn`, readable by every worker (default out/memory)",
+    )
     batch.add_argument("--imagine-only", action="store_true", help="plan in imagination; take no physical action")
-    batch.add_argument("--json", metavar="OUT", default="out/batch.jsonl", help="JSON-lines results file, appended and resumed (default out/batch.jsonl)")
+    batch.add_argument(
+        "--json",
+        metavar="OUT",
+        default="out/batch.jsonl",
+        help="JSON-lines results file, appended and resumed (default out/batch.jsonl)",
+    )
     batch.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
 
     demo = sub.add_parser("demo", help="the main job: learn (if needed), then solve Push-Move-Reach")
     demo.add_argument("--out", default="out/demo", help="output folder (default out/demo)")
-    demo.add_argument("--memory", default="out/memory", help="memory folder, learnt there if missing (default out/memory)")
+    demo.add_argument(
+        "--memory", default="out/memory", help="memory folder, learnt there if missing (default out/memory)"
+    )
     return parser
 
 
@@ -85,7 +104,9 @@ def main(argv=None) -> int:
 
     ensure_offline_parsing()
     try:
-        return {"show": _show, "learn": _learn, "solve": _solve, "bench": _bench, "demo": _demo, "batch": _batch}[args.command](args)
+        return {"show": _show, "learn": _learn, "solve": _solve, "bench": _bench, "demo": _demo, "batch": _batch}[
+            args.command
+        ](args)
     except (ScenarioError, UsageError, MeshcatUnavailable, MemoryFileError) as exc:
         print(f"gnosys-drake: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
@@ -159,7 +180,10 @@ def _solve(args) -> int:
     memory = Memory.load(args.memory)
     stale = memory.stale_reason()
     if stale:
-        print(f"note: {args.memory}: {stale}; plans may differ from a fresh memory's (`gnosys-drake learn` makes one)", file=sys.stderr)
+        print(
+            f"note: {args.memory}: {stale}; plans may differ from a fresh memory's (`gnosys-drake learn` makes one)",
+            file=sys.stderr,
+        )
     json_out = _writable(args.json) if args.json else None
     html_out = _writable(args.html) if args.html else None
     report = run_solve(scenario, memory, imagine_only=args.imagine_only, html=html_out)
@@ -212,8 +236,15 @@ def _batch(args) -> int:
         raise UsageError("give --workers or --scheduler, not both")
     out = _writable(args.json)
     try:
-        summary = run_batch(args.scenarios, args.memory, out, imagine_only=args.imagine_only, workers=args.workers,
-                            scheduler=args.scheduler, progress=not args.no_progress)
+        summary = run_batch(
+            args.scenarios,
+            args.memory,
+            out,
+            imagine_only=args.imagine_only,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            progress=not args.no_progress,
+        )
     except BatchError as exc:
         raise UsageError(str(exc)) from None
     print(summary.line())

@@ -96,7 +96,9 @@ class GnosysDiagram:
         return self.world.plant
 
 
-def build_diagram(scenario: Scenario, world="physical", mind=None, meshcat=None, prefix=None, **world_options) -> GnosysDiagram:
+def build_diagram(
+    scenario: Scenario, world="physical", mind=None, meshcat=None, prefix=None, **world_options
+) -> GnosysDiagram:
     """Wire ``mind`` (default: a :class:`CommandSource`) to ``world`` ("physical", "mental" or a
     world object) and, with ``meshcat``, a visualizer under ``prefix`` (default the world's kind)."""
     builder = DiagramBuilder()
@@ -114,7 +116,11 @@ def build_diagram(scenario: Scenario, world="physical", mind=None, meshcat=None,
     if meshcat is not None:
         from .viz.meshcat import add_visualizer
 
-        visualizers.append(add_visualizer(builder, world_system.GetOutputPort("query_object"), meshcat, prefix or w.kind, w.kind == "mental"))
+        visualizers.append(
+            add_visualizer(
+                builder, world_system.GetOutputPort("query_object"), meshcat, prefix or w.kind, w.kind == "mental"
+            )
+        )
     diagram = builder.Build()
     diagram.set_name(f"gnosys_{w.kind}")
     gd = GnosysDiagram(diagram, w, mind, world_system, meshcat, visualizers)

@@ -25,8 +25,16 @@ from . import __version__
 PACKAGE = Path(__file__).resolve().parent
 # Parts of the package that never run while learning: planning and acting on a memory
 # (the rest of mind/ — the store, the PMP mind, the command source — does run).
-_NOT_LEARNING = ("viz", "benchmarks", "mind/executive.py", "mind/imagination.py", "mind/solve.py",
-                 "batch.py", "cli.py", "provenance.py")
+_NOT_LEARNING = (
+    "viz",
+    "benchmarks",
+    "mind/executive.py",
+    "mind/imagination.py",
+    "mind/solve.py",
+    "batch.py",
+    "cli.py",
+    "provenance.py",
+)
 LEARNING_SCENARIO = "push_move_reach.yaml"
 
 

@@ -50,7 +50,9 @@ class ArmOracle:
             lo, hi = self.lower.copy(), self.upper.copy()
             if fixed_pan is not None:
                 lo[0], hi[0] = fixed_pan - 1e-9, fixed_pan + 1e-9
-            result = least_squares(lambda q: self.tcp_in_world(base_pose, q) - target, q0, bounds=(lo, hi), xtol=1e-12, ftol=1e-12)
+            result = least_squares(
+                lambda q: self.tcp_in_world(base_pose, q) - target, q0, bounds=(lo, hi), xtol=1e-12, ftol=1e-12
+            )
             d = np.linalg.norm(result.fun)
             if d < best_d:
                 best_q, best_d = result.x, d

@@ -82,7 +82,9 @@ def _wrong_section_type(d, rng):
 
 
 def _wrong_bool_type(d, rng):
-    d["objects"].append({"name": "extra_stick", "type": "stick", "place": "floor", "pose": [1.2, 1.2, 0.0], "magnetic": "very"})
+    d["objects"].append(
+        {"name": "extra_stick", "type": "stick", "place": "floor", "pose": [1.2, 1.2, 0.0], "magnetic": "very"}
+    )
 
 
 def _trap_out_of_range(d, rng):
@@ -149,15 +151,41 @@ def _goal_fetch_without_place(d, rng):
 
 
 DATA_MUTATIONS = [
-    _del_top_name, _del_object_field, _del_placement, _del_goal_field, _del_trap_at,
-    _wrong_seed_type, _wrong_number_type, _wrong_pose_type, _wrong_list_type, _wrong_section_type, _wrong_bool_type,
-    _trap_out_of_range, _seed_negative, _table_out_of_range, _playground_out_of_range, _mass_out_of_range,
-    _unknown_top, _unknown_object_field, _unknown_goal_field, _bad_choice,
-    _duplicate_names, _goal_missing_object, _goal_bad_type, _goal_stack_without_target, _goal_fetch_without_place,
+    _del_top_name,
+    _del_object_field,
+    _del_placement,
+    _del_goal_field,
+    _del_trap_at,
+    _wrong_seed_type,
+    _wrong_number_type,
+    _wrong_pose_type,
+    _wrong_list_type,
+    _wrong_section_type,
+    _wrong_bool_type,
+    _trap_out_of_range,
+    _seed_negative,
+    _table_out_of_range,
+    _playground_out_of_range,
+    _mass_out_of_range,
+    _unknown_top,
+    _unknown_object_field,
+    _unknown_goal_field,
+    _bad_choice,
+    _duplicate_names,
+    _goal_missing_object,
+    _goal_bad_type,
+    _goal_stack_without_target,
+    _goal_fetch_without_place,
 ]
 
-BROKEN_YAML = ["key: [1, 2\n", "\tbad: tab\n", "name: 'unterminated\n", "objects:\n  - {name: x, type: ball\n",
-               "goal: {type: grasp, object: green_ball}}\n", "%%%\n"]
+BROKEN_YAML = [
+    "key: [1, 2\n",
+    "\tbad: tab\n",
+    "name: 'unterminated\n",
+    "objects:\n  - {name: x, type: ball\n",
+    "goal: {type: grasp, object: green_ball}}\n",
+    "%%%\n",
+]
 NOT_A_MAPPING = ["- just\n- a list\n", "42\n", "", "just some words\n"]
 
 
@@ -241,8 +269,24 @@ def test_every_mutant_is_one_clear_scenario_error(mutant_files):
 
 def test_all_mutants_through_one_batch_process(mutant_files, tiny_memory, tmp_path):
     out = tmp_path / "mutants.jsonl"
-    result = subprocess.run([*CLI, "batch", *map(str, mutant_files), "--memory", str(tiny_memory), "--workers", "1",
-                             "--imagine-only", "--json", str(out), "--no-progress"], capture_output=True, text=True, timeout=120)
+    result = subprocess.run(
+        [
+            *CLI,
+            "batch",
+            *map(str, mutant_files),
+            "--memory",
+            str(tiny_memory),
+            "--workers",
+            "1",
+            "--imagine-only",
+            "--json",
+            str(out),
+            "--no-progress",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert result.returncode == 1, result.stderr  # finished, with error records
     assert "Traceback" not in result.stderr and not result.stderr.strip(), result.stderr
     records = read_results(out)
@@ -262,8 +306,12 @@ def test_a_sample_through_solve_exits_2_with_one_line(mutant_files, tiny_memory)
     expected = _messages(sample)
 
     def run(path):
-        return path, subprocess.run([*CLI, "solve", str(path), "--imagine-only", "--memory", str(tiny_memory)],
-                                    capture_output=True, text=True, timeout=120)
+        return path, subprocess.run(
+            [*CLI, "solve", str(path), "--imagine-only", "--memory", str(tiny_memory)],
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
 
     with ThreadPoolExecutor(2) as pool:
         for path, result in pool.map(run, sample):
@@ -279,17 +327,27 @@ def _damaged_memories(good: Path, root: Path) -> dict:
     header = json.loads(bytes(entries["__header__"]).decode())
     flipped = bytearray(data)
     flipped[len(data) // 2] ^= 0xFF
-    cases = {"truncated": data[: len(data) // 2], "empty": b"", "garbage": b"PK\x03\x04 not really" * 20, "bit_flip": bytes(flipped)}
+    cases = {
+        "truncated": data[: len(data) // 2],
+        "empty": b"",
+        "garbage": b"PK\x03\x04 not really" * 20,
+        "bit_flip": bytes(flipped),
+    }
     folders = {}
     for name, content in cases.items():
         (root / name).mkdir()
         (root / name / FILENAME).write_bytes(content)
         folders[name] = root / name
-    for name, mutate in (("wrong_version", lambda h: h.update(version=99)), ("foreign_format", lambda h: h.update(format="someone.else"))):
+    for name, mutate in (
+        ("wrong_version", lambda h: h.update(version=99)),
+        ("foreign_format", lambda h: h.update(format="someone.else")),
+    ):
         h = json.loads(json.dumps(header))
         mutate(h)
         (root / name).mkdir()
-        np.savez(root / name / FILENAME, **{**entries, "__header__": np.frombuffer(json.dumps(h).encode(), dtype=np.uint8)})
+        np.savez(
+            root / name / FILENAME, **{**entries, "__header__": np.frombuffer(json.dumps(h).encode(), dtype=np.uint8)}
+        )
         folders[name] = root / name
     (root / "no_header").mkdir()
     np.savez(root / "no_header" / FILENAME, x=np.zeros(3))
@@ -298,17 +356,37 @@ def _damaged_memories(good: Path, root: Path) -> dict:
     return folders
 
 
-EXPECTED_MEMORY_ERRORS = {"truncated": "corrupt or truncated", "empty": "corrupt or truncated", "garbage": "corrupt or truncated",
-                          "bit_flip": "", "wrong_version": "version 99", "foreign_format": "not a gnosys_drake memory",
-                          "no_header": "no header", "missing": "no memory here"}
+EXPECTED_MEMORY_ERRORS = {
+    "truncated": "corrupt or truncated",
+    "empty": "corrupt or truncated",
+    "garbage": "corrupt or truncated",
+    "bit_flip": "",
+    "wrong_version": "version 99",
+    "foreign_format": "not a gnosys_drake memory",
+    "no_header": "no header",
+    "missing": "no memory here",
+}
 
 
 def test_damaged_memory_files_through_solve_and_batch(tiny_memory, repo_root, tmp_path):
     folders = _damaged_memories(tiny_memory, tmp_path)
     scenario = str(repo_root / "scenarios" / "two_traps.yaml")
     runs = [(name, ["solve", scenario, "--imagine-only", "--memory", str(f)]) for name, f in folders.items()]
-    runs += [(name, ["batch", scenario, "--imagine-only", "--memory", str(folders[name]), "--json", str(tmp_path / f"{name}.jsonl")])
-             for name in ("truncated", "wrong_version")]
+    runs += [
+        (
+            name,
+            [
+                "batch",
+                scenario,
+                "--imagine-only",
+                "--memory",
+                str(folders[name]),
+                "--json",
+                str(tmp_path / f"{name}.jsonl"),
+            ],
+        )
+        for name in ("truncated", "wrong_version")
+    ]
 
     def run(item):
         name, args = item

@@ -54,7 +54,10 @@ def serial(mixed_scenarios, memory_folder, tmp_path_factory):
 def test_serial_results_are_complete(serial, mixed_scenarios):
     assert len(serial) == len(mixed_scenarios)
     status = {Path(r["scenario"]).name: r for r in serial.values()}
-    assert status["malformed.yaml"]["status"] == "error" and "objects[0].at: must be at most 1" in status["malformed.yaml"]["error"]
+    assert (
+        status["malformed.yaml"]["status"] == "error"
+        and "objects[0].at: must be at most 1" in status["malformed.yaml"]["error"]
+    )
     assert status["missing.yaml"]["kind"] == "input" and "no such scenario file" in status["missing.yaml"]["error"]
     assert status["two_traps.yaml"]["report"]["outcome"] == "impossible"
     ok = [r for r in serial.values() if r["status"] == "ok"]
@@ -77,7 +80,9 @@ def test_dask_cluster_gives_the_same_results(serial, mixed_scenarios, memory_fol
 
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         out = tmp_path / "dask.jsonl"
-        summary = run_batch(mixed_scenarios, memory_folder, out, imagine_only=True, scheduler=cluster.scheduler_address, progress=False)
+        summary = run_batch(
+            mixed_scenarios, memory_folder, out, imagine_only=True, scheduler=cluster.scheduler_address, progress=False
+        )
     assert summary.ran == len(mixed_scenarios)
     assert _by_key(read_results(out)) == serial
 
@@ -90,8 +95,19 @@ def test_killed_batch_resumes_and_does_each_scenario_once(mixed_scenarios, memor
         copy.write_text(src.read_text().replace("\nname: ", f"\nname: copy{i}_", 1))
         many.append(copy)
     out = tmp_path / "killed.jsonl"
-    args = [*CLI, "batch", *map(str, many), "--memory", str(memory_folder), "--imagine-only", "--workers", "2",
-            "--json", str(out), "--no-progress"]
+    args = [
+        *CLI,
+        "batch",
+        *map(str, many),
+        "--memory",
+        str(memory_folder),
+        "--imagine-only",
+        "--workers",
+        "2",
+        "--json",
+        str(out),
+        "--no-progress",
+    ]
     proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True)
     try:
         deadline = time.monotonic() + 90
@@ -137,8 +153,17 @@ def test_torn_last_line_is_cut_off_and_redone(mixed_scenarios, memory_folder, tm
 
 def test_usage_errors_exit_2(memory_folder, tmp_path, repo_root):
     scenario = str(repo_root / "scenarios" / "two_traps.yaml")
-    for extra in (["--workers", "0"], ["--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], ["--json", str(tmp_path)]):
-        result = subprocess.run([*CLI, "batch", scenario, "--memory", str(memory_folder), *extra], capture_output=True, text=True, timeout=60)
+    for extra in (
+        ["--workers", "0"],
+        ["--workers", "2", "--scheduler", "tcp://127.0.0.1:1"],
+        ["--json", str(tmp_path)],
+    ):
+        result = subprocess.run(
+            [*CLI, "batch", scenario, "--memory", str(memory_folder), *extra],
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
         assert result.returncode == 2, (extra, result.stderr)
         assert "Traceback" not in result.stderr and len(result.stderr.strip().splitlines()) == 1, result.stderr
 

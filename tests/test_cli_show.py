@@ -8,8 +8,20 @@ import sys
 def test_show_writes_a_self_contained_page(tmp_path, repo_root):
     out = tmp_path / "pmr.html"
     result = subprocess.run(
-        [sys.executable, "-m", "gnosys_drake.cli", "show", str(repo_root / "scenarios" / "push_move_reach.yaml"), "--html", str(out), "--seconds", "0.2"],
-        capture_output=True, text=True, timeout=300,
+        [
+            sys.executable,
+            "-m",
+            "gnosys_drake.cli",
+            "show",
+            str(repo_root / "scenarios" / "push_move_reach.yaml"),
+            "--html",
+            str(out),
+            "--seconds",
+            "0.2",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
     )
     assert result.returncode == 0, result.stderr
     html = out.read_text()
@@ -21,7 +33,12 @@ def test_show_writes_a_self_contained_page(tmp_path, repo_root):
 
 def test_bench_world_reports_its_fields(tmp_path):
     out = tmp_path / "b.json"
-    result = subprocess.run([sys.executable, "-m", "gnosys_drake.cli", "bench", "world", "--quick", "--json", str(out)], capture_output=True, text=True, timeout=300)
+    result = subprocess.run(
+        [sys.executable, "-m", "gnosys_drake.cli", "bench", "world", "--quick", "--json", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert result.returncode == 0, result.stderr
     world = json.loads(out.read_text())["world"]
     assert world["real_time_factor"] > 0.5

@@ -11,12 +11,23 @@ from solve_helpers import strip_timing as _strip_timing
 from gnosys_drake.mind.solve import solve
 from gnosys_drake.world.scenario import Trap
 
-SOLVABLE = ["push_move_reach", "trap_case_1", "trap_case_2", "trap_case_3", "stacking", "playground", "two_sticks", "magnetic_sticks"]
+SOLVABLE = [
+    "push_move_reach",
+    "trap_case_1",
+    "trap_case_2",
+    "trap_case_3",
+    "stacking",
+    "playground",
+    "two_sticks",
+    "magnetic_sticks",
+]
 IMPOSSIBLE = {
     "two_traps": "traps at 0.35, 0.70 of the groove block both ends",
     "no_long_tool": "no stick, alone or joined, is long enough",
     "outside_playground": "lies outside the playground",
 }
+
+
 @pytest.mark.parametrize("name", SOLVABLE)
 def test_solvable_scenarios_get_a_plan_in_imagination(repo_root, learnt_memory, name):
     report = solve(_scenario(repo_root, name), learnt_memory, imagine_only=True)
@@ -29,7 +40,9 @@ def test_solvable_scenarios_get_a_plan_in_imagination(repo_root, learnt_memory, 
     if name == "two_sticks":
         # The short stick brings the long one within reach; the long one pushes the ball.
         assert [s["object"] for s in report["plan"] if s["skill"] == "grasp"][:2] == ["short_stick", "long_stick"]
-        assert any(s["skill"] == "push" and s["object"] == "green_ball" and s["with"] == "long_stick" for s in report["plan"])
+        assert any(
+            s["skill"] == "push" and s["object"] == "green_ball" and s["with"] == "long_stick" for s in report["plan"]
+        )
 
 
 def test_the_push_goes_away_from_the_trap(repo_root, learnt_memory):
@@ -55,7 +68,10 @@ def test_a_moved_trap_gets_a_different_correct_plan_without_relearning(repo_root
     moved = pmr.with_traps([Trap(at=0.25)])
     plan_a = solve(pmr, learnt_memory, imagine_only=True)["plan"]
     plan_b = solve(moved, learnt_memory, imagine_only=True)["plan"]
-    end = lambda plan: next(s["to_end"] for s in plan if s["skill"] == "push")
+
+    def end(plan):
+        return next(s["to_end"] for s in plan if s["skill"] == "push")
+
     assert end(plan_a) == -1 and end(plan_b) == 1
     assert learnt_memory.header()["sha256"] == before, "imagination learns nothing"
 
@@ -78,9 +94,15 @@ def test_walks_see_the_objects_lying_on_the_floor(repo_root):
 
     s = _scenario(repo_root, "playground")
     boxes = floor_object_boxes(s)
-    np.testing.assert_allclose(boxes, [[1.0, 1.0, 0.025 + c, 0.025 + c, 0.0],
-                                       [-1.1, 0.9, 0.03 + c, 0.03 + c, 0.0],
-                                       [1.1, -1.0, 0.035 + c, 0.035 + c, 0.0]], atol=1e-9)
+    np.testing.assert_allclose(
+        boxes,
+        [
+            [1.0, 1.0, 0.025 + c, 0.025 + c, 0.0],
+            [-1.1, 0.9, 0.03 + c, 0.03 + c, 0.0],
+            [1.1, -1.0, 0.035 + c, 0.035 + c, 0.0],
+        ],
+        atol=1e-9,
+    )
     poses = []
     for spec in s.objects:
         xyz = [spec.pose[0], spec.pose[1], 0.5 if spec.place != "floor" else 0.02]
@@ -92,7 +114,9 @@ def test_walks_see_the_objects_lying_on_the_floor(repo_root):
     seen = floor_object_boxes(s, np.concatenate(poses), held="red_ball")
     assert len(seen) == 3  # the stick, the two cylinders; not the held ball, not the table's
     stick = s.object("blue_stick")  # the first of them in the scenario's order
-    np.testing.assert_allclose(seen[0], [0.2, -0.8, stick.length / 2 + c, stick.thickness / 2 + c, np.deg2rad(30.0)], atol=1e-9)
+    np.testing.assert_allclose(
+        seen[0], [0.2, -0.8, stick.length / 2 + c, stick.thickness / 2 + c, np.deg2rad(30.0)], atol=1e-9
+    )
 
 
 def test_a_memory_of_another_layout_is_one_clear_error(tmp_path, repo_root, learnt_memory):
@@ -106,7 +130,20 @@ def test_a_memory_of_another_layout_is_one_clear_error(tmp_path, repo_root, lear
         arrays = {k: v for k, v in section.arrays.items() if not (name == "trap_experiences" and k == "losses")}
         old.put(name, arrays, section.params, section.seed)
     old.save(tmp_path)
-    result = subprocess.run([sys.executable, "-m", "gnosys_drake.cli", "solve", str(repo_root / "scenarios" / "two_traps.yaml"),
-                             "--memory", str(tmp_path), "--imagine-only"], capture_output=True, text=True, timeout=300)
+    result = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "gnosys_drake.cli",
+            "solve",
+            str(repo_root / "scenarios" / "two_traps.yaml"),
+            "--memory",
+            str(tmp_path),
+            "--imagine-only",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert result.returncode == 2 and "Traceback" not in result.stderr
     assert "run `gnosys-drake learn` again" in result.stderr.strip().splitlines()[-1]

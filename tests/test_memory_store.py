@@ -5,7 +5,6 @@ import multiprocessing as mp
 import os
 import signal
 import time
-import zipfile
 
 import numpy as np
 import pytest
@@ -16,7 +15,12 @@ from gnosys_drake.mind.memory import FILENAME, Memory, MemoryFileError
 def _memory(seed=0, n=50):
     rng = np.random.default_rng(seed)
     m = Memory()
-    m.put("spatial_map", {"s": rng.normal(size=(n, 3)), "active": rng.random(n) > 0.5, "W": rng.random((n, n))}, {"sigma": 0.1}, seed)
+    m.put(
+        "spatial_map",
+        {"s": rng.normal(size=(n, 3)), "active": rng.random(n) > 0.5, "W": rng.random((n, n))},
+        {"sigma": 0.1},
+        seed,
+    )
     m.put("push_reward", {"R": rng.random(n)})
     return m
 
@@ -136,8 +140,14 @@ def test_the_fingerprint_follows_the_learning_code_only(tmp_path):
     from gnosys_drake.provenance import PACKAGE, learning_sources
 
     names = {p.relative_to(PACKAGE.parent).as_posix() for p in learning_sources()}
-    assert {"gnosys_drake/learning/pushing.py", "gnosys_drake/sms/growing_map.py", "gnosys_drake/mind/memory.py",
-            "gnosys_drake/mind/mind.py", "models/sdf/katana.sdf", "scenarios/push_move_reach.yaml"} <= names
+    assert {
+        "gnosys_drake/learning/pushing.py",
+        "gnosys_drake/sms/growing_map.py",
+        "gnosys_drake/mind/memory.py",
+        "gnosys_drake/mind/mind.py",
+        "models/sdf/katana.sdf",
+        "scenarios/push_move_reach.yaml",
+    } <= names
     assert not names & {"gnosys_drake/mind/executive.py", "gnosys_drake/cli.py", "gnosys_drake/viz/figures.py"}
 
 

@@ -13,9 +13,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from gnosys_drake.benchmarks.move import acceptance_scenario, run_physical
 from scipy.sparse.csgraph import dijkstra
 
+from gnosys_drake.benchmarks.move import acceptance_scenario, run_physical
 from gnosys_drake.diagram import build_diagram
 from gnosys_drake.learning.spatial_map import CHAPTER_STEPS, SpatialMap
 from gnosys_drake.skills.move import KinematicBase, move
@@ -116,9 +116,13 @@ def test_world_change_beta_drops_explores_and_adapts(setting, world):
     sm = SpatialMap.from_arrays(sm0.to_arrays(), sc)
     # A box that closes the passage at the table's −x end.
     changed = replace(sc, robot=RobotStart(pose=(-1.1, -1.0, 0.0))).with_obstacles(
-        [Obstacle("box", (-1.12, 0.0), (0.55, 0.3, 0.3))])
-    gd = (KinematicBase(BaseFreeSpace(changed), changed.robot.pose) if world == "kinematic"
-          else build_diagram(changed, "physical"))
+        [Obstacle("box", (-1.12, 0.0), (0.55, 0.3, 0.3))]
+    )
+    gd = (
+        KinematicBase(BaseFreeSpace(changed), changed.robot.pose)
+        if world == "kinematic"
+        else build_diagram(changed, "physical")
+    )
     steps_before, edges_before = sm.map.n_steps, len(sm.map.edges())
     r = move(gd, sm, [-1.1, 1.0], rng=np.random.default_rng(0))
     assert r.reached, r.reason

@@ -83,16 +83,30 @@ def test_kernel_matches_numpy_all_fields_on():
     targets = random_reachable_targets(rng, n)[0]
     ori = np.hstack([rng.normal(size=(n, 3)), rng.normal(size=(n, 3))])
     hand = targets + rng.normal(scale=0.1, size=(n, 3))
-    weights = np.column_stack([np.ones(n), rng.uniform(0, 2, n), np.ones(n), rng.uniform(0, 2, n), rng.uniform(0, 1, n)])
+    weights = np.column_stack(
+        [np.ones(n), rng.uniform(0, 2, n), np.ones(n), rng.uniform(0, 2, n), rng.uniform(0, 1, n)]
+    )
     weights[::4, 1] = 0.0
     weights[1::4, 3] = 0.0
-    task = make_task(CHAIN, targets, tool=tool, weights=weights, orientation=ori, hand_target=hand,
-                     rest=CHAIN.random_configurations(rng, n))
+    task = make_task(
+        CHAIN,
+        targets,
+        tool=tool,
+        weights=weights,
+        orientation=ori,
+        hand_target=hand,
+        rest=CHAIN.random_configurations(rng, n),
+    )
     _assert_same(task, _starts(rng, n))
 
 
 @pytest.mark.parametrize(
-    "gains", [FieldGains(polar=False), FieldGains(normalized=False, polar=False), FieldGains(admittance=(1.0, 0.5, 2.0, 1.0, 0.7))]
+    "gains",
+    [
+        FieldGains(polar=False),
+        FieldGains(normalized=False, polar=False),
+        FieldGains(admittance=(1.0, 0.5, 2.0, 1.0, 0.7)),
+    ],
 )
 def test_kernel_matches_numpy_other_gains(gains):
     rng = np.random.default_rng(106)

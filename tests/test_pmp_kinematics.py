@@ -99,9 +99,7 @@ def test_jacobian_equals_plant(rng, plant_setup, tool, with_tool):
     frame, p = (stick, tool.p_S_tip) if with_tool else (tcp, np.zeros(3))
     for k, q in enumerate(qs):
         plant.SetPositions(ctx, _plant_q(plant, idx, q))
-        Jd = plant.CalcJacobianTranslationalVelocity(
-            ctx, JacobianWrtVariable.kQDot, frame, p.reshape(3, 1), base, base
-        )
+        Jd = plant.CalcJacobianTranslationalVelocity(ctx, JacobianWrtVariable.kQDot, frame, p.reshape(3, 1), base, base)
         np.testing.assert_allclose(J[k], Jd[:, idx], atol=1e-9)
 
 
@@ -112,9 +110,7 @@ def test_angular_jacobian_equals_plant(rng, plant_setup):
     Jw = chain.state(qs).angular_jacobian()
     for k, q in enumerate(qs):
         plant.SetPositions(ctx, _plant_q(plant, idx, q))
-        Jd = plant.CalcJacobianSpatialVelocity(
-            ctx, JacobianWrtVariable.kQDot, tcp, np.zeros(3), base, base
-        )
+        Jd = plant.CalcJacobianSpatialVelocity(ctx, JacobianWrtVariable.kQDot, tcp, np.zeros(3), base, base)
         np.testing.assert_allclose(Jw[k], Jd[:3, idx], atol=1e-9)
 
 
@@ -135,8 +131,6 @@ def test_jacobian_matches_finite_differences(rng):
     q = chain.random_configurations(rng, 1)[0]
     J = chain.jacobian(q, tip)
     h = 1e-6
-    fd = np.column_stack(
-        [(chain.point(q + h * e, tip) - chain.point(q - h * e, tip)) / (2 * h) for e in np.eye(5)]
-    )
+    fd = np.column_stack([(chain.point(q + h * e, tip) - chain.point(q - h * e, tip)) / (2 * h) for e in np.eye(5)])
     np.testing.assert_allclose(J, fd, atol=1e-8)
     assert transform().shape == (4, 4)

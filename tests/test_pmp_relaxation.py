@@ -23,7 +23,9 @@ def test_tbg_goes_0_to_1_minimum_jerk():
     g = tbg.gamma(t, 1.2)
     assert np.all(np.isfinite(g)) and np.all(g[t > 1.2] == 0.0)
     s = tbg.relaxation_time(t, 1.2)
-    np.testing.assert_allclose(tbg.time_of_relaxation(s[(t >= 0) & (t <= 1.2)], 1.2), t[(t >= 0) & (t <= 1.2)], atol=1e-6)
+    np.testing.assert_allclose(
+        tbg.time_of_relaxation(s[(t >= 0) & (t <= 1.2)], 1.2), t[(t >= 0) & (t <= 1.2)], atol=1e-6
+    )
     # ∫Γ dt equals s(τ) = ln(α/(α−1)) (trapezoid on a fine grid).
     tt = np.linspace(0, 1.2, 200001)
     assert np.trapezoid(tbg.gamma(tt, 1.2), tt) == pytest.approx(tbg.TimeBaseGenerator(1.2).total_relaxation, rel=2e-3)
@@ -155,7 +157,15 @@ def test_benchmark_quick():
     from gnosys_drake.benchmarks.pmp import run
 
     out = run(quick=True)["pmp"]
-    for key in ("targets", "pmp_success", "ik_success", "pmp_max_error_mm", "pmp_single_ms", "pmp_batched_ms", "ik_ms",
-                "pmp_compile_s"):
+    for key in (
+        "targets",
+        "pmp_success",
+        "ik_success",
+        "pmp_max_error_mm",
+        "pmp_single_ms",
+        "pmp_batched_ms",
+        "ik_ms",
+        "pmp_compile_s",
+    ):
         assert key in out
     assert out["pmp_success"] == 1.0 and out["pmp_max_error_mm"] <= 1.0

@@ -16,7 +16,9 @@ PNG = b"\x89PNG\r\n\x1a\n"
 def _run(script, out, memory):
     return subprocess.run(
         [sys.executable, str(ROOT / "diagrams" / script), "--quick", "--out", str(out)],
-        capture_output=True, text=True, timeout=300,
+        capture_output=True,
+        text=True,
+        timeout=300,
         env={**os.environ, "MPLBACKEND": "Agg", "GNOSYS_MEMORY": str(memory)},
     )
 

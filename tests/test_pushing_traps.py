@@ -17,7 +17,11 @@ def su(learnt_memory):
 
 def _case(name):
     sc = load_scenario(scenario_path(f"{name}.yaml"))
-    return sc, sc.traps[0].at, float(sc.table.groove_fraction(next(o for o in sc.objects if o.name == bench.BALL).pose[0]))
+    return (
+        sc,
+        sc.traps[0].at,
+        float(sc.table.groove_fraction(next(o for o in sc.objects if o.name == bench.BALL).pose[0])),
+    )
 
 
 def _episode(su, name, with_experiences, seed=0):
@@ -92,7 +96,9 @@ def test_traps_left_out_of_the_grid_cannot_be_met(su):
 
 def test_held_out_grid_physical_no_loss_no_exploration(su, grid):
     subset = grid[:: max(1, len(grid) // 6)][:6]
-    eps = [bench.trap_episode(su, bench.physical_pusher(su.scenario, [t]), t, b, seed=k) for k, (t, b) in enumerate(subset)]
+    eps = [
+        bench.trap_episode(su, bench.physical_pusher(su.scenario, [t]), t, b, seed=k) for k, (t, b) in enumerate(subset)
+    ]
     print("physical grid:", [(c, e.first_direction, e.end, e.lost, e.explorations) for c, e in zip(subset, eps)])
     ok = np.array([not e.lost and e.end != 0 and e.explorations == 0 and e.contradictions == 0 for e in eps])
     assert ok.mean() >= 0.95

@@ -51,7 +51,10 @@ def test_a_stack_the_yellow_cylinder_on_the_purple_one(repo_root):
     gd.advance(0.5)
     y, p = object_pose(gd, 0), object_pose(gd, 1)
     offset = y.translation() - p.translation()
-    print(f"stacked: {1000 * np.hypot(*offset[:2]):.1f} mm off the axis, height error {1000 * (offset[2] - (purple.height + yellow.height) / 2):.1f} mm")
+    print(
+        f"stacked: {1000 * np.hypot(*offset[:2]):.1f} mm off the axis, height error "
+        f"{1000 * (offset[2] - (purple.height + yellow.height) / 2):.1f} mm"
+    )
     assert np.hypot(*offset[:2]) < 0.01, "centred on the purple cylinder"
     assert abs(offset[2] - (purple.height + yellow.height) / 2) < 0.003, "resting on its top"
     assert y.rotation().matrix()[2, 2] > np.cos(np.deg2rad(3)), "upright"
@@ -69,7 +72,15 @@ def stick_grasp(repo_root):
     grasp = reach(gd, [*at, top + 0.012], orientation=ACROSS_X)
     R = tcp_pose(gd).rotation().matrix()
     lift = reach(gd, [*at, top + 0.25], tool=None, orientation=ACROSS_X, close_gripper=False, grasp=False)
-    return dict(gd=gd, scenario=scenario, index=index, grasp=grasp, R=R, lift=lift, stick_z=object_pose(gd, index).translation()[2])
+    return dict(
+        gd=gd,
+        scenario=scenario,
+        index=index,
+        grasp=grasp,
+        R=R,
+        lift=lift,
+        stick_z=object_pose(gd, index).translation()[2],
+    )
 
 
 def test_b_grasp_a_stick_with_a_given_wrist_orientation(stick_grasp):
@@ -105,7 +116,10 @@ def test_c_reach_the_ball_with_the_stick(stick_grasp):
     assert r.reached and r.held == g["index"]
     r = reach(gd, target, close_gripper=False, grasp=False)
     tip = stick_tip_position(gd)
-    print(f"stick tip {1000 * np.linalg.norm(tip - target):.1f} mm from the target; ball moved {1000 * np.linalg.norm(object_pose(gd, 0).translation() - ball):.1f} mm")
+    print(
+        f"stick tip {1000 * np.linalg.norm(tip - target):.1f} mm from the target; ball moved "
+        f"{1000 * np.linalg.norm(object_pose(gd, 0).translation() - ball):.1f} mm"
+    )
     assert r.reached and np.linalg.norm(tip - target) < 0.01
     assert np.linalg.norm(object_pose(gd, 0).translation() - ball) < 0.005, "the stick did not knock the ball"
 
@@ -137,12 +151,23 @@ def test_d_magnetic_sticks_couple_end_to_end(repo_root):
     end_b = np.array([-length_b / 2, 0.0, 0.0])
     for lift, corrections in ((0.015, 0), (0.0, 1)):  # from 1.5 cm above, then onto it
         X = RigidTransform([0.0, 0.0, lift]) @ X_WB_goal
-        r = reach(gd, X @ end_b, tip_end=-1, hand_target=(X @ X_BT).translation(), close_gripper=False, grasp=False, corrections=corrections)
+        r = reach(
+            gd,
+            X @ end_b,
+            tip_end=-1,
+            hand_target=(X @ X_BT).translation(),
+            close_gripper=False,
+            grasp=False,
+            corrections=corrections,
+        )
         assert r.reached
     assert gd.world.joined == {("red_stick_a", "red_stick_b")}, "the magnets joined"
     release(gd)
     gd.advance(0.5)
     error = X_AB.inverse() @ object_pose(gd, ia).inverse() @ object_pose(gd, ib)
-    print(f"coupled: {1000 * np.linalg.norm(error.translation()):.2f} mm, {np.rad2deg(error.rotation().ToAngleAxis().angle()):.2f}° from end to end")
+    print(
+        f"coupled: {1000 * np.linalg.norm(error.translation()):.2f} mm, "
+        f"{np.rad2deg(error.rotation().ToAngleAxis().angle()):.2f}° from end to end"
+    )
     assert gd.output("held_object")[0] == -1
     assert np.linalg.norm(error.translation()) < 0.002, "one long stick, resting on the table"

@@ -27,10 +27,16 @@ BAD = {
         GOOD.replace("place: table, pose: [0.0, -0.45, 0.0]", "place: floor, pose: [0.0, -0.45, 0.0]"),
         "inside the table",
     ),
-    "goal names a missing object": (GOOD.replace("object: green_ball}", "object: red_ball}"), "goal.object: no object named 'red_ball'"),
+    "goal names a missing object": (
+        GOOD.replace("object: green_ball}", "object: red_ball}"),
+        "goal.object: no object named 'red_ball'",
+    ),
     "yaml syntax error": (GOOD.replace("traps:", "traps: [unclosed"), "YAML syntax error at line"),
     "ball over a trap": (GOOD.replace("{at: 0.7}", "{at: 0.5}"), "starts over traps[0]"),
-    "robot in the table": (GOOD.replace("[0.0, -0.93, 1.5707963]", "[0.0, -0.5, 0.0]"), "robot.pose: the base overlaps the table"),
+    "robot in the table": (
+        GOOD.replace("[0.0, -0.93, 1.5707963]", "[0.0, -0.5, 0.0]"),
+        "robot.pose: the base overlaps the table",
+    ),
     "duplicate names": (GOOD.replace("name: blue_stick", "name: green_ball"), "duplicate object name"),
     "not a mapping": ("- just\n- a list\n", "must be a mapping"),
 }
@@ -62,7 +68,12 @@ def test_every_example_scenario_is_valid(repo_root):
 def test_cli_exits_2_with_one_line(tmp_path, case):
     path = tmp_path / "bad.yaml"
     path.write_text(BAD[case][0])
-    result = subprocess.run([sys.executable, "-m", "gnosys_drake.cli", "show", str(path), "--html", str(tmp_path / "o.html")], capture_output=True, text=True, timeout=120)
+    result = subprocess.run(
+        [sys.executable, "-m", "gnosys_drake.cli", "show", str(path), "--html", str(tmp_path / "o.html")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert result.returncode == 2
     lines = [line for line in result.stderr.splitlines() if line.strip()]
     assert len(lines) == 1 and "Traceback" not in result.stderr, result.stderr
@@ -71,6 +82,8 @@ def test_cli_exits_2_with_one_line(tmp_path, case):
 
 def test_cli_usage_errors_exit_2(tmp_path):
     for args in (["frobnicate"], ["show"], ["bench", "nonsense"], ["show", str(tmp_path / "missing.yaml")]):
-        result = subprocess.run([sys.executable, "-m", "gnosys_drake.cli", *args], capture_output=True, text=True, timeout=120)
+        result = subprocess.run(
+            [sys.executable, "-m", "gnosys_drake.cli", *args], capture_output=True, text=True, timeout=120
+        )
         assert result.returncode == 2, args
         assert "Traceback" not in result.stderr

@@ -26,8 +26,7 @@ def square_map():
         S[t] = p
         p = np.clip(p + M[t], 0.0, 1.0)
         M[t] = p - S[t]  # the command actually executed (clipped at the walls)
-    g = GrowingMap(2, 2, 512, GNGParams(max_nodes=300, lam=50, max_age=50,
-                                        edge_rule="traversal"))
+    g = GrowingMap(2, 2, 512, GNGParams(max_nodes=300, lam=50, max_age=50, edge_rule="traversal"))
     return g.fit(S, M)
 
 
@@ -42,8 +41,7 @@ def test_bottom_up_anticipation_and_beta(square_map):
     # a connection it moves to that connection's end (for most connections).
     assert dyn.anticipate(x, [0.0, 0.0])[0] == i
     src, dst, _, m = g.directed()
-    hits = [dyn.anticipate(dyn.bottom_up(g.sensory[a]), mm)[0] == b
-            for a, b, mm in zip(src[::7], dst[::7], m[::7])]
+    hits = [dyn.anticipate(dyn.bottom_up(g.sensory[a]), mm)[0] == b for a, b, mm in zip(src[::7], dst[::7], m[::7])]
     assert np.mean(hits) > 0.8
     assert bifurcation([0.1, 0.2], [0.1, 0.2], 0.03) == 1.0
     assert bifurcation([0.1, 0.2], [0.2, 0.2], 0.03) < 0.01
@@ -120,6 +118,7 @@ def test_systems_in_a_diagram_drive_a_body_to_the_goal(square_map):
     assert np.median(betas) > 0.5  # the map anticipates its normal moves
     v = diagram.GetOutputPort("value").Eval(ctx)
     from gnosys_drake.sms.value_field import goal_reward
+
     R = goal_reward(g.sensory, g.active, [0.85, 0.15], 0.05)
     assert bellman_residual(v, R, g.neighbors, g.weight, 0.9) < 1e-12
     # Same seed, fresh context: the same run.

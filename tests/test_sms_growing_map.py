@@ -32,7 +32,7 @@ def test_hexagon_constant_matches_monte_carlo():
 def _uniform_map(seed=0, nodes=100):
     rng = np.random.default_rng(seed)
     g = GrowingMap(2, 0, capacity=128, params=GNGParams(max_nodes=nodes, lam=100, max_age=50))
-    g.fit(rng.random((nodes * 1000, 2)))          # growth to max_nodes
+    g.fit(rng.random((nodes * 1000, 2)))  # growth to max_nodes
     g.fit(rng.random((100_000, 2)), anneal_to=0.01)  # fine tuning, growth stopped
     return g, rng
 
@@ -74,8 +74,7 @@ def test_kernel_tables_stay_consistent_with_the_neighbour_table():
 
     rng = np.random.default_rng(4)
     for rule, dim in (("gng", 2), ("traversal", 2), ("gng", 1), ("gng", 3)):
-        g = GrowingMap(dim, 2, 96, GNGParams(max_nodes=80, lam=15, max_age=6, max_degree=4,
-                                             edge_rule=rule))
+        g = GrowingMap(dim, 2, 96, GNGParams(max_nodes=80, lam=15, max_age=6, max_degree=4, edge_rule=rule))
         S = rng.random((6000, dim))
         g.fit(S[:3000], rng.normal(size=(3000, 2)))
         g.remove_edges(g.edges()[::3])
@@ -152,8 +151,7 @@ def test_traversal_rule_never_connects_across_an_uncrossed_wall():
     # cannot be seen by any nearest-neighbour map (one neuron's region would span them).
     rng = np.random.default_rng(7)
     S, M = _walk_with_wall(rng, 60_000)
-    trav = GrowingMap(2, 2, 512, GNGParams(edge_rule="traversal", max_nodes=300, lam=50,
-                                          max_age=50)).fit(S, M)
+    trav = GrowingMap(2, 2, 512, GNGParams(edge_rule="traversal", max_nodes=300, lam=50, max_age=50)).fit(S, M)
     assert trav.n_nodes == 300
     assert _crosses_wall(trav) == 0
     assert trav.topographic_error(S[-5000:]) < 0.02

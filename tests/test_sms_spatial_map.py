@@ -6,8 +6,7 @@ import numpy as np
 import pytest
 from scipy.sparse.csgraph import dijkstra
 
-from gnosys_drake.learning.spatial_map import (CHAPTER_NEURONS, CHAPTER_STEPS, SpatialMap,
-                                               rollout)
+from gnosys_drake.learning.spatial_map import CHAPTER_NEURONS, CHAPTER_STEPS, SpatialMap, rollout
 from gnosys_drake.world.free_space import BaseFreeSpace, grid_graph
 from gnosys_drake.world.scenario import load_scenario
 

@@ -4,9 +4,16 @@ import numpy as np
 import pytest
 
 from gnosys_drake.sms.growing_map import GNGParams, GrowingMap
-from gnosys_drake.sms.value_field import (ValueGraph, bellman_residual, best_neighbors,
-                                          compose_reward, extract_path, goal_reward,
-                                          solve_value_field, value_step)
+from gnosys_drake.sms.value_field import (
+    ValueGraph,
+    bellman_residual,
+    best_neighbors,
+    compose_reward,
+    extract_path,
+    goal_reward,
+    solve_value_field,
+    value_step,
+)
 
 
 def _value_iteration(R, nbr, W, gamma, sweeps=2000):
@@ -35,15 +42,16 @@ def _random_graph(rng, n, k):
 def test_fixed_point_exact_on_random_graphs(seed):
     rng = np.random.default_rng(seed)
     nbr, W = _random_graph(rng, 300, 6)
-    for R in (rng.random(300) * (rng.random(300) < 0.1),   # sparse non-negative
-              rng.random(300),                              # dense
-              rng.normal(size=300)):                        # with penalties (fallback)
+    for R in (
+        rng.random(300) * (rng.random(300) < 0.1),  # sparse non-negative
+        rng.random(300),  # dense
+        rng.normal(size=300),
+    ):  # with penalties (fallback)
         for gamma in (0.5, 0.9, 0.99):
             v = solve_value_field(R, nbr, W, gamma)
             scale = np.abs(v).max()
             assert bellman_residual(v, R, nbr, W, gamma) <= 1e-9 * max(scale, 1)
-            np.testing.assert_allclose(v, _value_iteration(R, nbr, W, gamma, 4000),
-                                       rtol=0, atol=1e-9 * max(scale, 1))
+            np.testing.assert_allclose(v, _value_iteration(R, nbr, W, gamma, 4000), rtol=0, atol=1e-9 * max(scale, 1))
 
 
 def test_fixed_point_on_a_learnt_map_with_goal_reward():

@@ -14,7 +14,10 @@ ROOT = Path(__file__).resolve().parent.parent
 def test_spatial_map_diagram_script_quick(tmp_path):
     out = subprocess.run(
         [sys.executable, str(ROOT / "diagrams" / "spatial_map.py"), "--quick", "--out", str(tmp_path)],
-        capture_output=True, text=True, timeout=120, env={**os.environ, "MPLBACKEND": "Agg"},
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env={**os.environ, "MPLBACKEND": "Agg"},
     )
     assert out.returncode == 0, out.stderr
     for name in ("spatial_map_topology.png", "spatial_map_value_fields.png"):
@@ -28,6 +31,7 @@ def test_notebook_03_runs_quick(tmp_path):
     os.environ.setdefault("MPLBACKEND", "Agg")
     # Run from a scratch folder (the notebook writes its PNGs there) with the repo findable.
     import shutil
+
     shutil.copytree(ROOT / "scenarios", tmp_path / "scenarios")
     shutil.copytree(ROOT / "diagrams", tmp_path / "diagrams")
     NotebookClient(nb, kernel_name="python3", timeout=120, resources={"metadata": {"path": str(tmp_path)}}).execute()

@@ -16,7 +16,9 @@ SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "playground.yaml"
 def test_phase_saves_and_rebuilds_the_map(tmp_path):
     sc = load_scenario(SCENARIO)
     calls = []
-    arrays, params = learn_spatial_map_phase(sc, "small", np.random.default_rng(3), progress=lambda d, t: calls.append((d, t)))
+    arrays, params = learn_spatial_map_phase(
+        sc, "small", np.random.default_rng(3), progress=lambda d, t: calls.append((d, t))
+    )
     assert calls[-1] == (2, 2) and params["steps"] == 3000 and params["budget"] == "small"
     m = Memory()
     m.put("spatial_map", arrays, params, seed=3)

@@ -29,8 +29,10 @@ def test_play_finds_that_magnetic_sticks_join_and_plain_ones_do_not(played):
     room = play_room(learning_scenario())
     for t in played.trials:
         both_magnetic = room.object(t.held).magnetic and room.object(t.other).magnetic
-        print(f"{t.held} to {t.other}: ends {1000 * t.miss:.1f} mm apart, other rose {100 * t.other_rise:.1f} cm, "
-              f"relative pose changed {1000 * t.relative_change:.1f} mm: {'joined' if t.joined else 'not joined'}")
+        print(
+            f"{t.held} to {t.other}: ends {1000 * t.miss:.1f} mm apart, other rose {100 * t.other_rise:.1f} cm, "
+            f"relative pose changed {1000 * t.relative_change:.1f} mm: {'joined' if t.joined else 'not joined'}"
+        )
         # The world's truth: only magnetic ends hold together; play saw exactly that.
         assert t.joined == both_magnetic
     print(f"play: {len(played.trials)} trials in {played.seconds:.1f} s wall")
@@ -64,11 +66,15 @@ def _without_affordances(memory, joins=None):
 
 def test_without_play_the_magnetic_sticks_do_not_join_in_imagination(repo_root, learnt_memory):
     scenario = load_scenario(repo_root / "scenarios" / "magnetic_sticks.yaml")
-    for memory, says in ((_without_affordances(learnt_memory), "has not found that they join"),
-                         (_without_affordances(learnt_memory, joins=[]), "nothing it found in play says they join")):
+    for memory, says in (
+        (_without_affordances(learnt_memory), "has not found that they join"),
+        (_without_affordances(learnt_memory, joins=[]), "nothing it found in play says they join"),
+    ):
         report = solve(scenario, memory)  # not imagine-only: it may act
         assert report["outcome"] == "impossible"
-        assert says in report["reason"] and "end to end would be long enough (0.60 m)" in report["reason"], report["reason"]
+        assert says in report["reason"] and "end to end would be long enough (0.60 m)" in report["reason"], report[
+            "reason"
+        ]
         assert report["physical"]["actions"] == 0 and report["plan"] == []
 
 

@@ -48,8 +48,10 @@ def test_the_short_stick_draws_the_long_one_within_reach(repo_root, long_pose):
     drawer.take_drawing_grip()
     result = drawer.draw([0.0, -0.48, s.table.height])
     after = object_pose(gd, i_long).translation()
-    print(f"drawn {result.moved:.3f} m in {result.steps} steps, {result.placements} placements, {result.slips} slips, "
-          f"turned {math.degrees(_wrap(result.yaw_end - result.yaw_start)):.1f}°, {result.sim_seconds:.1f} s simulated")
+    print(
+        f"drawn {result.moved:.3f} m in {result.steps} steps, {result.placements} placements, {result.slips} slips, "
+        f"turned {math.degrees(_wrap(result.yaw_end - result.yaw_start)):.1f}°, {result.sim_seconds:.1f} s simulated"
+    )
     assert result.drawn, result.reason
     assert before[1] - after[1] > 0.2, "the long stick came toward the robot (perceived poses)"
     assert abs(math.degrees(_wrap(result.yaw_end - result.yaw_start))) < 8.0, "and did not turn"
@@ -63,7 +65,11 @@ def test_the_short_stick_draws_the_long_one_within_reach(repo_root, long_pose):
     X_short, X_long = object_pose(gd, i_short), object_pose(gd, i_long)
     assert X_short.translation()[2] > s.table.height, "the short stick lies on the table"
     assert np.linalg.norm((X_long.translation() - after)[:2]) < 0.01, "letting go did not disturb the long stick"
-    seg = lambda X, L: (X.translation()[:2] - X.rotation().matrix()[:2, 0] * L / 2, X.translation()[:2] + X.rotation().matrix()[:2, 0] * L / 2)
+
+    def seg(X, L):
+        axis = X.rotation().matrix()[:2, 0] * L / 2
+        return X.translation()[:2] - axis, X.translation()[:2] + axis
+
     gap = _segment_distance(*seg(X_short, 0.30), *seg(X_long, 0.70))
     assert gap > 0.03, f"the short stick fell {gap:.3f} m from the long one"
 
@@ -84,7 +90,13 @@ def test_two_sticks_solved_physically(repo_root, two_sticks_report):
     report = two_sticks_report
     assert report["outcome"] == "success", report["reason"]
     skills = [(st["skill"], st["object"]) for st in report["plan"]]
-    assert skills[:5] == [("move", None), ("grasp", "short_stick"), ("push", "long_stick"), ("release", "short_stick"), ("grasp", "long_stick")]
+    assert skills[:5] == [
+        ("move", None),
+        ("grasp", "short_stick"),
+        ("push", "long_stick"),
+        ("release", "short_stick"),
+        ("grasp", "long_stick"),
+    ]
     assert "draw_to" in report["plan"][2]
     final = report["final"]
     assert final["held"] == "green_ball"

@@ -3,8 +3,8 @@ the table, grasp and release, magnetic coupling. Every check runs the Drake simu
 
 import numpy as np
 import pytest
-
 from arm_helpers import ArmOracle, push_rig
+
 from gnosys_drake.diagram import build_diagram
 from gnosys_drake.world.ports import object_positions
 from gnosys_drake.world.scenario import Trap, load_scenario
@@ -170,7 +170,13 @@ def test_base_drives_all_round_the_table(pmr):
     gd = build_diagram(pmr, "physical")
     hx, hy = pmr.table.half_extents()
     cx, cy = 0.33, 0.40  # the gaps to the walls are 0.65 m (ends) and 0.85 m (sides)
-    loop = [(hx + cx, -(hy + cy)), (hx + cx, hy + cy), (-(hx + cx), hy + cy), (-(hx + cx), -(hy + cy)), (0.0, -(hy + cy))]
+    loop = [
+        (hx + cx, -(hy + cy)),
+        (hx + cx, hy + cy),
+        (-(hx + cx), hy + cy),
+        (-(hx + cx), -(hy + cy)),
+        (0.0, -(hy + cy)),
+    ]
     visited = []
     for wx, wy in loop:
         for _ in range(200):

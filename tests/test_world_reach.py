@@ -3,8 +3,8 @@ independent closest-approach IK on the shipped KATANA model."""
 
 import numpy as np
 import pytest
-
 from arm_helpers import ArmOracle
+
 from gnosys_drake.world.scenario import BASE_LENGTH, BASE_WIDTH, load_scenario
 
 

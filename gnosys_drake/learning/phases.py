@@ -61,12 +61,15 @@ def learn_memory(budget: str = "small", seed: int = 0, scenario: Scenario | None
     played = learn_play(scenario, rng, progress=None if progress is None else (lambda d, t: progress("play", d, t)))
     arrays, params = played.section()
     memory.put("affordances", arrays, params, seed)
-    memory.put("run", {"seconds": np.array([time.perf_counter() - t0])}, {"budget": budget, "scenario": scenario.name}, seed)
+    memory.put(
+        "run", {"seconds": np.array([time.perf_counter() - t0])}, {"budget": budget, "scenario": scenario.name}, seed
+    )
     return memory
 
 
-def load_or_learn(folder: str | Path, budget: str = "small", seed: int = 0, progress=None, say=print,
-                  relearn_stale: bool = False) -> tuple[Memory, bool]:
+def load_or_learn(
+    folder: str | Path, budget: str = "small", seed: int = 0, progress=None, say=print, relearn_stale: bool = False
+) -> tuple[Memory, bool]:
     """The memory in ``folder`` if there is one, else learn it and save it there. Returns
     (memory, learnt_now).
 

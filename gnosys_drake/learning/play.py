@@ -58,10 +58,19 @@ def object_properties(spec: ObjectSpec) -> set[str]:
 
 def play_room(scenario: Scenario) -> Scenario:
     """The learning scenario with its objects replaced by the play sticks (module doc)."""
-    base = ObjectSpec(name="play_stick", type="stick", place="table", pose=(0.0, PLAY_ROW_Y, 0.0), color="red",
-                      length=PLAY_STICK_LENGTH)
+    base = ObjectSpec(
+        name="play_stick",
+        type="stick",
+        place="table",
+        pose=(0.0, PLAY_ROW_Y, 0.0),
+        color="red",
+        length=PLAY_STICK_LENGTH,
+    )
     kinds = (("plain_red_stick", False), ("magnetic_red_stick_a", True), ("magnetic_red_stick_b", True))
-    sticks = [replace(base, name=name, magnetic=magnetic, pose=(x, PLAY_ROW_Y, 0.0)) for (name, magnetic), x in zip(kinds, PLAY_ROW_X)]
+    sticks = [
+        replace(base, name=name, magnetic=magnetic, pose=(x, PLAY_ROW_Y, 0.0))
+        for (name, magnetic), x in zip(kinds, PLAY_ROW_X)
+    ]
     return replace(scenario, name=f"{scenario.name}_play_room", goal=None).with_objects(sticks)
 
 
@@ -98,8 +107,10 @@ class PlayResult:
             "other_rise": np.array([t.other_rise for t in self.trials], float),
             "relative_change": np.array([t.relative_change for t in self.trials], float),
         }
-        ev = {p: {c: [int(self.evidence[i, k, 0]), int(self.evidence[i, k, 1])] for k, c in enumerate(CATEGORIES)}
-              for i, p in enumerate(self.properties)}
+        ev = {
+            p: {c: [int(self.evidence[i, k, 0]), int(self.evidence[i, k, 1])] for k, c in enumerate(CATEGORIES)}
+            for i, p in enumerate(self.properties)
+        }
         params = {
             "joins": list(self.joins),
             "trials": len(self.trials),

@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..skills.pushing_model import MAX_STEP, R_NET, PushingSMS  # R_NET: 17.21
+
 ENERGY_SCALE = 125.0  # 17.21
 REPRESENTATIONAL_DENSITY = 1.5  # 17.21
 
@@ -36,8 +37,15 @@ REPRESENTATIONAL_DENSITY = 1.5  # 17.21
 EXPLORE_WORKERS = 2  # processes the exploration episodes run in (each with its own world)
 
 
-def explore_pushing(pusher, rng: np.random.Generator, episodes: int = 30, pushes: int = 8,
-                    persist: int = 4, progress=None, workers: int = 1) -> list[dict]:
+def explore_pushing(
+    pusher,
+    rng: np.random.Generator,
+    episodes: int = 30,
+    pushes: int = 8,
+    persist: int = 4,
+    progress=None,
+    workers: int = 1,
+) -> list[dict]:
     """Random incremental pushes in the physical world; returns one record per episode:
     ``before`` and ``after`` (the ball's x around each push), ``side``, ``displacement``.
 
@@ -252,7 +260,9 @@ def visited(model: PushingSMS, positions) -> np.ndarray:
     return model.active & (act > 0.5).any(axis=0)
 
 
-def mental_trial(model: PushingSMS, x0: float, rng: np.random.Generator, graspable, max_pushes: int = 300, bout: int = 6):
+def mental_trial(
+    model: PushingSMS, x0: float, rng: np.random.Generator, graspable, max_pushes: int = 300, bout: int = 6
+):
     """Random exploratory pushing in imagination from ``x0`` until the ball is graspable from
     an end of the table (or ``max_pushes``): the ball's path, the end (0: none), the last place."""
     x = float(x0)
@@ -273,8 +283,15 @@ def mental_trial(model: PushingSMS, x0: float, rng: np.random.Generator, graspab
     return path, end, x
 
 
-def learn_reward_structure(model: PushingSMS, get: GetTheBall, stand_y: float, x_range, rng: np.random.Generator,
-                           trials: int = 50, progress=None) -> tuple[np.ndarray, dict]:
+def learn_reward_structure(
+    model: PushingSMS,
+    get: GetTheBall,
+    stand_y: float,
+    x_range,
+    rng: np.random.Generator,
+    trials: int = 50,
+    progress=None,
+) -> tuple[np.ndarray, dict]:
     """R_default per pushing neuron, averaged over ``trials`` mental trials (section 17.4.4)."""
     n = model.map.capacity
     total = np.zeros(n)
@@ -357,14 +374,26 @@ class TrapExperiences:
         return float(np.max(np.abs(seen))) if len(seen) else None
 
     def to_arrays(self) -> dict:
-        return {"fields": self.fields, "traps": self.traps, "count": np.array([self.count]),
-                "sigma_t": np.array([self.sigma_t]), "losses": self.losses}
+        return {
+            "fields": self.fields,
+            "traps": self.traps,
+            "count": np.array([self.count]),
+            "sigma_t": np.array([self.sigma_t]),
+            "losses": self.losses,
+        }
 
     @classmethod
     def from_arrays(cls, a) -> "TrapExperiences":
         fields = np.array(a["fields"])
-        return cls(fields.shape[1], fields.shape[0], float(a["sigma_t"][0]), fields, np.array(a["traps"]),
-                   int(a["count"][0]), np.array(a["losses"]))
+        return cls(
+            fields.shape[1],
+            fields.shape[0],
+            float(a["sigma_t"][0]),
+            fields,
+            np.array(a["traps"]),
+            int(a["count"][0]),
+            np.array(a["losses"]),
+        )
 
 
 @dataclass
@@ -384,9 +413,17 @@ class PushEpisode:
 BETA_WINDOW = 3  # pushes over which anticipated and real moves are also compared together
 
 
-def push_to_an_end(pusher, model: PushingSMS, reward, graspable, rng: np.random.Generator,
-                   max_pushes: int = 80, beta_recovery: float = 0.25, explore_steps: int = 12,
-                   explore_first: bool = False) -> PushEpisode:
+def push_to_an_end(
+    pusher,
+    model: PushingSMS,
+    reward,
+    graspable,
+    rng: np.random.Generator,
+    max_pushes: int = 80,
+    beta_recovery: float = 0.25,
+    explore_steps: int = 12,
+    explore_first: bool = False,
+) -> PushEpisode:
     """Push the ball by the value field until it is graspable from an end (17.14 with β).
 
     Each increment's anticipated result is compared with the sensed one (17.12). When β falls
@@ -475,8 +512,17 @@ class TrapLesson:
     episodes: list = field(default_factory=list)
 
 
-def learn_trap_experience(pusher, model: PushingSMS, default, experiences: TrapExperiences, get: GetTheBall,
-                          stand_y: float, ball_at: float, rng: np.random.Generator, max_attempts: int = 8) -> TrapLesson:
+def learn_trap_experience(
+    pusher,
+    model: PushingSMS,
+    default,
+    experiences: TrapExperiences,
+    get: GetTheBall,
+    stand_y: float,
+    ball_at: float,
+    rng: np.random.Generator,
+    max_attempts: int = 8,
+) -> TrapLesson:
     """One trap configuration in the physical world (the pusher's world has the trap).
 
     The robot pushes by its current value field (default + relevant experiences). If the world
@@ -535,8 +581,14 @@ class PushingBudget:
         # meets it (learning only happens on contradiction). Case 1 of section 17.4.5 first.
         # (0.24 and 0.78 were used before: their holes lie wholly inside the graspable zones,
         # the ball was grasped before it reached them, and nothing was learnt there.)
-        (0.733, 0.60), (0.30, 0.43), (0.65, 0.56), (0.37, 0.47), (0.60, 0.53), (0.27, 0.38),
-        (0.72, 0.62), (0.42, 0.49),
+        (0.733, 0.60),
+        (0.30, 0.43),
+        (0.65, 0.56),
+        (0.37, 0.47),
+        (0.60, 0.53),
+        (0.27, 0.38),
+        (0.72, 0.62),
+        (0.42, 0.49),
     )
 
 
@@ -592,9 +644,16 @@ class PushingMemory:
         )
 
 
-def learn_pushing(scenario, spatial_map, rng: np.random.Generator, budget: PushingBudget = BUDGETS["small"],
-                  ball: str = "green_ball", stick: str = "blue_stick", progress=None,
-                  workers: int | None = None) -> PushingMemory:
+def learn_pushing(
+    scenario,
+    spatial_map,
+    rng: np.random.Generator,
+    budget: PushingBudget = BUDGETS["small"],
+    ball: str = "green_ball",
+    stick: str = "blue_stick",
+    progress=None,
+    workers: int | None = None,
+) -> PushingMemory:
     """The whole pushing phase (section 17.4) on ``scenario``'s table, with its ball and stick.
 
     ``workers``: processes for the exploration episodes (default EXPLORE_WORKERS, at most the
@@ -618,14 +677,21 @@ def learn_pushing(scenario, spatial_map, rng: np.random.Generator, budget: Pushi
     pusher = GroovePusher(gd, stick, ball)
     pusher.take_stick()
     workers = min(EXPLORE_WORKERS, os.cpu_count() or 1) if workers is None else workers
-    episodes = explore_pushing(pusher, rng, budget.explore_episodes, budget.explore_pushes,
-                               progress=report("pushing exploration"), workers=workers)
+    episodes = explore_pushing(
+        pusher,
+        rng,
+        budget.explore_episodes,
+        budget.explore_pushes,
+        progress=report("pushing exploration"),
+        workers=workers,
+    )
     model = PushingSMS.learn(episodes, rng)
     get = make_get_the_ball(scenario, spatial_map)
     stand_y = stand_beside_table(scenario)
     # Trials start where the ball is out of the hand's reach from both ends.
-    default, reward_stats = learn_reward_structure(model, get, stand_y, get.reach_limits, rng,
-                                                   budget.reward_trials, progress=report("reward trials"))
+    default, reward_stats = learn_reward_structure(
+        model, get, stand_y, get.reach_limits, rng, budget.reward_trials, progress=report("reward trials")
+    )
     experiences = TrapExperiences(model.map.capacity)
     lessons = []
     for k, (trap, ball_at) in enumerate(budget.trap_configs):

@@ -46,15 +46,31 @@ CHAPTER_NEURONS = 933
 MAX_MOVE = 0.14
 MAX_TURN = np.deg2rad(20.0)
 
-SPATIAL_GNG = GNGParams(eps_b=0.2, eps_n=0.006, lam=25, max_age=1000, alpha=0.5, decay=0.995,
-                        max_nodes=2048, eps_m=0.2, edge_rule="traversal", max_degree=32)
+SPATIAL_GNG = GNGParams(
+    eps_b=0.2,
+    eps_n=0.006,
+    lam=25,
+    max_age=1000,
+    alpha=0.5,
+    decay=0.995,
+    max_nodes=2048,
+    eps_m=0.2,
+    edge_rule="traversal",
+    max_degree=32,
+)
 """Fritzke's rates with λ = 25 (see the module doc) and the traversal rule; max_age = 100
 departures because a traversal map has ~8-12 connections a neuron (a 2-D GNG ~6), so each
 is taken less often."""
 
 
-def explore(free_space: BaseFreeSpace, start_pose, steps: int, rng: np.random.Generator,
-            max_move: float = MAX_MOVE, max_turn: float = MAX_TURN):
+def explore(
+    free_space: BaseFreeSpace,
+    start_pose,
+    steps: int,
+    rng: np.random.Generator,
+    max_move: float = MAX_MOVE,
+    max_turn: float = MAX_TURN,
+):
     """Random exploration: returns poses (steps, 3), commands (steps, 2), bumped (steps,).
 
     The base is holonomic (two prismatic joints and a revolute one), so the direction it
@@ -132,9 +148,14 @@ class Navigation:
 class SpatialMap:
     """A learnt spatial map with its navigation (value field + greedy path + smoothing)."""
 
-    def __init__(self, growing_map: GrowingMap, free_space: BaseFreeSpace,
-                 gamma: float = DEFAULT_GAMMA, length_scale: float = 0.02,
-                 sigma_r: float | None = None):
+    def __init__(
+        self,
+        growing_map: GrowingMap,
+        free_space: BaseFreeSpace,
+        gamma: float = DEFAULT_GAMMA,
+        length_scale: float = 0.02,
+        sigma_r: float | None = None,
+    ):
         self.map = growing_map
         self.free = free_space
         self.gamma = gamma
@@ -175,8 +196,15 @@ class SpatialMap:
 
     # ---- learning -------------------------------------------------------------------
     @classmethod
-    def learn(cls, scenario, steps: int = CHAPTER_STEPS, rng: np.random.Generator | None = None,
-              params: GNGParams = SPATIAL_GNG, capacity: int = 2048, start_pose=None):
+    def learn(
+        cls,
+        scenario,
+        steps: int = CHAPTER_STEPS,
+        rng: np.random.Generator | None = None,
+        params: GNGParams = SPATIAL_GNG,
+        capacity: int = 2048,
+        start_pose=None,
+    ):
         """Explore ``steps`` random moves from the scenario's start pose and learn the map.
 
         Returns ``(spatial_map, info)`` with ``info`` = {"steps", "neurons", "bumps",
@@ -202,9 +230,15 @@ class SpatialMap:
         pairs = [(i, j) for i in dead for j in g.neighbors[i][g.neighbors[i] >= 0]]
         g.remove_edges(np.array(pairs, dtype=np.int64).reshape(-1, 2))
         t2 = time.perf_counter()
-        info = {"steps": steps, "neurons": g.n_nodes, "bumps": int(bumped.sum()),
-                "long_connections_pruned": pruned, "dead_neurons_pruned": int(len(dead)),
-                "explore_seconds": t1 - t0, "learn_seconds": t2 - t1}
+        info = {
+            "steps": steps,
+            "neurons": g.n_nodes,
+            "bumps": int(bumped.sum()),
+            "long_connections_pruned": pruned,
+            "dead_neurons_pruned": int(len(dead)),
+            "explore_seconds": t1 - t0,
+            "learn_seconds": t2 - t1,
+        }
         return cls(g, free), info
 
     # ---- memory ---------------------------------------------------------------------
@@ -298,17 +332,17 @@ class SpatialMap:
             elif not self._seen_only().is_free(np.r_[goal, heading][None])[0]:
                 why = f"an object is seen lying at the goal ({goal[0]:.2f}, {goal[1]:.2f})"
             elif free.is_free(np.r_[goal, heading][None])[0]:
-                why = (f"the base was blocked at the goal ({goal[0]:.2f}, {goal[1]:.2f}) "
-                       "before: something stands there")
+                why = f"the base was blocked at the goal ({goal[0]:.2f}, {goal[1]:.2f}) before: something stands there"
             else:
-                why = (f"the base does not fit at the goal ({goal[0]:.2f}, {goal[1]:.2f}): "
-                       "too close to the table or a wall")
+                why = (
+                    f"the base does not fit at the goal ({goal[0]:.2f}, {goal[1]:.2f}): "
+                    "too close to the table or a wall"
+                )
             return Navigation(False, "unreachable: " + why)
         g = self.map
         i_goal = g.winner(goal)
         if np.linalg.norm(g.sensory[i_goal] - goal) > self.reach:
-            return Navigation(False, "unreachable: no neuron of the map is near the goal "
-                                     "(a place never explored)")
+            return Navigation(False, "unreachable: no neuron of the map is near the goal (a place never explored)")
         R = goal_reward(g.sensory, g.active, goal, self.sigma_r)
         base = self.graph()
         W = base.weights if not len(self.seen_boxes) else self._without_seen(base, heading)
@@ -318,12 +352,12 @@ class SpatialMap:
         for _ in range(64):
             graph = base if W is base.weights else ValueGraph(base.neighbors, W)
             v = graph.solve(R, self.gamma)
-            neurons, motors = extract_path(v, base.neighbors, W, g.motor[:, :, : g.motor_dim],
-                                           i_start)
+            neurons, motors = extract_path(v, base.neighbors, W, g.motor[:, :, : g.motor_dim], i_start)
             top = neurons[-1]
             if np.linalg.norm(g.sensory[top] - goal) > self.reach:
-                return Navigation(False, "unreachable: the map connects no path from the "
-                                         "start to the goal", neurons, motors)
+                return Navigation(
+                    False, "unreachable: the map connects no path from the start to the goal", neurons, motors
+                )
             pts = np.vstack([start, g.sensory[neurons], goal])
             way, blocked = self._smooth(pts, heading, clearance)
             if way is not None:
@@ -337,8 +371,9 @@ class SpatialMap:
             W = W.copy() if W is base.weights else W
             W[a, base.neighbors[a] == b] = 0.0
             W[b, base.neighbors[b] == a] = 0.0
-        return Navigation(False, "unreachable: every path of the map is blocked for the base "
-                                 "at this heading", neurons, motors)
+        return Navigation(
+            False, "unreachable: every path of the map is blocked for the base at this heading", neurons, motors
+        )
 
     def _seen_only(self) -> BaseFreeSpace:
         return self.free.only(self.seen_boxes)  # what the seen objects alone block
@@ -351,8 +386,11 @@ class SpatialMap:
         g = self.map
         rows, slots = np.nonzero(base.neighbors >= 0)
         a, b = g.sensory[rows], g.sensory[base.neighbors[rows, slots]]
-        reach = (np.linalg.norm(b - a, axis=1)[:, None] + np.linalg.norm(self.free.base_half)
-                 + np.linalg.norm(self.seen_boxes[:, 2:4], axis=1)[None, :])
+        reach = (
+            np.linalg.norm(b - a, axis=1)[:, None]
+            + np.linalg.norm(self.free.base_half)
+            + np.linalg.norm(self.seen_boxes[:, 2:4], axis=1)[None, :]
+        )
         near = (np.linalg.norm(0.5 * (a + b)[:, None, :] - self.seen_boxes[None, :, :2], axis=2) < reach).any(axis=1)
         h = np.full((int(near.sum()), 1), heading)
         blocked = np.zeros(len(rows), dtype=bool)
@@ -376,7 +414,7 @@ class SpatialMap:
         out = [pts[0]]
         i = 0
         while i < len(pts) - 1:
-            P = np.array([np.r_[p, heading] for p in pts[i + 1:]])
+            P = np.array([np.r_[p, heading] for p in pts[i + 1 :]])
             ok = self.known.segments_free(np.repeat(np.r_[pts[i], heading][None], len(P), axis=0), P)
             if ok.any():
                 i = i + 1 + int(np.nonzero(ok)[0][-1])
@@ -407,8 +445,9 @@ class SpatialMap:
                     c = way[i] + a * (target - way[i])
                     if np.linalg.norm(c - way[i]) < 1e-4:
                         break
-                    if (clear.segment_free(np.r_[way[i - 1], heading], np.r_[c, heading])
-                            and clear.segment_free(np.r_[c, heading], np.r_[way[i + 1], heading])):
+                    if clear.segment_free(np.r_[way[i - 1], heading], np.r_[c, heading]) and clear.segment_free(
+                        np.r_[c, heading], np.r_[way[i + 1], heading]
+                    ):
                         way[i] = c
                         moved = True
                         break
@@ -425,8 +464,9 @@ class SpatialMap:
         for off in np.linspace(0.01, 3.0 * self.spacing, 24):
             for sign in (1.0, -1.0):
                 c = mid + sign * off * n
-                if (self.known.segment_free(np.r_[a, heading], np.r_[c, heading])
-                        and self.known.segment_free(np.r_[c, heading], np.r_[b, heading])):
+                if self.known.segment_free(np.r_[a, heading], np.r_[c, heading]) and self.known.segment_free(
+                    np.r_[c, heading], np.r_[b, heading]
+                ):
                     return c
         return None
 
@@ -436,8 +476,7 @@ BUDGETS = {"small": 3_000, "paper": CHAPTER_STEPS}
 second; a coarse map of ~120 neurons), ``paper`` the chapter's 23,350."""
 
 
-def learn_spatial_map_phase(scenario, budget: str = "paper", rng: np.random.Generator | None = None,
-                            progress=None):
+def learn_spatial_map_phase(scenario, budget: str = "paper", rng: np.random.Generator | None = None, progress=None):
     """The developmental phase that learns the spatial map (``gnosys-drake learn``).
 
     Returns ``(arrays, params)`` for ``Memory.put("spatial_map", arrays, params, seed)``:
@@ -455,13 +494,15 @@ def learn_spatial_map_phase(scenario, budget: str = "paper", rng: np.random.Gene
     sm, info = SpatialMap.learn(scenario, steps, rng=rng)
     if progress is not None:
         progress(2, 2)
-    params = {"budget": budget, "scenario": scenario.name, **{k: (float(v) if isinstance(v, float) else int(v))
-                                                              for k, v in info.items()}}
+    params = {
+        "budget": budget,
+        "scenario": scenario.name,
+        **{k: (float(v) if isinstance(v, float) else int(v)) for k, v in info.items()},
+    }
     return sm.to_arrays(), params
 
 
-def rollout(free_space: BaseFreeSpace, waypoints, heading: float = 0.0,
-            max_move: float = MAX_MOVE):
+def rollout(free_space: BaseFreeSpace, waypoints, heading: float = 0.0, max_move: float = MAX_MOVE):
     """Kinematic execution of a waypoint path in moves of at most ``max_move``.
 
     A move whose swept footprint is not free is not taken (the base bumps and stays) and

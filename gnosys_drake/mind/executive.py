@@ -97,7 +97,11 @@ class Executive:
         for name in filter(None, (goal.object, goal.target)):
             if _outside(self.scenario, name):
                 x, y, _ = self.scenario.object(name).pose
-                return Plan("impossible", f"the {name.replace('_', ' ')} lies outside the playground (at x={x:.2f}, y={y:.2f} m), beyond the walls the robot cannot pass")
+                return Plan(
+                    "impossible",
+                    f"the {name.replace('_', ' ')} lies outside the playground (at x={x:.2f}, y={y:.2f} m), beyond "
+                    "the walls the robot cannot pass",
+                )
         start = tuple(self.scenario.robot.pose)
         if goal.type in ("grasp", "reach"):
             return self._get(goal.object, start, close=goal.type == "grasp")
@@ -122,12 +126,22 @@ class Executive:
         if stand is None:
             return Plan("impossible", f"there is nowhere the robot can stand near the {name.replace('_', ' ')}")
         if stand.reach_distance <= REACH_TOLERANCE and not push_only:
-            steps = [Step("move", None, {"to": stand.pose, "walk_neurons": stand.walk_neurons}),
-                     Step("grasp" if close else "reach", name, {"at": point})]
-            return Plan("feasible", f"the {name.replace('_', ' ')} is within the hand's reach from a place the robot can walk to",
-                        steps, (len(steps), stand.walk_neurons))
+            steps = [
+                Step("move", None, {"to": stand.pose, "walk_neurons": stand.walk_neurons}),
+                Step("grasp" if close else "reach", name, {"at": point}),
+            ]
+            return Plan(
+                "feasible",
+                f"the {name.replace('_', ' ')} is within the hand's reach from a place the robot can walk to",
+                steps,
+                (len(steps), stand.walk_neurons),
+            )
         if spec.place != "groove":
-            return Plan("impossible", f"the {name.replace('_', ' ')} is {stand.reach_distance:.2f} m beyond the hand's reach from every place the robot can stand")
+            return Plan(
+                "impossible",
+                f"the {name.replace('_', ' ')} is {stand.reach_distance:.2f} m beyond the hand's reach from every "
+                "place the robot can stand",
+            )
         return self._push_then_get(name, start, stand.reach_distance, close, push_only)
 
     def _push_then_get(self, ball: str, start, shortfall: float, close: bool, push_only: bool) -> Plan:
@@ -145,16 +159,30 @@ class Executive:
                     why = "the robot has not found that they join (no coupling affordance from play in its memory)"
                 else:
                     why = "nothing it found in play says they join (" + (
-                        f"it found that objects join when both are {found})" if found else "in play no property predicted joining)")
-                return Plan("impossible", (
-                    f"the {ball.replace('_', ' ')} is {shortfall:.2f} m beyond the hand's reach and no stick alone is long enough "
-                    f"to push it (pushing needs {PUSH_TOOL_MIN_LENGTH:.2f} m; the longest is {longest:.2f} m); the "
-                    f"{a.name.replace('_', ' ')} and the {b.name.replace('_', ' ')} end to end would be long "
-                    f"enough ({a.length + b.length:.2f} m), but {why}"))
-            return Plan("impossible", (
-                f"the {ball.replace('_', ' ')} is {shortfall:.2f} m beyond the hand's reach and no stick, alone or joined, "
-                f"is long enough to push it (pushing needs {PUSH_TOOL_MIN_LENGTH:.2f} m; the longest stick the robot can get is "
-                f"{longest:.2f} m)"))
+                        f"it found that objects join when both are {found})"
+                        if found
+                        else "in play no property predicted joining)"
+                    )
+                return Plan(
+                    "impossible",
+                    (
+                        f"the {ball.replace('_', ' ')} is {shortfall:.2f} m beyond the hand's reach and no stick "
+                        "alone is long enough "
+                        f"to push it (pushing needs {PUSH_TOOL_MIN_LENGTH:.2f} m; the longest is {longest:.2f} m); the "
+                        f"{a.name.replace('_', ' ')} and the {b.name.replace('_', ' ')} end to end would be long "
+                        f"enough ({a.length + b.length:.2f} m), but {why}"
+                    ),
+                )
+            return Plan(
+                "impossible",
+                (
+                    f"the {ball.replace('_', ' ')} is {shortfall:.2f} m beyond the hand's reach and no stick, alone "
+                    "or joined, "
+                    f"is long enough to push it (pushing needs {PUSH_TOOL_MIN_LENGTH:.2f} m; the longest stick the "
+                    "robot can get is "
+                    f"{longest:.2f} m)"
+                ),
+            )
         # Where can the ball be pushed? The value field's choice first, then each end.
         imagined = [self.im.imagine_push(ball_x, traps)]
         for end in (-1, 1):
@@ -165,12 +193,25 @@ class Executive:
             lost = sorted({p.lost_at for p in imagined if p.lost})
             if len(lost) >= 2:
                 fr = ", ".join(f"{self.scenario.table.groove_fraction(t):.2f}" for t in lost)
-                return Plan("impossible", f"traps at {fr} of the groove block both ends: pushing the {ball.replace('_', ' ')} either way drops it into a trap")
-            return Plan("impossible", f"pushing cannot bring the {ball.replace('_', ' ')} within reach at either end of the groove")
+                return Plan(
+                    "impossible",
+                    f"traps at {fr} of the groove block both ends: pushing the {ball.replace('_', ' ')} either way "
+                    "drops it into a trap",
+                )
+            return Plan(
+                "impossible",
+                f"pushing cannot bring the {ball.replace('_', ' ')} within reach at either end of the groove",
+            )
         best = None
         for push in good:
             end_stand = self.im.stands_at_ends[push.end]
-            final = np.array([push.path[-1], self.scenario.table.center[1], self.scenario.table.groove_floor_z + self.scenario.object(ball).radius])
+            final = np.array(
+                [
+                    push.path[-1],
+                    self.scenario.table.center[1],
+                    self.scenario.table.groove_floor_z + self.scenario.object(ball).radius,
+                ]
+            )
             if self.im.hand_reach(end_stand, [final])[0] > REACH_TOLERANCE:
                 continue
             for tool in tools:
@@ -181,11 +222,21 @@ class Executive:
                 if best is None or cost < best[0]:
                     best = (cost, push, tool, end_stand, final, len(walk_end.neurons))
         if best is None:
-            return Plan("impossible", f"after pushing, the robot can reach the {ball.replace('_', ' ')} from no end of the table it can walk to")
+            return Plan(
+                "impossible",
+                f"after pushing, the robot can reach the {ball.replace('_', ' ')} from no end of the table it can "
+                "walk to",
+            )
         cost, push, tool, end_stand, final, walk = best
         side = "left (−x)" if push.end < 0 else "right (+x)"
         steps = list(tool["steps"])
-        steps.append(Step("push", ball, {"with": tool["name"], "to_end": push.end, "pushes": push.pushes, "anticipated_x": push.path[-1]}))
+        steps.append(
+            Step(
+                "push",
+                ball,
+                {"with": tool["name"], "to_end": push.end, "pushes": push.pushes, "anticipated_x": push.path[-1]},
+            )
+        )
         steps.append(Step("release", tool["name"]))
         if not push_only:
             steps.append(Step("move", None, {"to": end_stand, "walk_neurons": walk}))
@@ -193,9 +244,12 @@ class Executive:
         trap_note = ""
         if traps and any(p.lost for p in imagined):
             lost = [p for p in imagined if p.lost][0]
-            trap_note = f"; pushing the other way would drop it into the trap at {self.scenario.table.groove_fraction(lost.lost_at):.2f}"
-        reason = (f"the {ball.replace('_', ' ')} is out of reach in the groove; the {tool['name'].replace('_', ' ')} "
-                  f"({tool['length']:.2f} m) can push it {side} to where the hand reaches it{trap_note}")
+            at = self.scenario.table.groove_fraction(lost.lost_at)
+            trap_note = f"; pushing the other way would drop it into the trap at {at:.2f}"
+        reason = (
+            f"the {ball.replace('_', ' ')} is out of reach in the groove; the {tool['name'].replace('_', ' ')} "
+            f"({tool['length']:.2f} m) can push it {side} to where the hand reaches it{trap_note}"
+        )
         return Plan("feasible", reason, steps, cost)
 
     def _tool_options(self, start, exclude: str) -> list[dict]:
@@ -210,27 +264,57 @@ class Executive:
                 reach[s.name] = (stand, point)
         options = []
         for s in sticks:
-            if s.length >= PUSH_TOOL_MIN_LENGTH and s.name in reach and reach[s.name][0].reach_distance <= REACH_TOLERANCE:
+            if (
+                s.length >= PUSH_TOOL_MIN_LENGTH
+                and s.name in reach
+                and reach[s.name][0].reach_distance <= REACH_TOLERANCE
+            ):
                 stand, point = reach[s.name]
-                options.append({"name": s.name, "length": s.length, "stand": stand.pose, "walk": stand.walk_neurons,
-                                "steps": [Step("move", None, {"to": stand.pose, "walk_neurons": stand.walk_neurons}),
-                                          Step("grasp", s.name, {"at": point})]})
+                options.append(
+                    {
+                        "name": s.name,
+                        "length": s.length,
+                        "stand": stand.pose,
+                        "walk": stand.walk_neurons,
+                        "steps": [
+                            Step("move", None, {"to": stand.pose, "walk_neurons": stand.walk_neurons}),
+                            Step("grasp", s.name, {"at": point}),
+                        ],
+                    }
+                )
         for a, b in itertools.combinations(sticks, 2):
             if not self._join_known(a, b):
                 continue
-            if a.length + b.length < PUSH_TOOL_MIN_LENGTH or a.length >= PUSH_TOOL_MIN_LENGTH or b.length >= PUSH_TOOL_MIN_LENGTH:
+            if (
+                a.length + b.length < PUSH_TOOL_MIN_LENGTH
+                or a.length >= PUSH_TOOL_MIN_LENGTH
+                or b.length >= PUSH_TOOL_MIN_LENGTH
+            ):
                 continue
             if all(n in reach and reach[n][0].reach_distance <= REACH_TOLERANCE for n in (a.name, b.name)):
                 sa, pa = reach[a.name]
                 sb, pb = reach[b.name]
                 grip_pose, grip_walk = self._couple_stand(start, sa, a, pa, pb)
                 joined = f"{a.name}+{b.name}"
-                options.append({"name": joined, "length": a.length + b.length, "stand": sb.pose, "walk": grip_walk + sb.walk_neurons,
-                                "steps": [Step("move", None, {"to": grip_pose, "walk_neurons": grip_walk}),
-                                          Step("grasp", a.name, {"at": pa}),
-                                          Step("couple", a.name, {"with": b.name, "at": pb, "length": a.length + b.length})]})
+                options.append(
+                    {
+                        "name": joined,
+                        "length": a.length + b.length,
+                        "stand": sb.pose,
+                        "walk": grip_walk + sb.walk_neurons,
+                        "steps": [
+                            Step("move", None, {"to": grip_pose, "walk_neurons": grip_walk}),
+                            Step("grasp", a.name, {"at": pa}),
+                            Step("couple", a.name, {"with": b.name, "at": pb, "length": a.length + b.length}),
+                        ],
+                    }
+                )
         for short, long_ in itertools.permutations(sticks, 2):
-            if long_.length < PUSH_TOOL_MIN_LENGTH or short.name not in reach or reach[short.name][0].reach_distance > REACH_TOLERANCE:
+            if (
+                long_.length < PUSH_TOOL_MIN_LENGTH
+                or short.name not in reach
+                or reach[short.name][0].reach_distance > REACH_TOLERANCE
+            ):
                 continue
             if long_.name in reach and reach[long_.name][0].reach_distance <= REACH_TOLERANCE:
                 continue  # already in reach: the single-stick option covers it
@@ -245,12 +329,21 @@ class Executive:
             drawn = np.array([point[0], edge_y, point[2]])
             if self.im.hand_reach(stand.pose, [drawn])[0] > REACH_TOLERANCE:
                 continue
-            options.append({"name": long_.name, "length": long_.length, "stand": stand.pose, "walk": stand.walk_neurons,
-                            "steps": [Step("move", None, {"to": stand.pose, "walk_neurons": stand.walk_neurons}),
-                                      Step("grasp", short.name, {"at": reach[short.name][1]}),
-                                      Step("push", long_.name, {"with": short.name, "draw_to": drawn}),
-                                      Step("release", short.name),
-                                      Step("grasp", long_.name, {"at": drawn})]})
+            options.append(
+                {
+                    "name": long_.name,
+                    "length": long_.length,
+                    "stand": stand.pose,
+                    "walk": stand.walk_neurons,
+                    "steps": [
+                        Step("move", None, {"to": stand.pose, "walk_neurons": stand.walk_neurons}),
+                        Step("grasp", short.name, {"at": reach[short.name][1]}),
+                        Step("push", long_.name, {"with": short.name, "draw_to": drawn}),
+                        Step("release", short.name),
+                        Step("grasp", long_.name, {"at": drawn}),
+                    ],
+                }
+            )
         return options
 
     def _join_known(self, a, b) -> bool:
@@ -284,20 +377,28 @@ class Executive:
         """Pairs of short sticks that end to end would be long enough to push, but that the robot
         does not know to join (for the reason of an impossible plan)."""
         sticks = [s for s in self.scenario.objects if s.type == "stick" and s.name != exclude]
-        return [(a, b) for a, b in itertools.combinations(sticks, 2)
-                if max(a.length, b.length) < PUSH_TOOL_MIN_LENGTH <= a.length + b.length and not self._join_known(a, b)]
+        return [
+            (a, b)
+            for a, b in itertools.combinations(sticks, 2)
+            if max(a.length, b.length) < PUSH_TOOL_MIN_LENGTH <= a.length + b.length and not self._join_known(a, b)
+        ]
 
     # -- stack and fetch ----------------------------------------------------------------------
 
     def _stack(self, name: str, target: str, start) -> Plan:
         stand, point = self._direct(name, start, orientation=DOWN)
         if stand is None or stand.reach_distance > REACH_TOLERANCE:
-            return Plan("impossible", f"the hand cannot grasp the {name.replace('_', ' ')} from above from anywhere the robot can stand")
+            return Plan(
+                "impossible",
+                f"the hand cannot grasp the {name.replace('_', ' ')} from above from anywhere the robot can stand",
+            )
         top = _object_point(self.scenario, target)
         spec_t, spec_o = self.scenario.object(target), self.scenario.object(name)
         place = np.array([top[0], top[1], top[2] + spec_t.rest_height() + spec_o.rest_height() + 0.004])
-        steps = [Step("move", None, {"to": stand.pose, "walk_neurons": stand.walk_neurons}),
-                 Step("grasp", name, {"at": point, "from": "above"})]
+        steps = [
+            Step("move", None, {"to": stand.pose, "walk_neurons": stand.walk_neurons}),
+            Step("grasp", name, {"at": point, "from": "above"}),
+        ]
         # Carrying: the object moves with the hand. Place it from where the robot stands if the
         # hand reaches above the target from there; else walk to a stand that does.
         if self.im.hand_reach(stand.pose, [place], orientation=DOWN)[0] <= REACH_TOLERANCE:
@@ -306,12 +407,20 @@ class Executive:
         else:
             place_stand = self.im.best_stand(stand.pose, place, orientation=DOWN)
             if place_stand is None or place_stand.reach_distance > REACH_TOLERANCE:
-                return Plan("impossible", f"the robot cannot put anything on top of the {target.replace('_', ' ')}: the hand does not reach above it from anywhere")
+                return Plan(
+                    "impossible",
+                    f"the robot cannot put anything on top of the {target.replace('_', ' ')}: the hand does not "
+                    "reach above it from anywhere",
+                )
             place_stand_walk = place_stand.walk_neurons
             steps.append(Step("move", None, {"to": place_stand.pose, "walk_neurons": place_stand_walk}))
         steps += [Step("place", name, {"on": target, "at": place}), Step("release", name)]
-        return Plan("feasible", f"the {name.replace('_', ' ')} can be grasped from above and put on the {target.replace('_', ' ')}",
-                    steps, (len(steps), stand.walk_neurons + place_stand_walk))
+        return Plan(
+            "feasible",
+            f"the {name.replace('_', ' ')} can be grasped from above and put on the {target.replace('_', ' ')}",
+            steps,
+            (len(steps), stand.walk_neurons + place_stand_walk),
+        )
 
     def _fetch(self, name: str, place_xy, start) -> Plan:
         got = self._get(name, start, close=True)
@@ -322,11 +431,22 @@ class Executive:
         last_stand = next((s.args["to"] for s in reversed(got.steps) if s.skill == "move"), start)
         stand = self.im.best_stand(last_stand, place)
         if stand is None or stand.reach_distance > REACH_TOLERANCE:
-            return Plan("impossible", f"the robot can get the {name.replace('_', ' ')} but cannot reach the place ({place_xy[0]:.2f}, {place_xy[1]:.2f}) to put it down")
-        steps = got.steps + [Step("move", None, {"to": stand.pose, "walk_neurons": stand.walk_neurons}),
-                             Step("place", name, {"at": place}), Step("release", name)]
-        return Plan("feasible", got.reason + f"; then it carries it to ({place_xy[0]:.2f}, {place_xy[1]:.2f})", steps,
-                    (len(steps), got.cost[1] + stand.walk_neurons))
+            return Plan(
+                "impossible",
+                f"the robot can get the {name.replace('_', ' ')} but cannot reach the place ({place_xy[0]:.2f}, "
+                f"{place_xy[1]:.2f}) to put it down",
+            )
+        steps = got.steps + [
+            Step("move", None, {"to": stand.pose, "walk_neurons": stand.walk_neurons}),
+            Step("place", name, {"at": place}),
+            Step("release", name),
+        ]
+        return Plan(
+            "feasible",
+            got.reason + f"; then it carries it to ({place_xy[0]:.2f}, {place_xy[1]:.2f})",
+            steps,
+            (len(steps), got.cost[1] + stand.walk_neurons),
+        )
 
 
 def _stick_tool(length: float):

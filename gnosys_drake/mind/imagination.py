@@ -30,8 +30,9 @@ STAND_GAP = 0.025  # the chassis this far from the table when standing beside it
 FLOOR_OBJECT_CLEARANCE = 0.02  # m a walk keeps from the objects it sees lying on the floor
 
 
-def floor_object_boxes(scenario: Scenario, object_poses=None, held: str | None = None,
-                       clearance: float = FLOOR_OBJECT_CLEARANCE) -> np.ndarray:
+def floor_object_boxes(
+    scenario: Scenario, object_poses=None, held: str | None = None, clearance: float = FLOOR_OBJECT_CLEARANCE
+) -> np.ndarray:
     """Boxes (cx, cy, hx, hy, yaw) round the objects lying on the floor, ``clearance`` larger
     on every side: what a walk goes round (the spatial map knows the fixed world; the
     movable objects are seen, and a base that walks through them knocks them away).
@@ -48,7 +49,7 @@ def floor_object_boxes(scenario: Scenario, object_poses=None, held: str | None =
                 continue
             x, y, yaw = spec.pose
         else:
-            x, y, z, qw, qx, qy, qz = np.asarray(object_poses, float)[7 * k: 7 * k + 7]
+            x, y, z, qw, qx, qy, qz = np.asarray(object_poses, float)[7 * k : 7 * k + 7]
             if z > 0.5 * scenario.table.height:
                 continue
             yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
@@ -92,7 +93,9 @@ class Imagination:
         except (KeyError, ValueError, IndexError) as exc:
             # A memory of another layout (an older gnosys_drake, or a phase never run).
             message = exc.args[0] if exc.args else exc.__class__.__name__
-            raise MemoryFileError(f"the memory cannot be used by this gnosys_drake ({message}); run `gnosys-drake learn` again") from None
+            raise MemoryFileError(
+                f"the memory cannot be used by this gnosys_drake ({message}); run `gnosys-drake learn` again"
+            ) from None
         return cls(scenario, spatial, pushing)
 
     def __post_init__(self):
@@ -155,7 +158,9 @@ class Imagination:
                 for a in np.linspace(0, 2 * math.pi, 16, endpoint=False):
                     d = r + ARM_MOUNT_XYZ[0]
                     for o in (0.0, -0.1, 0.1):
-                        poses.append((px - d * math.cos(a) - o * math.sin(a), py - d * math.sin(a) + o * math.cos(a), a))
+                        poses.append(
+                            (px - d * math.cos(a) - o * math.sin(a), py - d * math.sin(a) + o * math.cos(a), a)
+                        )
         poses = [p for p in poses if self.free.is_free(np.array([p]))[0] and self._clear_of_floor_objects(p)]
         return poses
 

@@ -7,10 +7,11 @@ a *section*: a flat dict of fixed-shape numpy arrays (e.g. ``spatial_map``, ``pu
 
 On disk a memory is one ``memory.npz`` whose entry ``__header__`` is the JSON header (format
 version, the code that learnt it (:mod:`gnosys_drake.provenance`), sections, parameters,
-seeds, every array's dtype and shape, and a SHA-256 of the arrays), and a human-readable copy of that header, ``memory.json``. The ``.npz`` is written to a
-temporary file and renamed over the old one, so a save killed at any moment leaves the previous
-memory intact. Loading uses ``allow_pickle=False`` and checks the header: a wrong version, shape
-or checksum, a truncated or foreign file, each gets one clear :class:`MemoryFileError`.
+seeds, every array's dtype and shape, and a SHA-256 of the arrays), and a human-readable copy of
+that header, ``memory.json``. The ``.npz`` is written to a temporary file and renamed over the
+old one, so a save killed at any moment leaves the previous memory intact. Loading uses
+``allow_pickle=False`` and checks the header: a wrong version, shape or checksum, a truncated or
+foreign file, each gets one clear :class:`MemoryFileError`.
 """
 
 from __future__ import annotations
@@ -64,10 +65,15 @@ class Memory:
 
         now = code_provenance()
         if self.code is None:
-            return f"it was learnt by an older gnosys_drake that did not record its code (this code's learning fingerprint is {now['learning']})"
+            return (
+                "it was learnt by an older gnosys_drake that did not record its code "
+                f"(this code's learning fingerprint is {now['learning']})"
+            )
         if self.code.get("learning") != now["learning"]:
-            return (f"it was learnt by other code (gnosys_drake {self.code.get('gnosys_drake')}, learning fingerprint "
-                    f"{self.code.get('learning')}; this is {now['gnosys_drake']}, {now['learning']})")
+            return (
+                f"it was learnt by other code (gnosys_drake {self.code.get('gnosys_drake')}, learning fingerprint "
+                f"{self.code.get('learning')}; this is {now['gnosys_drake']}, {now['learning']})"
+            )
         return None
 
     def put(self, name: str, arrays: dict, params: dict | None = None, seed: int | None = None) -> None:
@@ -146,11 +152,19 @@ class Memory:
         except MemoryFileError:
             raise
         except (zipfile.BadZipFile, EOFError, OSError, ValueError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-            raise MemoryFileError(f"{path}: corrupt or truncated memory file ({exc.__class__.__name__}: {exc})") from None
+            raise MemoryFileError(
+                f"{path}: corrupt or truncated memory file ({exc.__class__.__name__}: {exc})"
+            ) from None
         if not isinstance(header, dict) or header.get("format") != FORMAT:
-            raise MemoryFileError(f"{path}: not a gnosys_drake memory (format {header.get('format') if isinstance(header, dict) else '?'!r})")
+            raise MemoryFileError(
+                f"{path}: not a gnosys_drake memory (format "
+                f"{header.get('format') if isinstance(header, dict) else '?'!r})"
+            )
         if header.get("version") != FORMAT_VERSION:
-            raise MemoryFileError(f"{path}: memory format version {header.get('version')!r}, this gnosys_drake reads version {FORMAT_VERSION}; run `gnosys-drake learn` again")
+            raise MemoryFileError(
+                f"{path}: memory format version {header.get('version')!r}, this gnosys_drake reads version "
+                f"{FORMAT_VERSION}; run `gnosys-drake learn` again"
+            )
         memory = cls()
         code = header.get("code")
         memory.code = code if isinstance(code, dict) else None
@@ -162,7 +176,10 @@ class Memory:
                     raise MemoryFileError(f"{path}: section {name!r} lacks array {key!r}")
                 a = arrays[flat]
                 if list(a.shape) != spec["shape"] or str(a.dtype) != spec["dtype"]:
-                    raise MemoryFileError(f"{path}: {name}/{key} has shape {list(a.shape)} {a.dtype}, the header says {spec['shape']} {spec['dtype']}")
+                    raise MemoryFileError(
+                        f"{path}: {name}/{key} has shape {list(a.shape)} {a.dtype}, the header says {spec['shape']} "
+                        f"{spec['dtype']}"
+                    )
                 section_arrays[key] = a
             memory.sections[name] = Section(section_arrays, info.get("params", {}), info.get("seed"))
         if _digest(memory._flat()) != header.get("sha256"):

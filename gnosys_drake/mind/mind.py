@@ -163,7 +163,9 @@ class Mind(Diagram):
             self._getters[name] = self._get_output
         self._setters["arm_position"] = lambda ctx, _, value: self.hold_arm(ctx, value)
         self._setters["reach_target"] = lambda ctx, _, value: self.start_reach(ctx, value, keep=True)
-        self._getters["arm_position"] = lambda ctx, _: self.pmp_context(ctx).get_continuous_state_vector().CopyToVector()
+        self._getters["arm_position"] = lambda ctx, _: (
+            self.pmp_context(ctx).get_continuous_state_vector().CopyToVector()
+        )
 
     # ---- set / get (GnosysDiagram.command) ---------------------------------------------------
     def set(self, context, name: str, value) -> None:

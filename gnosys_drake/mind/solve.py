@@ -59,8 +59,9 @@ def imagine(scenario: Scenario, memory) -> tuple[Plan, Imagination]:
     return plan, im
 
 
-def solve(scenario: Scenario, memory, imagine_only: bool = False, seed: int | None = None, meshcat=None,
-          record: bool = False) -> dict:
+def solve(
+    scenario: Scenario, memory, imagine_only: bool = False, seed: int | None = None, meshcat=None, record: bool = False
+) -> dict:
     """Imagine, then (unless ``imagine_only``) act; the report as a dict. With ``meshcat`` and
     ``record``, the physical run is recorded (publish it, then ``meshcat.StaticHtml()``)."""
     rng = np.random.default_rng(scenario.seed if seed is None else seed)
@@ -68,7 +69,10 @@ def solve(scenario: Scenario, memory, imagine_only: bool = False, seed: int | No
     plan, im = imagine(scenario, memory)
     mental = {"trials": im.trials, "seconds": round(time.perf_counter() - t0, 4)}
     log = PhysicalLog()
-    final = {"objects": {s.name: [round(v, 4) for v in _initial_xyz(scenario, s.name)] for s in scenario.objects}, "held": None}
+    final = {
+        "objects": {s.name: [round(v, 4) for v in _initial_xyz(scenario, s.name)] for s in scenario.objects},
+        "held": None,
+    }
     if not plan.feasible:
         return _report("impossible", plan.reason, plan, mental, log, final)
     if imagine_only:
@@ -117,7 +121,11 @@ def imagined_end_state(scenario: Scenario, plan: Plan, im: Imagination):
             base = tuple(step.args["to"])
         elif step.skill == "push" and "anticipated_x" in step.args:
             spec = scenario.object(step.object)
-            places[step.object] = (step.args["anticipated_x"], scenario.table.center[1], scenario.table.groove_floor_z + spec.radius)
+            places[step.object] = (
+                step.args["anticipated_x"],
+                scenario.table.center[1],
+                scenario.table.groove_floor_z + spec.radius,
+            )
         elif step.skill == "push" and "draw_to" in step.args:
             places[step.object] = tuple(step.args["draw_to"])
         elif step.skill == "place":
@@ -127,9 +135,10 @@ def imagined_end_state(scenario: Scenario, plan: Plan, im: Imagination):
 
 def show_imagined(scenario: Scenario, plan: Plan, im: Imagination, meshcat) -> None:
     """Draw the imagined end of the plan as a see-through ghost under /drake/imagined."""
+    from pydrake.math import RigidTransform
+
     from ..diagram import build_diagram
     from ..world.ports import pose_to_vector
-    from pydrake.math import RigidTransform
 
     ghost = build_diagram(scenario, "mental", meshcat=meshcat, prefix="imagined")
     base, places = imagined_end_state(scenario, plan, im)
@@ -194,7 +203,10 @@ class Actor:
         return None if i < 0 else self.scenario.objects[i].name
 
     def final_state(self) -> dict:
-        return {"objects": {k: [round(float(v), 4) for v in p] for k, p in self.positions().items()}, "held": self.held()}
+        return {
+            "objects": {k: [round(float(v), 4) for v in p] for k, p in self.positions().items()},
+            "held": self.held(),
+        }
 
     # -- the plan ---------------------------------------------------------------------------
 
@@ -233,8 +245,16 @@ class Actor:
         if goal.type == "grasp":
             z0 = _initial_xyz(self.scenario, goal.object)[2]
             held = self.held() == goal.object
-            lifted = pos[goal.object][2] > max(z0, self.scenario.table.height if self.scenario.object(goal.object).place != "floor" else 0.0) + 0.03
-            return (held and lifted), ("" if held and lifted else f"the {goal.object} is {'held but not lifted' if held else 'not in the hand'}")
+            lifted = (
+                pos[goal.object][2]
+                > max(z0, self.scenario.table.height if self.scenario.object(goal.object).place != "floor" else 0.0)
+                + 0.03
+            )
+            return (held and lifted), (
+                ""
+                if held and lifted
+                else f"the {goal.object} is {'held but not lifted' if held else 'not in the hand'}"
+            )
         if goal.type == "stack":
             o, t = pos[goal.object], pos[goal.target]
             so, st = self.scenario.object(goal.object), self.scenario.object(goal.target)
@@ -250,7 +270,10 @@ class Actor:
             return d < 0.05, "" if d < 0.05 else f"the hand ended {d:.2f} m from the {goal.object}"
         if goal.type == "fetch":
             d = np.hypot(*(pos[goal.object][:2] - np.asarray(goal.place)))
-            return d < 0.05 and self.held() is None, "" if d < 0.05 else f"the {goal.object} is {d:.2f} m from the place"
+            return (
+                d < 0.05 and self.held() is None,
+                "" if d < 0.05 else f"the {goal.object} is {d:.2f} m from the place",
+            )
         return False, f"unknown goal {goal.type}"
 
     # -- skills -------------------------------------------------------------------------------
@@ -340,8 +363,14 @@ class Actor:
         # grip), so the stick hangs level for the carry.
         names = self.scenario.object_names()
         spec = self.scenario.object(held)
-        grip = next((s.args["at"] for s in (self.last_plan.steps if self.last_plan else ()) if s.skill == "grasp" and s.object == held),
-                    _initial_xyz(self.scenario, held))
+        grip = next(
+            (
+                s.args["at"]
+                for s in (self.last_plan.steps if self.last_plan else ())
+                if s.skill == "grasp" and s.object == held
+            ),
+            _initial_xyz(self.scenario, held),
+        )
         axis = np.array([np.cos(spec.pose[2]), np.sin(spec.pose[2]), 0.0])
         along = (object_pose(self.gd, names.index(held)).inverse() @ tcp_pose(self.gd).translation())[0]
         hand_at = np.asarray(grip, float) + along * axis + [0.0, 0.0, 0.05]
@@ -349,7 +378,8 @@ class Actor:
         if not out.joined:
             raise ActionFailed(
                 f"the {held} did not join the {other}: with their ends {1000 * out.miss:.0f} mm apart, the {other} "
-                f"rose {100 * out.other_rise:.1f} cm as the hand lifted {100 * out.hand_rise:.1f} cm")
+                f"rose {100 * out.other_rise:.1f} cm as the hand lifted {100 * out.hand_rise:.1f} cm"
+            )
         self.joined_tools[f"{held}+{other}"] = (held, (other,))
 
     def _do_push(self, step) -> None:
@@ -372,16 +402,22 @@ class Actor:
         ball_x = float(self.positions()[step.object][0])
         toward = None if to_end is None or self.im.imagine_push(ball_x, traps_x).end == to_end else to_end
         pm = self.im.pushing
-        ep = push_to_an_end(self.pusher, pm.model, self.im.push_reward(traps_x, toward), self.im.graspable_end, self.rng)
+        ep = push_to_an_end(
+            self.pusher, pm.model, self.im.push_reward(traps_x, toward), self.im.graspable_end, self.rng
+        )
         self.log.explorations += ep.explorations
         self.log.contradictions += ep.contradictions
         if ep.lost:
-            raise ActionFailed(f"the {step.object} fell into a trap at x={ep.path[-1]:.2f}: the world contradicted the pushing model")
+            raise ActionFailed(
+                f"the {step.object} fell into a trap at x={ep.path[-1]:.2f}: the world contradicted the pushing model"
+            )
         if not ep.end:
             raise ActionFailed(f"pushing did not bring the {step.object} within reach ({ep.pushes} pushes)")
         if to_end is not None and ep.end != to_end:
             # Exploration after a contradiction took it to the other end: walk there instead.
-            raise ActionFailed(f"pushing brought the {step.object} to the {'left' if ep.end < 0 else 'right'} end, not the planned one")
+            raise ActionFailed(
+                f"pushing brought the {step.object} to the {'left' if ep.end < 0 else 'right'} end, not the planned one"
+            )
 
     def _do_draw(self, step) -> None:
         """The two-stick paradigm's middle: with the held stick, draw the far stick in until the

@@ -107,9 +107,34 @@ def _polar_error(x0, x1, x2, r_t, phi_t, z_t, pan, pan_lo, pan_hi):
 
 
 @_njit
-def relax_batch(q0, hs, target, tip, weights, axis, direction, hand_t, rest, lo, hi,
-                R0, p0, Xr, Xp, gains, admittance, normalized, polar, guard,
-                record, Q, X, q_out, point_out, torque_norm_out):
+def relax_batch(
+    q0,
+    hs,
+    target,
+    tip,
+    weights,
+    axis,
+    direction,
+    hand_t,
+    rest,
+    lo,
+    hi,
+    R0,
+    p0,
+    Xr,
+    Xp,
+    gains,
+    admittance,
+    normalized,
+    polar,
+    guard,
+    record,
+    Q,
+    X,
+    q_out,
+    point_out,
+    torque_norm_out,
+):
     """Relax N tasks over the steps ``hs`` (relaxation-time increments), one task after another.
 
     Inputs are the batched :class:`~.force_fields.Task` arrays, the chain's joint origins (R0, p0)

@@ -92,6 +92,7 @@ class FieldGains:
             raise ValueError("admittances must be positive")
         return a
 
+
 @dataclass
 class Task:
     """What N relaxations are asked to do, as batched arrays (see :func:`make_task`)."""
@@ -113,8 +114,15 @@ class Task:
     def take(self, index) -> "Task":
         """The sub-batch ``index`` (indices or a mask)."""
         return Task(
-            self.target[index], self.tip[index], self.weights[index], self.axis[index],
-            self.direction[index], self.hand_target[index], self.rest[index], self.lower, self.upper,
+            self.target[index],
+            self.tip[index],
+            self.weights[index],
+            self.axis[index],
+            self.direction[index],
+            self.hand_target[index],
+            self.rest[index],
+            self.lower,
+            self.upper,
         )
 
 

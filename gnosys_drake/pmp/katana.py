@@ -63,14 +63,17 @@ MIN_TARGET_RADIUS = 0.2
 def random_reachable_targets(rng: np.random.Generator, count: int, tool=None) -> tuple[np.ndarray, np.ndarray]:
     """``count`` targets that the arm can reach: FK of joint vectors drawn uniformly inside the
     limits, keeping those whose controlled point and hand are both at least
-    :data:`MIN_TARGET_RADIUS` from the pan axis. Returns (targets (count,3), the joint vectors that reach them (count,5))."""
+    :data:`MIN_TARGET_RADIUS` from the pan axis. Returns (targets (count,3), the joint vectors
+    that reach them (count,5))."""
     chain = katana_chain()
     out_x, out_q, have = [], [], 0
     while have < count:
         q = chain.random_configurations(rng, 2 * (count - have) + 16)
         x = chain.point(q, tool)
         hand = chain.point(q)
-        keep = (np.hypot(x[:, 0], x[:, 1]) >= MIN_TARGET_RADIUS) & (np.hypot(hand[:, 0], hand[:, 1]) >= MIN_TARGET_RADIUS)
+        keep = (np.hypot(x[:, 0], x[:, 1]) >= MIN_TARGET_RADIUS) & (
+            np.hypot(hand[:, 0], hand[:, 1]) >= MIN_TARGET_RADIUS
+        )
         out_x.append(x[keep])
         out_q.append(q[keep])
         have += int(keep.sum())

@@ -208,9 +208,7 @@ class SerialChain:
             origins[:, i] = p
             # M · Rz(qᵢ) written out by columns: cheaper than a batched 3x3 product.
             ci, si = c[:, i, None], s[:, i, None]
-            R = np.stack(
-                [M[:, :, 0] * ci + M[:, :, 1] * si, -M[:, :, 0] * si + M[:, :, 1] * ci, M[:, :, 2]], axis=2
-            )
+            R = np.stack([M[:, :, 0] * ci + M[:, :, 1] * si, -M[:, :, 0] * si + M[:, :, 1] * ci, M[:, :, 2]], axis=2)
         R_tcp = R @ self.X_last_tcp[:3, :3]
         p_tcp = p + R @ self.X_last_tcp[:3, 3]
         tip = tip_offsets(tool, N)

@@ -113,8 +113,12 @@ class RelaxResult:
     def item(self, k: int) -> "RelaxResult":
         tr = self.trajectory
         return RelaxResult(
-            self.q[k : k + 1], self.point[k : k + 1], self.residual[k : k + 1], self.distance[k : k + 1],
-            self.status[k : k + 1], self.torque_norm[k : k + 1],
+            self.q[k : k + 1],
+            self.point[k : k + 1],
+            self.residual[k : k + 1],
+            self.distance[k : k + 1],
+            self.status[k : k + 1],
+            self.torque_norm[k : k + 1],
             None if tr is None else Trajectory(tr.t, tr.q[:, k : k + 1], tr.x[:, k : k + 1]),
         )
 
@@ -296,10 +300,32 @@ def relax_task_compiled(
     point = np.empty((N, 3))
     torque_norm = np.empty(N)
     _kernel.relax_batch(
-        q0, hs, _c(task.target), _c(task.tip), _c(task.weights), _c(task.axis), _c(task.direction),
-        _c(task.hand_target), _c(task.rest), lo, hi, R0, p0, Xr, Xp, gains_v, adm,
-        bool(params.gains.normalized), bool(params.gains.polar), float(params.limit_guard),
-        bool(record), Q, X, q, point, torque_norm,
+        q0,
+        hs,
+        _c(task.target),
+        _c(task.tip),
+        _c(task.weights),
+        _c(task.axis),
+        _c(task.direction),
+        _c(task.hand_target),
+        _c(task.rest),
+        lo,
+        hi,
+        R0,
+        p0,
+        Xr,
+        Xp,
+        gains_v,
+        adm,
+        bool(params.gains.normalized),
+        bool(params.gains.polar),
+        float(params.limit_guard),
+        bool(record),
+        Q,
+        X,
+        q,
+        point,
+        torque_norm,
     )
     residual = task.target - point
     distance = np.linalg.norm(residual, axis=1)
@@ -329,8 +355,14 @@ def relax(
     """
     q0 = np.asarray(q0, dtype=float)
     task = make_task(
-        chain, target, tool=tool, weights=weights, orientation=orientation, hand_target=hand_target,
-        rest=rest, batch=q0.shape[0] if q0.ndim == 2 else None,
+        chain,
+        target,
+        tool=tool,
+        weights=weights,
+        orientation=orientation,
+        hand_target=hand_target,
+        rest=rest,
+        batch=q0.shape[0] if q0.ndim == 2 else None,
     )
     return relax_task(chain, q0, task, params, record)
 

@@ -68,8 +68,9 @@ def facing_ends(X_WH: RigidTransform, X_WO: RigidTransform) -> tuple[int, int]:
     return eh, eo
 
 
-def end_to_end_pose(X_WO: RigidTransform, length_o: float, other_end: int, length_h: float, held_end: int,
-                    gap: float = APPROACH_GAP) -> RigidTransform:
+def end_to_end_pose(
+    X_WO: RigidTransform, length_o: float, other_end: int, length_h: float, held_end: int, gap: float = APPROACH_GAP
+) -> RigidTransform:
     """Where the held stick H must be for its end ``held_end`` to meet the other stick O's end
     ``other_end``, collinear with O (H continues O beyond that end) and ``gap`` apart."""
     # H lies beyond O's end, pointing away from O: H's touching end faces back toward O, so H's
@@ -122,8 +123,15 @@ def bring_end_to_end(gd, other: str, above: float | None = APPROACH_ABOVE) -> tu
     end_h = np.array([eh * held.length / 2, 0.0, 0.0])
     for lift, corrections in ((above, 0), (0.0, 1)) if above else ((0.0, 1),):
         X = RigidTransform([0.0, 0.0, lift]) @ goal
-        reach(gd, X @ end_h, tip_end=eh, hand_target=(X @ X_HT).translation(), close_gripper=False, grasp=False,
-              corrections=corrections)
+        reach(
+            gd,
+            X @ end_h,
+            tip_end=eh,
+            hand_target=(X @ X_HT).translation(),
+            close_gripper=False,
+            grasp=False,
+            corrections=corrections,
+        )
     X_WH, X_WO = object_pose(gd, ih), object_pose(gd, io)
     miss = float(np.linalg.norm(X_WH @ end_h - X_WO @ np.array([eo * spec_o.length / 2, 0.0, 0.0])))
     return eh, eo, miss
@@ -154,8 +162,14 @@ def level_held_stick(gd, hand_at, axis) -> None:
     """Bring the hand, fingers across the held stick, to ``hand_at`` (world) with the closing
     plane's normal along ``axis`` (the stick's direction as it lay): the posture it was gripped
     in, so the stick hangs level along that line again (whatever a previous motion did to it)."""
-    reach(gd, np.asarray(hand_at, float), tool=None, orientation=((0.0, 0.0, 1.0), tuple(float(v) for v in axis)),
-          close_gripper=False, grasp=False)
+    reach(
+        gd,
+        np.asarray(hand_at, float),
+        tool=None,
+        orientation=((0.0, 0.0, 1.0), tuple(float(v) for v in axis)),
+        close_gripper=False,
+        grasp=False,
+    )
 
 
 def couple(gd, other: str, above: float | None = APPROACH_ABOVE, level=None) -> CoupleOutcome:

@@ -121,8 +121,12 @@ class Drawer:
         leave the 5-joint arm a millimetre or two short of its 1 mm "reached")?"""
         X_AW = arm_base_pose(self.gd.output("base_pose")).inverse()
         axis, direction = (np.asarray(v, float) for v in orientation)
-        result = pmp_reach(self.chain, HOME, np.atleast_2d(X_AW @ np.asarray(point, float)),
-                           orientation=(axis, X_AW.rotation() @ direction))
+        result = pmp_reach(
+            self.chain,
+            HOME,
+            np.atleast_2d(X_AW @ np.asarray(point, float)),
+            orientation=(axis, X_AW.rotation() @ direction),
+        )
         return bool(result.reached[0] or result.distance[0] <= GRASP_WITHIN)
 
     def _frame(self, centre, yaw):
@@ -147,7 +151,14 @@ class Drawer:
         up = X_WA.translation() + 0.20 * forward
         up[2] = self.top + 0.22
         ahead = forward - [0.0, 0.0, 0.3]
-        reach(gd, up, tool=None, orientation=((1.0, 0.0, 0.0), ahead / np.linalg.norm(ahead)), close_gripper=False, grasp=False)
+        reach(
+            gd,
+            up,
+            tool=None,
+            orientation=((1.0, 0.0, 0.0), ahead / np.linalg.norm(ahead)),
+            close_gripper=False,
+            grasp=False,
+        )
         # The regrip (docs/decisions.md, "Drawing in"): let go, put the stick in the drawing grip
         # relative to the hand, close again; the world ties it where it now is.
         gd.command(grasp=[0.0])
@@ -244,12 +255,19 @@ class Drawer:
         if result.drawn:
             result.reason = f"the {self.target.name} is within the hand's reach ({result.moved:.2f} m drawn)"
         elif stalled and not self.hand_reaches(result.end):
-            result.reason = (f"the {self.target.name} is still out of the hand's reach ({result.moved:.2f} m drawn) and the "
-                             f"{self.tool.name}'s tip can come no closer")
+            result.reason = (
+                f"the {self.target.name} is still out of the hand's reach ({result.moved:.2f} m drawn) and the "
+                f"{self.tool.name}'s tip can come no closer"
+            )
         elif not self.hand_reaches(result.end):
-            result.reason = f"the {self.target.name} is still out of the hand's reach after {result.placements} tries ({result.moved:.2f} m drawn)"
+            result.reason = (
+                f"the {self.target.name} is still out of the hand's reach after {result.placements} tries "
+                f"({result.moved:.2f} m drawn)"
+            )
         else:
-            result.reason = f"the {self.target.name} turned {math.degrees(_wrap(result.yaw_end - yaw0)):.0f}° while being drawn"
+            result.reason = (
+                f"the {self.target.name} turned {math.degrees(_wrap(result.yaw_end - yaw0)):.0f}° while being drawn"
+            )
         return result
 
     def _remaining(self, centre, to) -> float:
@@ -307,7 +325,9 @@ class Drawer:
                 a = heading + angle
                 tip = base + radius * np.array([math.cos(a), math.sin(a), 0.0])
                 tip[2] = self.top + TIP_HEIGHT + 0.004
-                back = tip + self.tool.length * (base - tip) / np.linalg.norm((base - tip)[:2]) * np.array([1.0, 1.0, 0.0])
+                back = tip + self.tool.length * (base - tip) / np.linalg.norm((base - tip)[:2]) * np.array(
+                    [1.0, 1.0, 0.0]
+                )
                 # The whole fallen stick on the table (5 cm from the edge: it slides as it falls).
                 if not (on_table(tip, 0.03) and on_table(back, 0.05)):
                     continue

@@ -255,11 +255,11 @@ class _Driver:
         if settle:
             goal = way[-1]
             t0 = _time(self.gd)
-            while (np.linalg.norm(goal - pose[:2]) > SETTLE_TOLERANCE
-                   or abs(_wrap(heading - pose[2])) > HEADING_TOLERANCE
-                   or (self.stop_on_goal
-                       and np.linalg.norm(pose[:2] - prev[:2]) > SETTLE_SPEED * CONTROL_PERIOD)) \
-                    and _time(self.gd) - t0 < SETTLE_TIME:
+            while (
+                np.linalg.norm(goal - pose[:2]) > SETTLE_TOLERANCE
+                or abs(_wrap(heading - pose[2])) > HEADING_TOLERANCE
+                or (self.stop_on_goal and np.linalg.norm(pose[:2] - prev[:2]) > SETTLE_SPEED * CONTROL_PERIOD)
+            ) and _time(self.gd) - t0 < SETTLE_TIME:
                 self.step(np.r_[K_POS * (goal - pose[:2]), K_HEADING * _wrap(heading - pose[2])])
                 prev, pose = pose, self.pose()
             pose = self.stop(0.1)
@@ -274,8 +274,11 @@ class _Driver:
         ang, w = 0.0, 0.0
         sign = np.sign(delta)
         while abs(ang) < abs(delta) - 1e-9:
-            w = min(TURN_SPEED, w + TURN_ACCEL * CONTROL_PERIOD,
-                    np.sqrt(2 * TURN_ACCEL * max(abs(delta) - abs(ang), 0.0)) + 1e-3)
+            w = min(
+                TURN_SPEED,
+                w + TURN_ACCEL * CONTROL_PERIOD,
+                np.sqrt(2 * TURN_ACCEL * max(abs(delta) - abs(ang), 0.0)) + 1e-3,
+            )
             ang = sign * min(abs(delta), abs(ang) + w * CONTROL_PERIOD)
             ref = start + ang
             self.step(np.r_[K_POS * (hold - pose[:2]), sign * w + K_HEADING * _wrap(ref - pose[2])])
@@ -301,9 +304,14 @@ def _plan(sm: SpatialMap, pose, goal, heading):
     final = travel if heading is None else float(_wrap(heading))
     if heading is not None and not known.is_free(np.r_[goal, final][None])[0]:
         nav = sm.navigate(here, goal, heading=travel, clearance=CLEARANCE)
-        why = nav.reason if not nav.reachable else (
-            f"unreachable: the base does not fit at the goal ({goal[0]:.2f}, {goal[1]:.2f}) "
-            f"facing {np.rad2deg(final):.0f}°")
+        why = (
+            nav.reason
+            if not nav.reachable
+            else (
+                f"unreachable: the base does not fit at the goal ({goal[0]:.2f}, {goal[1]:.2f}) "
+                f"facing {np.rad2deg(final):.0f}°"
+            )
+        )
         return None, None, why
     nav = sm.navigate(here, goal, heading=travel, clearance=CLEARANCE)
     if nav.reachable and (heading is None or _turn_free(known, goal, travel, final)):
@@ -324,14 +332,22 @@ def _plan(sm: SpatialMap, pose, goal, heading):
     cand = g.sensory[idx]
     order = np.argsort(np.linalg.norm(cand - goal, axis=1))[:300]
     for p in cand[order]:
-        if (_turn_free(known, p, travel, final)
-                and known.segment_free(np.r_[p, final], np.r_[goal, final])):
+        if _turn_free(known, p, travel, final) and known.segment_free(np.r_[p, final], np.r_[goal, final]):
             nav3 = sm.navigate(here, p, heading=travel, clearance=CLEARANCE)
             if nav3.reachable:
-                return legs + [("path", nav3.waypoints, travel), ("turn", final),
-                               ("path", np.vstack([p, goal]), final)], nav3, None
-    return None, None, (f"unreachable: the base cannot turn to face {np.rad2deg(final):.0f}° "
-                        "anywhere it could then drive straight to the goal")
+                return (
+                    legs + [("path", nav3.waypoints, travel), ("turn", final), ("path", np.vstack([p, goal]), final)],
+                    nav3,
+                    None,
+                )
+    return (
+        None,
+        None,
+        (
+            f"unreachable: the base cannot turn to face {np.rad2deg(final):.0f}° "
+            "anywhere it could then drive straight to the goal"
+        ),
+    )
 
 
 def _blocked_box(pose, anticipated):
@@ -354,7 +370,8 @@ def _explained(sm: SpatialMap, box) -> bool:
     geometry, not a changed world."""
     c, h, yaw = box[:2], box[2:4], box[4]
     corners = c + np.array([[sx * h[0], sy * h[1]] for sx in (-1, 1) for sy in (-1, 1)]) @ np.array(
-        [[np.cos(yaw), np.sin(yaw)], [-np.sin(yaw), np.cos(yaw)]])
+        [[np.cos(yaw), np.sin(yaw)], [-np.sin(yaw), np.cos(yaw)]]
+    )
     if np.any(np.abs(corners) > sm.free.inner_half):
         return True
     probe = sm.known.with_boxes([])
@@ -406,8 +423,14 @@ def _explore(drv: _Driver, sm: SpatialMap, moves: int, rng) -> None:
     g.break_sequence()
 
 
-def move(gd, spatial_map: SpatialMap, goal_xy, heading: float | None = None,
-         rng: np.random.Generator | None = None, stop_on_goal: bool = True) -> MoveResult:
+def move(
+    gd,
+    spatial_map: SpatialMap,
+    goal_xy,
+    heading: float | None = None,
+    rng: np.random.Generator | None = None,
+    stop_on_goal: bool = True,
+) -> MoveResult:
     """Walk the base of world ``gd`` to ``goal_xy`` (facing ``heading`` if given).
 
     ``gd`` is a :class:`~gnosys_drake.diagram.GnosysDiagram` (physical or mental) or a
@@ -431,8 +454,9 @@ def move(gd, spatial_map: SpatialMap, goal_xy, heading: float | None = None,
         pose = drv.pose()
         legs, nav, why = _plan(spatial_map, pose, goal, heading)
         if legs is None:
-            result.reason = why if result.contradictions == 0 else (
-                f"{why} (after {result.contradictions} contradictions)")
+            result.reason = (
+                why if result.contradictions == 0 else (f"{why} (after {result.contradictions} contradictions)")
+            )
             break
         result.plans += 1
         if result.plans == 1:
@@ -449,7 +473,8 @@ def move(gd, spatial_map: SpatialMap, goal_xy, heading: float | None = None,
         if ok:
             err = float(np.linalg.norm(pose[:2] - goal))
             result.reached = err <= GOAL_TOLERANCE and (
-                heading is None or abs(_wrap(heading - pose[2])) <= HEADING_TOLERANCE + 0.02)
+                heading is None or abs(_wrap(heading - pose[2])) <= HEADING_TOLERANCE + 0.02
+            )
             result.reason = "reached" if result.reached else f"stopped {err:.3f} m from the goal"
             break
         result.contradictions += 1

@@ -283,5 +283,9 @@ class GroovePusher:
         table = self.scenario.table
         ctx = gd.world.plant_context(gd.world_context)
         radius = self.scenario.object(self.ball).radius
-        gd.world.pp.set_object_pose(ctx, self.ball, RigidTransform([table.groove_x(at), table.center[1], table.groove_floor_z + radius + 0.0005]))
+        gd.world.pp.set_object_pose(
+            ctx,
+            self.ball,
+            RigidTransform([table.groove_x(at), table.center[1], table.groove_floor_z + radius + 0.0005]),
+        )
         gd.advance(0.05)

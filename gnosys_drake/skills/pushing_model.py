@@ -39,12 +39,28 @@ MAX_STEP = 0.05  # m: the largest push increment of exploration
 # pushes' sequences are replayed under the traversal rule, which adds the connections the
 # pushes actually made, with their motor weights, and stops growth and ageing.
 PUSH_GNG_GROWTH = GNGParams(
-    eps_b=0.1, eps_n=0.004, lam=10, max_age=60, alpha=0.5, decay=0.995, max_nodes=110,
-    eps_m=0.2, edge_rule="gng", max_degree=24,
+    eps_b=0.1,
+    eps_n=0.004,
+    lam=10,
+    max_age=60,
+    alpha=0.5,
+    decay=0.995,
+    max_nodes=110,
+    eps_m=0.2,
+    edge_rule="gng",
+    max_degree=24,
 )
 PUSH_GNG_MOTOR = GNGParams(
-    eps_b=0.01, eps_n=0.0, lam=10**9, max_age=10**6, alpha=0.5, decay=0.995, max_nodes=110,
-    eps_m=0.2, edge_rule="traversal", max_degree=24,
+    eps_b=0.01,
+    eps_n=0.0,
+    lam=10**9,
+    max_age=10**6,
+    alpha=0.5,
+    decay=0.995,
+    max_nodes=110,
+    eps_m=0.2,
+    edge_rule="traversal",
+    max_degree=24,
 )
 # 17.10–17.12 widths in metres: neurons ≈ 1.2 cm apart, pushes of a few centimetres; σ_s spans
 # a few neurons, so that a place with no learnt push of its own borrows its neighbours'.
@@ -273,7 +289,9 @@ class PushingSMS:
         src, _, m = self._transitions()
         near = np.abs(self.sensory[src] - x) < POOL_SIGMA
         candidates += [(-1 if c[0] < 0 else 1, float(c[1])) for c in m[near]]
-        candidates += [(side, step) for side in (-1, 1) for step in (-MAX_STEP, -0.6 * MAX_STEP, 0.6 * MAX_STEP, MAX_STEP)]
+        candidates += [
+            (side, step) for side in (-1, 1) for step in (-MAX_STEP, -0.6 * MAX_STEP, 0.6 * MAX_STEP, MAX_STEP)
+        ]
         best, best_v, best_x = None, v_here + 1e-9 * max(1.0, abs(v_here)), x
         for side, step in candidates:
             step = float(np.clip(step, -MAX_STEP, MAX_STEP))

@@ -267,7 +267,13 @@ def _relax(gd, target_arm, tip, ori, hand_arm, trace):
     if trace is not None:
 
         def until(g):
-            trace.append((g.context.get_time(), g.mind.get(g.mind_context, "arm_position"), np.array(g.output("arm_position_measured"))))
+            trace.append(
+                (
+                    g.context.get_time(),
+                    g.mind.get(g.mind_context, "arm_position"),
+                    np.array(g.output("arm_position_measured")),
+                )
+            )
             return False
 
     gd.advance(mind.tau, until=until)

@@ -76,8 +76,12 @@ class SMSParams:
     @classmethod
     def for_scales(cls, neuron_spacing: float, move_length: float, **kw) -> "SMSParams":
         """Parameters scaled to a map's neuron spacing and typical move length."""
-        d = dict(sigma_s=0.5 * neuron_spacing, sigma_m=0.5 * move_length,
-                 sigma_beta=neuron_spacing, exploration=0.5 * move_length)
+        d = dict(
+            sigma_s=0.5 * neuron_spacing,
+            sigma_m=0.5 * move_length,
+            sigma_beta=neuron_spacing,
+            exploration=0.5 * move_length,
+        )
         d.update(kw)
         return cls(**d)
 
@@ -179,8 +183,7 @@ class SMSDynamics:
         cmd = self.m_out[rows, k]
         return np.where(climbs[:, None], cmd, 0.0)
 
-    def action(self, x, values, beta: float, rng: np.random.Generator | None = None,
-               noise=None) -> np.ndarray:
+    def action(self, x, values, beta: float, rng: np.random.Generator | None = None, noise=None) -> np.ndarray:
         """a of 17.14: β Σ_i x̂_i m_(k_i, i) + (1 − β) r.
 
         r is ``noise`` if given (a motor vector), else drawn from ``rng`` (normal, standard
@@ -191,6 +194,5 @@ class SMSDynamics:
         planned = (x / total) @ self.planned_commands(values) if total > 0 else 0.0 * self.m_out[0, 0]
         if noise is None:
             dm = self.m_out.shape[2]
-            noise = (rng.normal(0.0, self.params.exploration, dm) if rng is not None
-                     else np.zeros(dm))
+            noise = rng.normal(0.0, self.params.exploration, dm) if rng is not None else np.zeros(dm)
         return beta * planned + (1.0 - beta) * np.asarray(noise, dtype=np.float64)

@@ -402,9 +402,33 @@ def _insert(pos, posT, pen, err, active, nbr, rev, end, age, wgt, mot, cnt, alph
 
 
 @njit
-def _fit_kernel(S, M, use_motor, pos, err, active, nbr, rev, end, age, wgt, mot, last_m, cnt, escale,
-                eps_b, eps_n, eps_m, lam, max_age, alpha, decay, max_nodes, rule,
-                anneal_final):
+def _fit_kernel(
+    S,
+    M,
+    use_motor,
+    pos,
+    err,
+    active,
+    nbr,
+    rev,
+    end,
+    age,
+    wgt,
+    mot,
+    last_m,
+    cnt,
+    escale,
+    eps_b,
+    eps_n,
+    eps_m,
+    lam,
+    max_age,
+    alpha,
+    decay,
+    max_nodes,
+    rule,
+    anneal_final,
+):
     # Errors are stored divided by escale[0] = d^steps (Fritzke's decay of every error by d
     # each step, applied lazily): one multiplication a step instead of one per neuron, which
     # measured ~1.3x faster on a 100-neuron map. Renormalised before it can underflow.
@@ -469,8 +493,7 @@ def _fit_kernel(S, M, use_motor, pos, err, active, nbr, rev, end, age, wgt, mot,
                 age[s1, ks] = 0
                 age[s2, rev[s1, ks]] = 0
             else:
-                _connect(s1, s2, nbr, rev, end, age, wgt, mot, active, err, cnt, pen, False,
-                         zero_m, zero_m)
+                _connect(s1, s2, nbr, rev, end, age, wgt, mot, active, err, cnt, pen, False, zero_m, zero_m)
         if moved and active[prev]:
             kp = _slot(nbr, end, prev, s1)
             new = False
@@ -483,8 +506,9 @@ def _fit_kernel(S, M, use_motor, pos, err, active, nbr, rev, end, age, wgt, mot,
                         neg_m[d] = -last_m[d]
                     # The reverse weight starts at −M: for translations the way back;
                     # relearnt the first time the way back is actually taken.
-                    new = _connect(prev, s1, nbr, rev, end, age, wgt, mot, active, err, cnt,
-                                   pen, use_motor, last_m, neg_m)
+                    new = _connect(
+                        prev, s1, nbr, rev, end, age, wgt, mot, active, err, cnt, pen, use_motor, last_m, neg_m
+                    )
             if use_motor and not new:
                 if kp >= 0:
                     # A weight never set (a connection made by the gng rule, not by a move)
@@ -504,8 +528,7 @@ def _fit_kernel(S, M, use_motor, pos, err, active, nbr, rev, end, age, wgt, mot,
                     _remove_edge(src, k, nbr, rev, end, age, active, err, cnt, pen, True)
         # Growth.
         if cnt[_STEP] % lam == 0:
-            _insert(pos, posT, pen, err, active, nbr, rev, end, age, wgt, mot, cnt, alpha,
-                    max_nodes)
+            _insert(pos, posT, pen, err, active, nbr, rev, end, age, wgt, mot, cnt, alpha, max_nodes)
         # Error decay (Fritzke's d) on every neuron, lazily (see above).
         escale[0] *= decay
         if escale[0] < 1e-150:
@@ -537,8 +560,7 @@ class GrowingMap:
     reproducible map.
     """
 
-    def __init__(self, sensory_dim: int, motor_dim: int = 0, capacity: int = 1024,
-                 params: GNGParams | None = None):
+    def __init__(self, sensory_dim: int, motor_dim: int = 0, capacity: int = 1024, params: GNGParams | None = None):
         params = params or GNGParams()
         if sensory_dim < 1 or motor_dim < 0:
             raise ValueError("sensory_dim >= 1 and motor_dim >= 0 are required")
@@ -591,10 +613,33 @@ class GrowingMap:
                 raise ValueError("motors given but motor_dim is 0")
             M = np.zeros((S.shape[0], self.motor.shape[2]))
         p = self.params
-        _fit_kernel(S, M, use_motor, self.sensory, self.error, self.active, self.neighbors,
-                    self._reverse, self._row_end, self.age, self.weight, self.motor, self._last_motor, self._counters,
-                    self._error_scale, p.eps_b, p.eps_n, p.eps_m, p.lam, p.max_age, p.alpha, p.decay,
-                    p.max_nodes, _RULES[p.edge_rule], float(anneal_to))
+        _fit_kernel(
+            S,
+            M,
+            use_motor,
+            self.sensory,
+            self.error,
+            self.active,
+            self.neighbors,
+            self._reverse,
+            self._row_end,
+            self.age,
+            self.weight,
+            self.motor,
+            self._last_motor,
+            self._counters,
+            self._error_scale,
+            p.eps_b,
+            p.eps_n,
+            p.eps_m,
+            p.lam,
+            p.max_age,
+            p.alpha,
+            p.decay,
+            p.max_nodes,
+            _RULES[p.edge_rule],
+            float(anneal_to),
+        )
         self.version += 1
         return self
 
@@ -624,9 +669,19 @@ class GrowingMap:
             if i < j:
                 k = np.nonzero(self.neighbors[i] == j)[0]
                 if k.size:
-                    _remove_edge(i, int(k[0]), self.neighbors, self._reverse, self._row_end,
-                                 self.age, self.active, self.error, self._counters, self._pen(),
-                                 True)
+                    _remove_edge(
+                        i,
+                        int(k[0]),
+                        self.neighbors,
+                        self._reverse,
+                        self._row_end,
+                        self.age,
+                        self.active,
+                        self.error,
+                        self._counters,
+                        self._pen(),
+                        True,
+                    )
                     removed += 1
         self.version += 1
         return removed
@@ -639,8 +694,19 @@ class GrowingMap:
         for i, j in np.asarray(pairs, dtype=np.int64).reshape(-1, 2):
             k = np.nonzero(self.neighbors[i] == j)[0]
             if k.size:
-                _remove_edge(int(i), int(k[0]), self.neighbors, self._reverse, self._row_end,
-                             self.age, self.active, self.error, self._counters, self._pen(), True)
+                _remove_edge(
+                    int(i),
+                    int(k[0]),
+                    self.neighbors,
+                    self._reverse,
+                    self._row_end,
+                    self.age,
+                    self.active,
+                    self.error,
+                    self._counters,
+                    self._pen(),
+                    True,
+                )
                 removed += 1
         self.version += 1
         return removed
@@ -706,8 +772,18 @@ class GrowingMap:
         return self.motor[i, k[0], : self.motor_dim].copy()
 
     # ---- save / load ----------------------------------------------------------------
-    _ARRAYS = ("sensory", "error", "active", "neighbors", "age", "weight", "motor",
-               "_last_motor", "_counters", "_error_scale")
+    _ARRAYS = (
+        "sensory",
+        "error",
+        "active",
+        "neighbors",
+        "age",
+        "weight",
+        "motor",
+        "_last_motor",
+        "_counters",
+        "_error_scale",
+    )
 
     def to_arrays(self) -> dict:
         """The whole map as plain arrays (``np.savez``-ready, no pickling needed).
@@ -737,8 +813,9 @@ class GrowingMap:
             want = getattr(g, name)
             got = np.asarray(arrays[name.lstrip("_")])
             if got.shape != want.shape:
-                raise ValueError(f"saved GrowingMap array {name.lstrip('_')!r} has shape "
-                                 f"{got.shape}, expected {want.shape}")
+                raise ValueError(
+                    f"saved GrowingMap array {name.lstrip('_')!r} has shape {got.shape}, expected {want.shape}"
+                )
             want[...] = got.astype(want.dtype, copy=False)
         _rebuild_reverse(g.neighbors, g._reverse, g._row_end)
         # The kernel indexes a connection's mirror slot without a check (a −1 would wrap to the
@@ -746,8 +823,10 @@ class GrowingMap:
         one_way = (g.neighbors >= 0) & (g._reverse < 0)
         if one_way.any():
             i, k = map(int, np.argwhere(one_way)[0])
-            raise ValueError(f"saved GrowingMap has {int(one_way.sum())} one-way connections "
-                             f"(neuron {i} lists {int(g.neighbors[i, k])}, which does not list it back)")
+            raise ValueError(
+                f"saved GrowingMap has {int(one_way.sum())} one-way connections "
+                f"(neuron {i} lists {int(g.neighbors[i, k])}, which does not list it back)"
+            )
         return g
 
     def copy(self) -> "GrowingMap":

@@ -87,9 +87,15 @@ class SMSSystem(LeafSystem):
 class ValueFieldSystem(LeafSystem):
     """Value field 17.20 and action selection 17.14 (see the module doc)."""
 
-    def __init__(self, growing_map, gamma: float = DEFAULT_GAMMA,
-                 params: SMSParams | None = None, period: float = 0.1,
-                 sigma_r: float | None = None, seed: int = 0):
+    def __init__(
+        self,
+        growing_map,
+        gamma: float = DEFAULT_GAMMA,
+        params: SMSParams | None = None,
+        period: float = 0.1,
+        sigma_r: float | None = None,
+        seed: int = 0,
+    ):
         LeafSystem.__init__(self)
         if period <= 0:
             raise ValueError("period must be > 0")
@@ -115,9 +121,9 @@ class ValueFieldSystem(LeafSystem):
         self.count_state = self.DeclareDiscreteState(1)
         self.DeclarePeriodicDiscreteUpdateEvent(self.period, 0.0, self._update)
         self.DeclareStateOutputPort("value", self.value_state)
-        self.DeclareVectorOutputPort("action", dm, self._calc_action,
-                                     {self.all_state_ticket(),
-                                      self._activation.ticket(), self._beta.ticket()})
+        self.DeclareVectorOutputPort(
+            "action", dm, self._calc_action, {self.all_state_ticket(), self._activation.ticket(), self._beta.ticket()}
+        )
 
     def graph(self) -> ValueGraph:
         if self._graph_version != self._map.version:
@@ -135,8 +141,7 @@ class ValueFieldSystem(LeafSystem):
     def _update(self, context, discrete_state):
         v = self.graph().solve(self.reward(context), self.gamma)
         count = int(context.get_discrete_state(self.count_state).get_value()[0])
-        r = np.random.default_rng([self.seed, count]).normal(
-            0.0, self._dyn.params.exploration, self._map.motor_dim)
+        r = np.random.default_rng([self.seed, count]).normal(0.0, self._dyn.params.exploration, self._map.motor_dim)
         discrete_state.get_mutable_vector(self.value_state).SetFromVector(v)
         discrete_state.get_mutable_vector(self.noise_state).SetFromVector(r)
         discrete_state.get_mutable_vector(self.count_state).SetFromVector([count + 1])

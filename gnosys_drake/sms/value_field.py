@@ -270,8 +270,7 @@ class ValueGraph:
         if R.min() >= 0.0:
             return _solve_best_first(R, self.indptr, self.indices, self.w_in, float(gamma))
         scale = max(float(np.abs(R).max()) / (1.0 - gamma), 1e-300)
-        v, _ = _solve_gauss_seidel(R, self.neighbors, self.weights, float(gamma),
-                                   1e-15 * scale, 100000)
+        v, _ = _solve_gauss_seidel(R, self.neighbors, self.weights, float(gamma), 1e-15 * scale, 100000)
         return v
 
 
@@ -284,8 +283,7 @@ def solve_value_field(reward, neighbors, weights, gamma: float = DEFAULT_GAMMA) 
     return ValueGraph(neighbors, weights).solve(reward, gamma)
 
 
-def value_step(v, reward, neighbors, weights, gamma: float = DEFAULT_GAMMA,
-               tau_v: float = 2.0) -> np.ndarray:
+def value_step(v, reward, neighbors, weights, gamma: float = DEFAULT_GAMMA, tau_v: float = 2.0) -> np.ndarray:
     """One Euler step (17.15) of the value dynamics 17.16: v + (1/τ_v)(−v + R + γ max_j W_ij v_j).
 
     τ_v = 2 steps by default: the step is then a damped Bellman update (half the way to the

@@ -20,7 +20,11 @@ def push_move_reach_figure(scenario, memory, report: dict, path) -> None:
     fr = [scenario.table.groove_fraction(t) for t in scenario.trap_x()]
     values = model.value_field(im.pushing.reward(fr))
     order = np.argsort(np.where(model.active, model.sensory, np.inf))[: model.map.n_nodes]
-    ball = next(s for s in report["plan"] if s["skill"] == "push")["object"] if any(s["skill"] == "push" for s in report["plan"]) else None
+    ball = (
+        next(s for s in report["plan"] if s["skill"] == "push")["object"]
+        if any(s["skill"] == "push" for s in report["plan"])
+        else None
+    )
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
     ax = axes[0]
     ax.plot(model.sensory[order], values[order], "-", color="0.5", label="value field (17.20)")
@@ -37,7 +41,9 @@ def push_move_reach_figure(scenario, memory, report: dict, path) -> None:
     e = g.edges()
     ax.plot(g.sensory[e.T, 0], g.sensory[e.T, 1], "-", color="0.85", lw=0.5)
     hx, hy = scenario.table.half_extents()
-    ax.add_patch(plt.Rectangle((scenario.table.center[0] - hx, scenario.table.center[1] - hy), 2 * hx, 2 * hy, color="tan"))
+    ax.add_patch(
+        plt.Rectangle((scenario.table.center[0] - hx, scenario.table.center[1] - hy), 2 * hx, 2 * hy, color="tan")
+    )
     pose = np.array(scenario.robot.pose[:2])
     for step in report["plan"]:
         if step["skill"] == "move":

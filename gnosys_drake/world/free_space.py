@@ -50,7 +50,8 @@ class BaseFreeSpace:
         self.base_half = np.array([0.5 * size[0] + margin, 0.5 * size[1] + margin])
         self.boxes = [(self.table_center.copy(), self.table_half.copy(), 0.0)] + [
             (np.array(ob.center[:2], float), 0.5 * np.array(ob.size[:2], float), float(ob.yaw))
-            for ob in getattr(scenario, "obstacles", ())]
+            for ob in getattr(scenario, "obstacles", ())
+        ]
 
     def with_boxes(self, boxes) -> "BaseFreeSpace":
         """A copy with more obstacle boxes, each (center (2,), half extents (2,), yaw)."""
@@ -82,8 +83,9 @@ class BaseFreeSpace:
         # A tuple (cannot change behind the kernels' back) and its (n, 6) table, rows cx, cy,
         # half x, half y, cos yaw, sin yaw: what the compiled tests read.
         self._boxes = tuple((np.asarray(c, float), np.asarray(h, float), float(y)) for c, h, y in boxes)
-        self._table = np.array([[c[0], c[1], h[0], h[1], np.cos(y), np.sin(y)]
-                                for c, h, y in self._boxes], dtype=float).reshape(-1, 6)
+        self._table = np.array(
+            [[c[0], c[1], h[0], h[1], np.cos(y), np.sin(y)] for c, h, y in self._boxes], dtype=float
+        ).reshape(-1, 6)
 
     def is_free(self, poses) -> np.ndarray:
         """(N,) bool: does the base at each pose (x, y, θ) touch no obstacle and no wall?"""
@@ -91,8 +93,14 @@ class BaseFreeSpace:
         if P.shape[1] != 3:
             raise ValueError(f"poses must be (N, 3) rows of x, y, theta; got {P.shape}")
         out = np.empty(len(P), dtype=np.bool_)
-        _poses_free(np.ascontiguousarray(P), self._table, float(self.base_half[0]),
-                    float(self.base_half[1]), float(self.inner_half), out)
+        _poses_free(
+            np.ascontiguousarray(P),
+            self._table,
+            float(self.base_half[0]),
+            float(self.base_half[1]),
+            float(self.inner_half),
+            out,
+        )
         return out
 
     def segment_free(self, p0, p1, step: float = 0.01) -> bool:
@@ -122,8 +130,11 @@ class BaseFreeSpace:
         if turn.any():
             At, Bt = A[turn], B[turn]
             length = np.linalg.norm(Bt[:, :2] - At[:, :2], axis=1)
-            n = max(int(np.ceil(max(length.max(initial=0.0) / step,
-                                    np.abs(Bt[:, 2] - At[:, 2]).max(initial=0.0) / 0.05))) + 1, 2)
+            n = max(
+                int(np.ceil(max(length.max(initial=0.0) / step, np.abs(Bt[:, 2] - At[:, 2]).max(initial=0.0) / 0.05)))
+                + 1,
+                2,
+            )
             t = np.linspace(0.0, 1.0, n)[None, :, None]
             poses = At[:, None, :] + t * (Bt - At)[:, None, :]
             out[turn] = self.is_free(poses.reshape(-1, 3)).reshape(len(At), n).all(axis=1)
@@ -131,9 +142,15 @@ class BaseFreeSpace:
 
     def _translations_free(self, A, B) -> np.ndarray:
         out = np.empty(len(A), dtype=np.bool_)
-        _translations_free(np.ascontiguousarray(A), np.ascontiguousarray(B), self._table,
-                           float(self.base_half[0]), float(self.base_half[1]),
-                           float(self.inner_half), out)
+        _translations_free(
+            np.ascontiguousarray(A),
+            np.ascontiguousarray(B),
+            self._table,
+            float(self.base_half[0]),
+            float(self.base_half[1]),
+            float(self.inner_half),
+            out,
+        )
         return out
 
 
@@ -175,8 +192,9 @@ def _translations_free(A, B, boxes, bx, by, inner, out):
     # normal. The walls bound a box of allowed positions for a fixed heading: the ends suffice.
     axes = np.empty((5, 2))
     for i in range(A.shape[0]):
-        ok = (_pose_free(A[i, 0], A[i, 1], A[i, 2], boxes, bx, by, inner)
-              and _pose_free(B[i, 0], B[i, 1], B[i, 2], boxes, bx, by, inner))
+        ok = _pose_free(A[i, 0], A[i, 1], A[i, 2], boxes, bx, by, inner) and _pose_free(
+            B[i, 0], B[i, 1], B[i, 2], boxes, bx, by, inner
+        )
         if ok:
             cos, sin = math.cos(A[i, 2]), math.sin(A[i, 2])
             ddx, ddy = B[i, 0] - A[i, 0], B[i, 1] - A[i, 1]
@@ -188,15 +206,18 @@ def _translations_free(A, B, boxes, bx, by, inner, out):
             else:
                 axes[4, 0], axes[4, 1] = 0.0, 0.0
             for k in range(boxes.shape[0]):
-                cx, cy, ax, ay, co, so = (boxes[k, 0], boxes[k, 1], boxes[k, 2], boxes[k, 3],
-                                          boxes[k, 4], boxes[k, 5])
+                cx, cy, ax, ay, co, so = (boxes[k, 0], boxes[k, 1], boxes[k, 2], boxes[k, 3], boxes[k, 4], boxes[k, 5])
                 axes[0, 0], axes[0, 1] = co, so
                 axes[1, 0], axes[1, 1] = -so, co
                 sep = False
                 for j in range(5):
                     nx, ny = axes[j, 0], axes[j, 1]
-                    r = (ax * abs(nx * co + ny * so) + ay * abs(-nx * so + ny * co)
-                         + bx * abs(nx * cos + ny * sin) + by * abs(-nx * sin + ny * cos))
+                    r = (
+                        ax * abs(nx * co + ny * so)
+                        + ay * abs(-nx * so + ny * co)
+                        + bx * abs(nx * cos + ny * sin)
+                        + by * abs(-nx * sin + ny * cos)
+                    )
                     c = nx * cx + ny * cy
                     pa = nx * A[i, 0] + ny * A[i, 1]
                     pb = nx * B[i, 0] + ny * B[i, 1]
@@ -237,8 +258,7 @@ def grid_graph(free: "BaseFreeSpace", h: float = 0.02):
         keep = ok_cell[a] & ok_cell[b] & free.is_free(np.c_[mid, np.zeros(len(mid))])
         rows.append(a[keep]), cols.append(b[keep])
         w.append(np.full(keep.sum(), h * np.hypot(dx, dy)))
-    A = sp.csr_matrix((np.concatenate(w), (np.concatenate(rows), np.concatenate(cols))),
-                      shape=(n * n, n * n))
+    A = sp.csr_matrix((np.concatenate(w), (np.concatenate(rows), np.concatenate(cols))), shape=(n * n, n * n))
 
     def cell(p):
         i, j = np.clip(((np.asarray(p) + lim) / h).astype(int), 0, n - 1)

@@ -42,7 +42,11 @@ class MentalWorldSystem(LeafSystem):
         self.scenario = pp.scenario
         self._plant_context = pp.plant.CreateDefaultContext()
         n = len(self.scenario.objects)
-        objects0 = np.concatenate([pose_to_vector(initial_object_pose(self.scenario, s)) for s in self.scenario.objects]) if n else np.zeros(0)
+        objects0 = (
+            np.concatenate([pose_to_vector(initial_object_pose(self.scenario, s)) for s in self.scenario.objects])
+            if n
+            else np.zeros(0)
+        )
         self.base_index = self.DeclareDiscreteState(np.array(self.scenario.robot.pose, float))
         self.arm_index = self.DeclareDiscreteState(np.array(HOME_POSTURE, float))
         self.gripper_index = self.DeclareDiscreteState(np.zeros(1))
@@ -99,7 +103,11 @@ class MentalWorldSystem(LeafSystem):
 
     def _update(self, context, discrete_state):
         base = context.get_discrete_state(self.base_index).get_value().copy()
-        v = np.clip(self.get_input_port(0).Eval(context), -np.array([BASE_MAX_SPEED, BASE_MAX_SPEED, BASE_MAX_TURN_RATE]), [BASE_MAX_SPEED, BASE_MAX_SPEED, BASE_MAX_TURN_RATE])
+        v = np.clip(
+            self.get_input_port(0).Eval(context),
+            -np.array([BASE_MAX_SPEED, BASE_MAX_SPEED, BASE_MAX_TURN_RATE]),
+            [BASE_MAX_SPEED, BASE_MAX_SPEED, BASE_MAX_TURN_RATE],
+        )
         proposal = base + MENTAL_PERIOD * v
         if self.base_free(proposal):
             base = proposal
@@ -142,7 +150,9 @@ class MentalWorldSystem(LeafSystem):
         self._set_robot(base, arm, gripper)
         objects = context.get_discrete_state(self.objects_index).get_value()
         for k, spec in enumerate(self.scenario.objects):
-            pp.object_joints[spec.name].SetPose(self._plant_context, RigidTransform(_quat(objects[7 * k + 3 : 7 * k + 7]), objects[7 * k : 7 * k + 3]))
+            pp.object_joints[spec.name].SetPose(
+                self._plant_context, RigidTransform(_quat(objects[7 * k + 3 : 7 * k + 7]), objects[7 * k : 7 * k + 3])
+            )
         output.SetFromVector(pp.plant.GetPositions(self._plant_context))
 
 
@@ -163,7 +173,9 @@ class MentalWorld:
         self.pp = add_playground(plant, scenario, grasping=False)
         self.plant, self.scene_graph = plant, scene_graph
         self.system = builder.AddNamedSystem("imagination", MentalWorldSystem(self.pp))
-        to_pose = builder.AddNamedSystem("geometry_poses", MultibodyPositionToGeometryPose(plant, input_multibody_state=False))
+        to_pose = builder.AddNamedSystem(
+            "geometry_poses", MultibodyPositionToGeometryPose(plant, input_multibody_state=False)
+        )
         builder.Connect(self.system.GetOutputPort("plant_positions"), to_pose.get_input_port())
         builder.Connect(to_pose.get_output_port(), scene_graph.get_source_pose_port(plant.get_source_id()))
         for name in ("base_velocity", "arm_position", "gripper", "grasp"):

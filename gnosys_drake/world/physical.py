@@ -17,7 +17,14 @@ import numpy as np
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 from pydrake.multibody.tree import PdControllerGains
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import AffineSystem, ConstantVectorSource, MatrixGain, Multiplexer, PassThrough, Saturation
+from pydrake.systems.primitives import (
+    AffineSystem,
+    ConstantVectorSource,
+    MatrixGain,
+    Multiplexer,
+    PassThrough,
+    Saturation,
+)
 
 from .hand import object_between_fingers
 from .plant import (
@@ -154,7 +161,10 @@ class PhysicalWorld:
         plant_context = self.diagram.GetMutableSubsystemContext(self.plant, world_context)
         held_context = self.diagram.GetMutableSubsystemContext(self.held_register, world_context)
         held = self.held_register.held(held_context)
-        want = self.diagram.GetInputPort("grasp").HasValue(world_context) and self.diagram.GetInputPort("grasp").Eval(world_context)[0] > 0.5
+        want = (
+            self.diagram.GetInputPort("grasp").HasValue(world_context)
+            and self.diagram.GetInputPort("grasp").Eval(world_context)[0] > 0.5
+        )
         if want and held < 0:
             X_WT = self.pp.tcp_frame.CalcPoseInWorld(plant_context)
             index = object_between_fingers(self.scenario, X_WT, self.object_poses(plant_context))
@@ -191,6 +201,4 @@ class PhysicalWorld:
 
 def _feedthrough_affine(D: np.ndarray, y0: np.ndarray) -> AffineSystem:
     """y = D u + y0, stateless."""
-    return AffineSystem(
-        np.zeros((0, 0)), np.zeros((0, D.shape[1])), np.zeros(0), np.zeros((D.shape[0], 0)), D, y0
-    )
+    return AffineSystem(np.zeros((0, 0)), np.zeros((0, D.shape[1])), np.zeros(0), np.zeros((D.shape[0], 0)), D, y0)

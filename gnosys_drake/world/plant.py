@@ -118,7 +118,9 @@ def initial_object_pose(scenario: Scenario, spec: ObjectSpec) -> RigidTransform:
     return RigidTransform(RollPitchYaw(0.0, 0.0, yaw), [x, y, z])
 
 
-def add_playground(plant: MultibodyPlant, scenario: Scenario, *, grasping: bool = True, before_finalize=None) -> PlaygroundPlant:
+def add_playground(
+    plant: MultibodyPlant, scenario: Scenario, *, grasping: bool = True, before_finalize=None
+) -> PlaygroundPlant:
     """Add every model of the scenario to ``plant`` and finalize it.
 
     ``grasping`` declares the grasp and magnet constraints (SAP only), used by the physical
@@ -149,12 +151,16 @@ def add_playground(plant: MultibodyPlant, scenario: Scenario, *, grasping: bool 
         gripper = pp.gripper
         for _ in range(len(GRASP_GRIPPER_POINTS) * len(GRASP_OBJECT_OFFSETS)):
             # Placeholders (gripper to world), retargeted at each grasp and inactive until then.
-            pp.grasp_constraints.append(plant.AddDistanceConstraint(gripper, [0.0, 0.0, 0.0], plant.world_body(), [0.0, 0.0, 1.0], 1.0))
+            pp.grasp_constraints.append(
+                plant.AddDistanceConstraint(gripper, [0.0, 0.0, 0.0], plant.world_body(), [0.0, 0.0, 1.0], 1.0)
+            )
         magnetic = [s for s in scenario.objects if s.type == "stick" and s.magnetic]
         for sa, sb in itertools.combinations(magnetic, 2):
             for end_a, end_b in itertools.product((-1, 1), (-1, 1)):
                 pair = _magnet_pair(sa, sb, end_a, end_b)
-                pair.constraint = plant.AddWeldConstraint(bodies[sa.name], RigidTransform(), bodies[sb.name], pair.X_AB.inverse())
+                pair.constraint = plant.AddWeldConstraint(
+                    bodies[sa.name], RigidTransform(), bodies[sb.name], pair.X_AB.inverse()
+                )
                 pp.magnet_pairs.append(pair)
     for name, instance in objects.items():
         X = initial_object_pose(scenario, scenario.object(name))

@@ -419,11 +419,15 @@ def _trap(r: _Reader) -> Trap:
 
 
 def _object(r: _Reader, table: Table) -> ObjectSpec:
-    r.only({"name", "type", "place", "pose", "at", "color", "radius", "height", "length", "thickness", "magnetic", "mass"})
+    r.only(
+        {"name", "type", "place", "pose", "at", "color", "radius", "height", "length", "thickness", "magnetic", "mass"}
+    )
     name = r.string("name", required=True)
     kind = r.string("type", required=True, choices=OBJECT_TYPES)
     place = r.string("place", default="floor", choices=PLACES)
-    color = r.string("color", default={"ball": "green", "stick": "blue", "cylinder": "yellow"}[kind], choices=tuple(COLORS))
+    color = r.string(
+        "color", default={"ball": "green", "stick": "blue", "cylinder": "yellow"}[kind], choices=tuple(COLORS)
+    )
     defaults = ObjectSpec(name=name, type=kind, place=place, pose=(0.0, 0.0, 0.0))
     radius = r.number("radius", 0.025 if kind == "ball" else 0.03, minimum=0.01, maximum=0.2)
     height = r.number("height", defaults.height, minimum=0.02, maximum=0.5)
@@ -550,7 +554,9 @@ def _check_scenario(s: Scenario) -> None:
     if s.goal is not None:
         g = s.goal
         if g.object not in names:
-            raise ScenarioError(f"{where}.goal.object: no object named {g.object!r} in objects ({', '.join(sorted(names)) or 'none'})")
+            raise ScenarioError(
+                f"{where}.goal.object: no object named {g.object!r} in objects ({', '.join(sorted(names)) or 'none'})"
+            )
         if g.target is not None and g.target not in names:
             raise ScenarioError(f"{where}.goal.target: no object named {g.target!r} in objects")
         if g.target == g.object:
@@ -563,7 +569,10 @@ def _check_traps(s: Scenario, where: str) -> None:
     for i, trap in enumerate(s.traps):
         half = 0.5 * trap.length / groove
         if trap.at - half < 0.0 or trap.at + half > 1.0:
-            raise ScenarioError(f"{where}.traps[{i}].at: the trap ({trap.length:g} m long) must lie inside the groove (0…1), got {trap.at:g}")
+            raise ScenarioError(
+                f"{where}.traps[{i}].at: the trap ({trap.length:g} m long) must lie inside the groove (0…1), got "
+                f"{trap.at:g}"
+            )
         spans.append((trap.at - half, trap.at + half, i))
     spans.sort()
     for (a0, a1, i), (b0, b1, j) in zip(spans, spans[1:]):
@@ -578,7 +587,9 @@ def _check_obstacles(s: Scenario, where: str) -> None:
         at = f"{where}.obstacles[{i}] ({ob.name})"
         corners = ob.corners()
         if any(abs(cx) > half or abs(cy) > half for cx, cy in corners):
-            raise ScenarioError(f"{at}.center: the box must lie inside the walls (their inner faces are at ±{half:g} m)")
+            raise ScenarioError(
+                f"{at}.center: the box must lie inside the walls (their inner faces are at ±{half:g} m)"
+            )
         if _rect_overlap(corners, table_corners(s.table)):
             raise ScenarioError(f"{at}.center: the box overlaps the table")
         if ob.name in names:
@@ -608,19 +619,32 @@ def _check_placement(s: Scenario, spec: ObjectSpec, at: str) -> None:
     table = s.table
     if spec.place == "floor":
         if _rect_overlap(corners, table_corners(table, margin=0.005)):
-            raise ScenarioError(f"{at}.pose: the object is inside the table (place it on the floor clear of the table, or use place: table)")
+            raise ScenarioError(
+                f"{at}.pose: the object is inside the table (place it on the floor clear of the table, or use place: "
+                "table)"
+            )
     elif spec.place == "table":
         thx, thy = table.half_extents()
         if any(abs(cx - table.center[0]) > thx or abs(cy - table.center[1]) > thy for cx, cy in corners):
             raise ScenarioError(f"{at}.pose: not on the table top (it overhangs the table's edge)")
         gx0, gx1 = table.groove_x_range
         gw = 0.5 * table.groove_width + 0.005
-        groove = [(gx1, table.center[1] + gw), (gx0, table.center[1] + gw), (gx0, table.center[1] - gw), (gx1, table.center[1] - gw)]
+        groove = [
+            (gx1, table.center[1] + gw),
+            (gx0, table.center[1] + gw),
+            (gx0, table.center[1] - gw),
+            (gx1, table.center[1] - gw),
+        ]
         if _rect_overlap(corners, groove):
-            raise ScenarioError(f"{at}.pose: lies over the groove (objects on the table must be clear of it; balls go in it with place: groove)")
+            raise ScenarioError(
+                f"{at}.pose: lies over the groove (objects on the table must be clear of it; balls go in it with "
+                "place: groove)"
+            )
     else:  # groove
         if 2.0 * spec.radius >= table.groove_width:
-            raise ScenarioError(f"{at}.radius: a ball of radius {spec.radius:g} m does not fit the {table.groove_width:g} m groove")
+            raise ScenarioError(
+                f"{at}.radius: a ball of radius {spec.radius:g} m does not fit the {table.groove_width:g} m groove"
+            )
         frac = table.groove_fraction(x)
         margin = (spec.radius + 0.002) / table.groove_length
         if frac < margin or frac > 1.0 - margin:
@@ -634,7 +658,9 @@ def _check_placement(s: Scenario, spec: ObjectSpec, at: str) -> None:
             continue
         ox, oy, oyaw = other.pose
         ohx, ohy = other.footprint_half_extents()
-        if spec.place != "groove" and _rect_overlap(corners, _footprint_corners(ox, oy, oyaw, ohx + 0.002, ohy + 0.002)):
+        if spec.place != "groove" and _rect_overlap(
+            corners, _footprint_corners(ox, oy, oyaw, ohx + 0.002, ohy + 0.002)
+        ):
             raise ScenarioError(f"{at}.pose: overlaps the object {other.name!r}")
         if spec.place == "groove" and abs(ox - x) < spec.radius + other.radius + 0.002:
             raise ScenarioError(f"{at}.at: overlaps the ball {other.name!r} in the groove")

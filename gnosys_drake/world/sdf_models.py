@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from xml.sax.saxutils import escape
 
-from .scenario import Obstacle, ObjectSpec, Playground, Scenario, Table
+from .scenario import ObjectSpec, Obstacle, Playground, Scenario, Table
 
 # Coulomb friction (static = dynamic) of the playground's surfaces and objects.
 SURFACE_FRICTION = 0.4
@@ -29,7 +29,9 @@ def _fmt(*values: float) -> str:
 def _box(name: str, center, size, rgba, collide: bool = True, friction: float = SURFACE_FRICTION) -> str:
     geometry = f"<geometry><box><size>{_fmt(*size)}</size></box></geometry>"
     pose = f"<pose>{_fmt(*center)} 0 0 0</pose>"
-    visual = f'<visual name="{name}_visual">{pose}{geometry}<material><diffuse>{_fmt(*rgba)}</diffuse></material></visual>'
+    visual = (
+        f'<visual name="{name}_visual">{pose}{geometry}<material><diffuse>{_fmt(*rgba)}</diffuse></material></visual>'
+    )
     if not collide:
         return visual
     collision = (
@@ -66,10 +68,19 @@ def table_sdf(table: Table, trap_intervals: list[tuple[float, float]]) -> str:
     slab_w = (W - gw) / 2
     slab_h = H - bottom
     for side, sign in (("left", 1.0), ("right", -1.0)):
-        parts.append(_box(f"slab_{side}", (0, sign * (gw / 2 + slab_w / 2), bottom + slab_h / 2), (L, slab_w, slab_h), TABLE_RGBA))
+        parts.append(
+            _box(
+                f"slab_{side}", (0, sign * (gw / 2 + slab_w / 2), bottom + slab_h / 2), (L, slab_w, slab_h), TABLE_RGBA
+            )
+        )
     for end, sign in (("minus", -1.0), ("plus", 1.0)):
         parts.append(
-            _box(f"lip_{end}", (sign * (L / 2 - table.end_wall / 2), 0, bottom + slab_h / 2), (table.end_wall, gw, slab_h), TABLE_RGBA)
+            _box(
+                f"lip_{end}",
+                (sign * (L / 2 - table.end_wall / 2), 0, bottom + slab_h / 2),
+                (table.end_wall, gw, slab_h),
+                TABLE_RGBA,
+            )
         )
     # Groove floor between the traps.
     x0 = -table.groove_length / 2
@@ -80,9 +91,13 @@ def table_sdf(table: Table, trap_intervals: list[tuple[float, float]]) -> str:
     floor_h = floor_z - bottom
     for i, (a, b) in enumerate(zip(starts, ends)):
         if b - a > 1e-6:
-            parts.append(_box(f"groove_floor_{i}", ((a + b) / 2, 0, bottom + floor_h / 2), (b - a, gw, floor_h), GROOVE_RGBA))
+            parts.append(
+                _box(f"groove_floor_{i}", ((a + b) / 2, 0, bottom + floor_h / 2), (b - a, gw, floor_h), GROOVE_RGBA)
+            )
     for i, (a, b) in enumerate(cuts):
-        parts.append(_box(f"trap_{i}_pit", ((a + b) / 2, 0, bottom + 0.001), (b - a, gw, 0.002), PIT_RGBA, collide=False))
+        parts.append(
+            _box(f"trap_{i}_pit", ((a + b) / 2, 0, bottom + 0.001), (b - a, gw, 0.002), PIT_RGBA, collide=False)
+        )
     return _model("table", f'<link name="table">{"".join(parts)}</link>', static=True, pose=(*table.center, 0.0))
 
 
@@ -104,7 +119,9 @@ def obstacle_sdf(obstacle: Obstacle) -> str:
     """A static box standing on the floor (a scenario's ``obstacles``), named like it."""
     lx, ly, h = obstacle.size
     x, y = obstacle.center
-    link = f'<link name="{escape(obstacle.name)}">{_box(obstacle.name, (0, 0, h / 2), (lx, ly, h), obstacle.rgba)}</link>'
+    link = (
+        f'<link name="{escape(obstacle.name)}">{_box(obstacle.name, (0, 0, h / 2), (lx, ly, h), obstacle.rgba)}</link>'
+    )
     return (
         '<?xml version="1.0"?>\n<sdf version="1.9">\n'
         f'<model name="{escape(obstacle.name)}"><static>true</static>'
@@ -113,7 +130,10 @@ def obstacle_sdf(obstacle: Obstacle) -> str:
 
 
 def _inertia(ixx: float, iyy: float, izz: float) -> str:
-    return f"<inertia><ixx>{ixx:.9g}</ixx><iyy>{iyy:.9g}</iyy><izz>{izz:.9g}</izz><ixy>0</ixy><ixz>0</ixz><iyz>0</iyz></inertia>"
+    return (
+        f"<inertia><ixx>{ixx:.9g}</ixx><iyy>{iyy:.9g}</iyy><izz>{izz:.9g}</izz>"
+        "<ixy>0</ixy><ixz>0</ixz><iyz>0</iyz></inertia>"
+    )
 
 
 # Flat faces resting on flat faces (a stick lying on the table, a cylinder standing on the floor)
@@ -133,7 +153,9 @@ def support_points(spec: ObjectSpec) -> list[tuple[float, float, float]]:
         import math
 
         rr, hz = spec.radius - r, spec.height / 2 - r
-        return [(rr * math.cos(a), rr * math.sin(a), sz * hz) for a in (k * math.pi / 3 for k in range(6)) for sz in (-1, 1)]
+        return [
+            (rr * math.cos(a), rr * math.sin(a), sz * hz) for a in (k * math.pi / 3 for k in range(6)) for sz in (-1, 1)
+        ]
     return []
 
 
@@ -157,13 +179,16 @@ def object_sdf(spec: ObjectSpec) -> str:
         L, t = spec.length, spec.thickness
         geometry = f"<geometry><box><size>{L:.9g} {t:.9g} {t:.9g}</size></box></geometry>"
         inertia = _inertia(m * (2 * t * t) / 12, m * (L * L + t * t) / 12, m * (L * L + t * t) / 12)
-    friction = f"<surface><friction><ode><mu>{OBJECT_FRICTION}</mu><mu2>{OBJECT_FRICTION}</mu2></ode></friction></surface>"
+    friction = (
+        f"<surface><friction><ode><mu>{OBJECT_FRICTION}</mu><mu2>{OBJECT_FRICTION}</mu2></ode></friction></surface>"
+    )
 
     extra = ""
     if spec.type == "stick" and spec.magnetic:
         # Dark caps mark the magnetic ends.
         for end, sign in (("minus", -1), ("plus", 1)):
-            cap = f"<geometry><box><size>0.01 {spec.thickness * 1.02:.9g} {spec.thickness * 1.02:.9g}</size></box></geometry>"
+            side = f"{spec.thickness * 1.02:.9g}"
+            cap = f"<geometry><box><size>0.01 {side} {side}</size></box></geometry>"
             extra += (
                 f'<visual name="magnet_{end}"><pose>{sign * (spec.length / 2 - 0.005):.9g} 0 0 0 0 0</pose>{cap}'
                 "<material><diffuse>0.15 0.15 0.15 1</diffuse></material></visual>"
