@@ -4,16 +4,17 @@ PYTHON ?= python3.11
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
+BENCH_STAMP := $(VENV)/.installed-bench
 
 
 
-.PHONY: setup demo test bench clean
+.PHONY: setup demo test lint bench figures clean
 
 $(STAMP): pyproject.toml
 	@command -v $(PYTHON) >/dev/null 2>&1 || { echo "Python 3.11 is needed (drake 1.51.1 has wheels for 3.11)"; exit 2; }
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[dev]"
+	$(BIN)/python -m pip install --quiet -e ".[dev,dask]"
 	$(BIN)/python -m ipykernel install --sys-prefix --name python3 >/dev/null
 	touch $(STAMP)
 
@@ -22,11 +23,24 @@ setup: $(STAMP)
 demo: $(STAMP)
 	$(BIN)/gnosys-drake demo --out out/demo
 
-test: $(STAMP)
+lint: $(STAMP)
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+
+test: lint
 	$(BIN)/python -m pytest -q -n 2 --dist loadfile --no-loadscope-reorder tests
 
-bench: $(STAMP)
+# The benchmarks' anchors (minigng) come with the bench extra; Drake's IK and the chapter's numbers need nothing.
+$(BENCH_STAMP): $(STAMP)
+	$(BIN)/python -m pip install --quiet -e ".[dev,dask,bench]"
+	touch $(BENCH_STAMP)
+
+bench: $(BENCH_STAMP)
 	$(BIN)/gnosys-drake bench --json out/bench.json
+
+# The chapter's figures, from a learnt memory (learnt into out/memory first if there is none).
+figures: $(STAMP)
+	$(BIN)/gnosys-drake figures --out docs/figures --memory out/memory
 
 clean:
 	rm -rf out build dist *.egg-info
