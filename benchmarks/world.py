@@ -42,6 +42,6 @@ def run(quick: bool = False) -> dict:
             "sim_seconds": seconds,
             "wall_seconds": round(wall, 3),
             "time_step": config.time_step,
-            "contact_model": f"{config.contact_model} ({config.contact_approximation})",
+            "contact_model": f"{config.contact_model} ({config.discrete_contact_approximation})",
         }
     }

@@ -15,7 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.systems.analysis import Simulator
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from .mind.command_source import CommandSource
@@ -26,15 +26,16 @@ from .world.scenario import Scenario
 SUPERVISE_PERIOD = 0.01
 
 
-def make_world(scenario: Scenario, world: str = "physical", **options):
+def make_world(scenario: Scenario, world: str = "physical"):
+    """The world named ``world`` for ``scenario``; the physical one takes the scenario's physics."""
     if world == "physical":
-        from .world.physical import PhysicalWorld, PhysicalWorldConfig
+        from .world.physical import PhysicalWorld
 
-        return PhysicalWorld(scenario, PhysicalWorldConfig(**options))
+        return PhysicalWorld(scenario)
     if world == "mental":
         from .world.mental import MentalWorld
 
-        return MentalWorld(scenario, **options)
+        return MentalWorld(scenario)
     raise ValueError(f"world must be 'physical' or 'mental', got {world!r}")
 
 
@@ -51,6 +52,8 @@ class GnosysDiagram:
     def reset(self):
         """A fresh context at the scenario's initial state."""
         self.simulator = Simulator(self.diagram)
+        if self.world.kind == "physical":
+            ApplySimulatorConfig(self.world.scenario.physics.simulator_config(), self.simulator)
         context = self.simulator.get_mutable_context()
         self.world.initialize(self.world_context)
         self.simulator.Initialize()
@@ -96,13 +99,11 @@ class GnosysDiagram:
         return self.world.plant
 
 
-def build_diagram(
-    scenario: Scenario, world="physical", mind=None, meshcat=None, prefix=None, **world_options
-) -> GnosysDiagram:
+def build_diagram(scenario: Scenario, world="physical", mind=None, meshcat=None, prefix=None) -> GnosysDiagram:
     """Wire ``mind`` (default: a :class:`CommandSource`) to ``world`` ("physical", "mental" or a
     world object) and, with ``meshcat``, a visualizer under ``prefix`` (default the world's kind)."""
     builder = DiagramBuilder()
-    w = make_world(scenario, world, **world_options) if isinstance(world, str) else world
+    w = make_world(scenario, world) if isinstance(world, str) else world
     world_system = builder.AddNamedSystem(f"{w.kind}_world", w.diagram)
     mind = mind if mind is not None else CommandSource()
     builder.AddNamedSystem("mind", mind)

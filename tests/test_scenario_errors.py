@@ -39,6 +39,21 @@ BAD = {
     ),
     "duplicate names": (GOOD.replace("name: blue_stick", "name: green_ball"), "duplicate object name"),
     "not a mapping": ("- just\n- a list\n", "must be a mapping"),
+    "unknown physics part": (GOOD + "physics: {engine: {}}\n", "physics.engine: unknown field"),
+    "unknown plant field": (GOOD + "physics: {plant: {timestep: 0.001}}\n", "physics.plant.timestep: unknown field"),
+    "continuous plant": (GOOD + "physics: {plant: {time_step: 0}}\n", "physics.plant.time_step: must be positive"),
+    "contact approximation without constraints": (
+        GOOD + "physics: {plant: {discrete_contact_approximation: tamsi}}\n",
+        "physics.plant.discrete_contact_approximation: must be one of sap",
+    ),
+    "unknown integrator": (
+        GOOD + "physics: {simulator: {integration_scheme: leapfrog}}\n",
+        "physics.simulator.integration_scheme: must be one of",
+    ),
+    "simulator flag not a boolean": (
+        GOOD + "physics: {simulator: {use_error_control: 1}}\n",
+        "physics.simulator.use_error_control: must be true or false",
+    ),
 }
 
 

@@ -11,11 +11,8 @@ does that between simulation steps (the runner in :mod:`gnosys_drake.diagram` ca
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
-from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
-from pydrake.multibody.tree import PdControllerGains
+from pydrake.multibody.plant import AddMultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import (
     AffineSystem,
@@ -47,37 +44,21 @@ MAGNET_CAPTURE_DISTANCE = 0.006  # m
 MAGNET_CAPTURE_ANGLE = np.deg2rad(4.0)
 
 
-@dataclass(frozen=True)
-class PhysicalWorldConfig:
-    """Simulation settings, measured in docs/decisions.md ("Contact and time step")."""
-
-    time_step: float = 0.002
-    contact_approximation: str = "sap"  # constraints (grasp, magnets) need SAP
-    contact_model: str = "point"
-    arm_kp: float = 2000.0
-    arm_kd: float = 40.0
-    finger_kp: float = 20.0
-    finger_kd: float = 0.5
-    base_kd: float = 300.0  # velocity servo gain (N per m/s); the position gain is zero
-
-
 class PhysicalWorld:
     """Builds the physical world's Diagram and keeps the handles its supervisor needs."""
 
     kind = "physical"
 
-    def __init__(self, scenario: Scenario, config: PhysicalWorldConfig = PhysicalWorldConfig()):
+    def __init__(self, scenario: Scenario):
         self.scenario = scenario
-        self.config = config
+        # The scenario's physics section (world/physics.py); AddMultibodyPlant applies it with
+        # ApplyMultibodyPlantConfig. The PD servos' gains come with the models (SDF
+        # drake:controller_gains), per actuator.
+        self.config = scenario.physics.plant_config()
         builder = DiagramBuilder()
-        plant_config = MultibodyPlantConfig(
-            time_step=config.time_step,
-            discrete_contact_approximation=config.contact_approximation,
-            contact_model=config.contact_model,
-        )
-        plant, scene_graph = AddMultibodyPlant(plant_config, builder)
+        plant, scene_graph = AddMultibodyPlant(self.config, builder)
         plant.set_name("physical_plant")
-        self.pp: PlaygroundPlant = add_playground(plant, scenario, grasping=True, before_finalize=self._set_gains)
+        self.pp: PlaygroundPlant = add_playground(plant, scenario, grasping=True)
         self.plant, self.scene_graph = plant, scene_graph
         pp = self.pp
         filter_flat_contacts(pp, scene_graph)
@@ -134,18 +115,6 @@ class PhysicalWorld:
         self.diagram = builder.Build()
         self.diagram.set_name("physical_world")
         self.joined: set[tuple[str, str]] = set()
-
-    def _set_gains(self, plant, pp) -> None:
-        c = self.config
-        for index in plant.GetJointActuatorIndices():
-            actuator = plant.get_joint_actuator(index)
-            name = actuator.joint().name()
-            if name.startswith("base_"):
-                actuator.set_controller_gains(PdControllerGains(p=0.0, d=c.base_kd))
-            elif "finger" in name:
-                actuator.set_controller_gains(PdControllerGains(p=c.finger_kp, d=c.finger_kd))
-            else:
-                actuator.set_controller_gains(PdControllerGains(p=c.arm_kp, d=c.arm_kd))
 
     # ----------------------------------------------------------------------------------------
     # Between-step supervision: grasp and magnets

@@ -18,6 +18,8 @@ from typing import Any
 
 import yaml
 
+from .physics import Physics
+
 # The robot's fixed dimensions (../shared/reference/katana.md: a common research platform).
 BASE_LENGTH = 0.51
 BASE_WIDTH = 0.50
@@ -174,6 +176,7 @@ class Scenario:
     seed: int = 0
     source: str = "<memory>"
     obstacles: tuple[Obstacle, ...] = ()
+    physics: Physics = field(default_factory=Physics)
 
     def object(self, name: str) -> ObjectSpec:
         for spec in self.objects:
@@ -235,7 +238,19 @@ def parse_scenario(text: str, source: str = "<string>") -> Scenario:
     return scenario_from_dict(data, source=source)
 
 
-_TOP_FIELDS = {"name", "description", "playground", "table", "traps", "objects", "obstacles", "robot", "goal", "seed"}
+_TOP_FIELDS = {
+    "name",
+    "description",
+    "playground",
+    "table",
+    "traps",
+    "objects",
+    "obstacles",
+    "robot",
+    "goal",
+    "seed",
+    "physics",
+}
 
 
 def scenario_from_dict(data: Any, source: str = "<dict>") -> Scenario:
@@ -254,6 +269,8 @@ def scenario_from_dict(data: Any, source: str = "<dict>") -> Scenario:
     robot = _robot(r.section("robot"))
     goal_reader = r.section("goal", required=False)
     goal = _goal(goal_reader) if goal_reader is not None else None
+    physics_reader = r.section("physics")
+    physics = Physics() if physics_reader is None else Physics.from_mapping(physics_reader.data, physics_reader.fail)
     scenario = Scenario(
         name=name,
         description=description,
@@ -266,6 +283,7 @@ def scenario_from_dict(data: Any, source: str = "<dict>") -> Scenario:
         seed=seed,
         source=source,
         obstacles=obstacles,
+        physics=physics,
     )
     _check_scenario(scenario)
     return scenario
