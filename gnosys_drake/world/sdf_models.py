@@ -15,6 +15,8 @@ from __future__ import annotations
 
 from xml.sax.saxutils import escape
 
+from pydrake.multibody.tree import UnitInertia
+
 from .scenario import ObjectSpec, Obstacle, Playground, Scenario, Table
 
 # Coulomb friction (static = dynamic) of the playground's surfaces and objects.
@@ -129,10 +131,12 @@ def obstacle_sdf(obstacle: Obstacle) -> str:
     )
 
 
-def _inertia(ixx: float, iyy: float, izz: float) -> str:
+def _inertia(mass: float, unit: UnitInertia) -> str:
+    """The SDF ``<inertia>`` of ``mass`` spread as Drake's unit inertia ``unit`` (about the centre)."""
+    i = mass * unit.CopyToFullMatrix3()
     return (
-        f"<inertia><ixx>{ixx:.9g}</ixx><iyy>{iyy:.9g}</iyy><izz>{izz:.9g}</izz>"
-        "<ixy>0</ixy><ixz>0</ixz><iyz>0</iyz></inertia>"
+        f"<inertia><ixx>{i[0, 0]:.9g}</ixx><iyy>{i[1, 1]:.9g}</iyy><izz>{i[2, 2]:.9g}</izz>"
+        f"<ixy>{i[0, 1]:.9g}</ixy><ixz>{i[0, 2]:.9g}</ixz><iyz>{i[1, 2]:.9g}</iyz></inertia>"
     )
 
 
@@ -167,18 +171,16 @@ def object_sdf(spec: ObjectSpec) -> str:
     m = spec.mass
     if spec.type == "ball":
         r = spec.radius
-        i = 0.4 * m * r * r
         geometry = f"<geometry><sphere><radius>{r:.9g}</radius></sphere></geometry>"
-        inertia = _inertia(i, i, i)
+        inertia = _inertia(m, UnitInertia.SolidSphere(r))
     elif spec.type == "cylinder":
         r, h = spec.radius, spec.height
-        ia = m * (3 * r * r + h * h) / 12
         geometry = f"<geometry><cylinder><radius>{r:.9g}</radius><length>{h:.9g}</length></cylinder></geometry>"
-        inertia = _inertia(ia, ia, 0.5 * m * r * r)
+        inertia = _inertia(m, UnitInertia.SolidCylinder(r, h, [0.0, 0.0, 1.0]))  # SDF cylinders stand along z
     else:
         L, t = spec.length, spec.thickness
         geometry = f"<geometry><box><size>{L:.9g} {t:.9g} {t:.9g}</size></box></geometry>"
-        inertia = _inertia(m * (2 * t * t) / 12, m * (L * L + t * t) / 12, m * (L * L + t * t) / 12)
+        inertia = _inertia(m, UnitInertia.SolidBox(L, t, t))
     friction = (
         f"<surface><friction><ode><mu>{OBJECT_FRICTION}</mu><mu2>{OBJECT_FRICTION}</mu2></ode></friction></surface>"
     )
