@@ -14,6 +14,7 @@ from pathlib import Path
 
 from .mind.memory import MemoryFileError
 from .viz.scene import MeshcatUnavailable
+from .world.examples import find_scenario, scenario_path
 from .world.scenario import ScenarioError
 
 EXIT_USAGE = 2
@@ -30,6 +31,9 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(EXIT_USAGE)
 
 
+_SCENARIO_HELP = "scenario YAML file, or the name of a shipped example (e.g. push_move_reach)"
+
+
 def _make_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="gnosys-drake", description="GNOSYS on Drake: a robot that imagines its actions before it acts."
@@ -38,7 +42,7 @@ def _make_parser() -> argparse.ArgumentParser:
     sub.required = True
 
     show = sub.add_parser("show", help="build a scenario's world and show it in Meshcat, or write an HTML page")
-    show.add_argument("scenario", help="scenario YAML file")
+    show.add_argument("scenario", help=_SCENARIO_HELP)
     show.add_argument("--html", metavar="OUT", help="write a self-contained HTML page instead of serving Meshcat")
     show.add_argument("--seconds", type=float, default=1.0, help="simulated seconds to record (default 1)")
 
@@ -48,7 +52,7 @@ def _make_parser() -> argparse.ArgumentParser:
     learn.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
 
     solve = sub.add_parser("solve", help="imagine, then act: solve a scenario's goal")
-    solve.add_argument("scenario", help="scenario YAML file")
+    solve.add_argument("scenario", help=_SCENARIO_HELP)
     solve.add_argument("--memory", default="out/memory", help="memory folder from `learn` (default out/memory)")
     solve.add_argument("--imagine-only", action="store_true", help="plan in imagination; take no physical action")
     solve.add_argument("--json", metavar="OUT", help="write the report as JSON")
@@ -66,7 +70,7 @@ def _make_parser() -> argparse.ArgumentParser:
         "Each finished scenario appends one JSON line to the --json file (scenario, key, status, report or error); "
         "run the same command again after a kill and it skips what is done.",
     )
-    batch.add_argument("scenarios", nargs="+", metavar="SCENARIO", help="scenario YAML files")
+    batch.add_argument("scenarios", nargs="+", metavar="SCENARIO", help="scenario YAML files or example names")
     batch.add_argument(
         "--workers", type=int, default=None, help="worker processes (default: one per core; 1 solves in this process)"
     )
@@ -119,7 +123,7 @@ def _show(args) -> int:
     from .viz.scene import record_scene, serve_scene
     from .world.scenario import load_scenario
 
-    scenario = load_scenario(args.scenario)
+    scenario = load_scenario(find_scenario(args.scenario))
     if args.seconds <= 0 or args.seconds > 60:
         raise UsageError(f"--seconds must be in (0, 60], got {args.seconds:g}")
     if args.html:
@@ -174,7 +178,7 @@ def _solve(args) -> int:
     from .mind.memory import Memory
     from .world.scenario import load_scenario
 
-    scenario = load_scenario(args.scenario)
+    scenario = load_scenario(find_scenario(args.scenario))
     if scenario.goal is None:
         raise UsageError(f"{args.scenario}: the scenario has no goal to solve")
     memory = Memory.load(args.memory)
@@ -237,7 +241,7 @@ def _batch(args) -> int:
     out = _writable(args.json)
     try:
         summary = run_batch(
-            args.scenarios,
+            [_example_or_file(s) for s in args.scenarios],
             args.memory,
             out,
             imagine_only=args.imagine_only,
@@ -251,6 +255,14 @@ def _batch(args) -> int:
     for record in summary.failed:
         print(f"  {record['scenario']}: {record['error']}")
     return 1 if summary.failed else 0
+
+
+def _example_or_file(argument: str) -> str:
+    """An example's file for an example's name; anything else as given (the batch reports it)."""
+    try:
+        return str(find_scenario(argument))
+    except ScenarioError:
+        return argument
 
 
 def _demo(args) -> int:
@@ -285,14 +297,6 @@ def _demo(args) -> int:
     print(f"wrote {report_path}, {html}" + "".join(f", {f}" for f in figures))
     print(f"done in {time.perf_counter() - t0:.0f} s")
     return 0 if report["outcome"] == "success" else 1
-
-
-def scenario_path(name: str) -> Path:
-    """A shipped example scenario, from the source checkout."""
-    path = Path(__file__).resolve().parent.parent / "scenarios" / name
-    if not path.is_file():
-        raise UsageError(f"example scenario {name} not found (run from a source checkout)")
-    return path
 
 
 def _writable(path: str) -> Path:

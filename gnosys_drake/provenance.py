@@ -41,6 +41,7 @@ LEARNING_SCENARIO = "push_move_reach.yaml"
 def learning_sources() -> list[Path]:
     """The files whose content the fingerprint covers, in a fixed order."""
     from .models import models_dir
+    from .world.examples import examples_dir
 
     files = []
     for f in sorted(PACKAGE.rglob("*.py")):
@@ -50,7 +51,7 @@ def learning_sources() -> list[Path]:
         files.append(f)
     models = models_dir()
     files += sorted(p for p in models.rglob("*") if p.is_file() and p.suffix in (".sdf", ".xml", ".obj", ".mtl"))
-    scenario = PACKAGE.parent / "scenarios" / LEARNING_SCENARIO
+    scenario = examples_dir() / LEARNING_SCENARIO
     if scenario.is_file():
         files.append(scenario)
     return files

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from gnosys_drake.benchmarks import push as bench
-from gnosys_drake.cli import scenario_path
 from gnosys_drake.learning.pushing import BUDGETS
+from gnosys_drake.world.examples import scenario_path
 from gnosys_drake.world.scenario import load_scenario
 
 

@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from ..mind.memory import Memory
+from ..world.examples import scenario_path
 from ..world.scenario import Scenario, load_scenario
 
 BUDGET_NAMES = ("small", "paper")
@@ -29,8 +30,6 @@ LEARNING_SCENARIO = "push_move_reach.yaml"
 
 
 def learning_scenario() -> Scenario:
-    from ..cli import scenario_path
-
     return load_scenario(scenario_path(LEARNING_SCENARIO))
 
 
