@@ -4,10 +4,11 @@ value field's solve time against Dijkstra, and the spatial map at the chapter's 
 - Throughput: :class:`~gnosys_drake.sms.growing_map.GrowingMap` and the reference ``minigng``
   (``MiniGNG.partial_fit``, Fritzke's algorithm in plain Python/numpy) learn the same uniform
   2-D samples with the same parameters (λ = 100, ε_b = 0.2, ε_n = 0.006, a_max = 50, α = 0.5,
-  d = 0.995, 100 neurons). The reference is installed for the benchmark only
-  (``pip install minigng``); when it is missing its fields are ``null`` and
-  ``reference`` says so. Fair by construction: both are warm (our kernel loaded or compiled,
-  the reference run once on other samples first), both learn the SAME first
+  d = 0.995, 100 neurons). The reference comes with the ``bench`` extra (``make bench``,
+  ``pip install gnosys_drake[bench]``); without it the benchmark stops with one error naming
+  it before it runs (``ANCHORS``, :mod:`._anchors`), never a ``null``. Fair by construction:
+  both are warm (our kernel loaded or compiled, the reference run once on other samples
+  first), both learn the SAME first
   ``reference_samples`` samples from zero (the same growth from 2 to 100 neurons; a map's
   cost per sample grows with its size), timed as wall clock, ours and the reference in turn,
   median of ``REPEATS`` runs; ``speedup`` is the ratio of those two medians.
@@ -24,10 +25,13 @@ value field's solve time against Dijkstra, and the spatial map at the chapter's 
 from __future__ import annotations
 
 import time
-from pathlib import Path
 
 import numpy as np
 
+from gnosys_drake.benchmarks._anchors import require
+
+#: The published GNG the growing map is measured against (import name → distribution).
+ANCHORS = {"minigng": "minigng==0.1.1"}
 HEX = 0.3772  # mean distance to the centre of a unit-area regular hexagon (tests derive it)
 PARAMS = dict(lam=100, eps_b=0.2, eps_n=0.006, max_age=50, alpha=0.5, decay=0.995)
 REPEATS = 3
@@ -44,11 +48,8 @@ def _ours(X, nodes):
 
 
 def _reference_factory(nodes):
-    """A function X → samples/s of minigng learning X from zero, or None if not installed."""
-    try:
-        from minigng import MiniGNG
-    except ImportError:
-        return None
+    """A function X → samples/s of minigng learning X from zero."""
+    from minigng import MiniGNG
 
     def rate(X):
         np.random.seed(0)  # minigng draws its two first units from numpy's global generator
@@ -76,22 +77,19 @@ def _throughput(X, n_ref, nodes, repeats=REPEATS):
 
     _ours(X[-1000:], nodes)  # warm-up: loads or compiles the kernel
     ref = _reference_factory(nodes)
-    if ref is not None:
-        ref(X[-2000:])  # warm-up on other samples
+    ref(X[-2000:])  # warm-up on other samples
     ours_same, ref_same = [], []
     for _ in range(repeats):  # in turn, so both see the same machine load
         ours_same.append(_ours(X[:n_ref], nodes)[1])
-        if ref is not None:
-            ref_same.append(ref(X[:n_ref]))
+        ref_same.append(ref(X[:n_ref]))
     runs = [_ours(X, nodes) for _ in range(repeats)]
     g = runs[-1][0]
-    name = f"minigng {md.version('minigng')}" if ref is not None else "minigng (not installed: pip install minigng)"
     return (
         g,
         float(np.median([r for _, r in runs])),
         float(np.median(ours_same)),
-        float(np.median(ref_same)) if ref_same else None,
-        name,
+        float(np.median(ref_same)),
+        f"minigng {md.version('minigng')}",
     )
 
 
@@ -124,24 +122,19 @@ def _value_vs_dijkstra(sm, repeats):
 
 
 def _spatial_map():
-    try:
-        from gnosys_drake.learning.spatial_map import CHAPTER_STEPS, SpatialMap
-        from gnosys_drake.world.scenario import load_scenario
-    except ImportError:
-        return None, None, None
-    here = Path(__file__).resolve()
-    for root in (here.parents[1], Path.cwd()):
-        path = root / "scenarios" / "playground.yaml"
-        if path.exists():
-            break
-    else:
-        return None, None, None
+    from gnosys_drake.cli import scenario_path
+    from gnosys_drake.learning.spatial_map import CHAPTER_STEPS, SpatialMap
+    from gnosys_drake.world.scenario import load_scenario
+
     t = time.perf_counter()
-    sm, info = SpatialMap.learn(load_scenario(path), CHAPTER_STEPS, rng=np.random.default_rng(1))
+    sm, info = SpatialMap.learn(
+        load_scenario(scenario_path("playground.yaml")), CHAPTER_STEPS, rng=np.random.default_rng(1)
+    )
     return sm, info["neurons"], time.perf_counter() - t
 
 
 def run(quick: bool = False) -> dict:
+    require("sms", ANCHORS)
     rng = np.random.default_rng(0)
     nodes = 100
     n = 50_000 if quick else 200_000
@@ -152,9 +145,7 @@ def run(quick: bool = False) -> dict:
     held = rng.random((20_000, 2))
     qe = g.quantization_error(held) / (HEX * np.sqrt(1.0 / g.n_nodes))
     sm, neurons, seconds = _spatial_map()
-    vf_ms = dj_ms = None
-    if sm is not None:
-        vf_ms, dj_ms = _value_vs_dijkstra(sm, 50 if quick else 500)
+    vf_ms, dj_ms = _value_vs_dijkstra(sm, 50 if quick else 500)
     return {
         "sms": {
             "samples": n,
@@ -163,12 +154,12 @@ def run(quick: bool = False) -> dict:
             "reference_samples": n_ref,
             "reference_samples_per_s": ref_rate,
             "samples_per_s_on_reference_samples": same_rate,
-            "speedup": None if ref_rate is None else same_rate / ref_rate,
+            "speedup": same_rate / ref_rate,
             "qe_over_hex_optimum": float(qe),
             "topographic_error": g.topographic_error(held),
             "value_field_ms": vf_ms,
             "dijkstra_ms": dj_ms,
-            "value_field_over_dijkstra": None if vf_ms is None else vf_ms / dj_ms,
+            "value_field_over_dijkstra": vf_ms / dj_ms,
             "spatial_map_neurons": neurons,
             "spatial_map_seconds": seconds,
         }

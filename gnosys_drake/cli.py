@@ -211,14 +211,17 @@ def run_solve(scenario, memory, imagine_only=False, html=None) -> dict:
 
 
 def _bench(args) -> int:
-    from .benchmarks.runner import AVAILABLE, run_benchmarks
+    from .benchmarks.runner import AVAILABLE, MissingAnchor, run_benchmarks
 
     names = args.names or list(AVAILABLE)
     unknown = [n for n in names if n not in AVAILABLE]
     if unknown:
         raise UsageError(f"unknown benchmark {', '.join(unknown)} (available: {', '.join(AVAILABLE)})")
     out = _writable(args.json) if args.json else None
-    results = run_benchmarks(names, quick=args.quick)
+    try:
+        results = run_benchmarks(names, quick=args.quick)
+    except MissingAnchor as exc:  # checked before any benchmark runs
+        raise UsageError(str(exc)) from None
     text = json.dumps(results, indent=2)
     print(text)
     if out is not None:

@@ -1,0 +1,51 @@
+"""A benchmark whose anchor package is missing stops with one clear error before it runs,
+and `gnosys-drake bench` reports it in one line with exit status 2 (never a null result).
+
+The package is made unimportable by putting ``None`` in ``sys.modules`` (Python's own way of
+blocking an import): the real check, the real CLI, no benchmark is replaced.
+"""
+
+import sys
+
+import pytest
+
+from gnosys_drake import cli
+from gnosys_drake.benchmarks.runner import MissingAnchor, check_anchors, run_benchmarks
+
+
+@pytest.fixture
+def no_minigng(monkeypatch):
+    monkeypatch.setitem(sys.modules, "minigng", None)
+
+
+def _says_what_and_how(message: str) -> None:
+    assert "minigng" in message and "sms" in message
+    assert "make bench" in message and "pip install gnosys_drake[bench]" in message
+
+
+def test_missing_anchor_is_an_error_naming_the_package(no_minigng):
+    with pytest.raises(MissingAnchor) as err:
+        run_benchmarks(["sms"], quick=True)
+    _says_what_and_how(str(err.value))
+
+
+def test_anchors_are_checked_before_any_benchmark_runs(no_minigng):
+    # run_benchmarks checks every named benchmark first: `world` (no anchor) comes before `sms`.
+    with pytest.raises(MissingAnchor) as err:
+        check_anchors(["world", "sms"])
+    _says_what_and_how(str(err.value))
+
+
+def test_cli_reports_a_missing_anchor_in_one_line_exit_2(no_minigng, capsys):
+    assert cli.main(["bench", "world", "sms", "--quick"]) == cli.EXIT_USAGE
+    captured = capsys.readouterr()
+    lines = [line for line in captured.err.splitlines() if line.strip()]
+    assert len(lines) == 1 and lines[0].startswith("gnosys-drake: error: "), captured.err
+    _says_what_and_how(lines[0])
+    assert captured.out == ""  # nothing ran, nothing printed
+
+
+def test_installed_anchor_passes_the_check():
+    pytest.importorskip("minigng")
+    (module,) = check_anchors(["sms"])
+    assert module.ANCHORS == {"minigng": "minigng==0.1.1"}
