@@ -1,15 +1,34 @@
-"""PMP reaching against Drake's InverseKinematics, side by side on the same random reachable
-targets from the same start (``katana.HOME``).
+"""PMP reaching against Drake's InverseKinematics, side by side on equal work: the same targets,
+the same starts, the same success test.
 
-- PMP single: :func:`~gnosys_drake.pmp.relaxation.reach` called once per target;
-- PMP batched: one :func:`reach` call over all targets (vectorized);
-- Drake IK: ``InverseKinematics`` with a 0.1 mm position box on the TCP + ``Solve``, from the
-  same start as initial guess.
+- **Targets**: FK of joint vectors drawn uniformly inside the joint limits: the whole reachable
+  set of the TCP, the region near the pan axis included (``katana.random_reachable_targets``
+  leaves out hand or tip within ``MIN_TARGET_RADIUS`` = 0.2 m of it, where the PMP is known to
+  fail). Every figure is also reported on the two parts, ``*_near_axis`` (within 0.2 m) and
+  ``*_off_axis`` (the old benchmark's set), and the failures are counted.
+- **Starts**: both methods start at ``katana.HOME`` and, for the targets they did not reach from
+  it, once more at ``katana.HOME_FOLDED`` (the PMP's ``reach(..., retry_from=[HOME_FOLDED])``,
+  the way the planner calls it; Drake IK gets the same second initial guess). A second start is
+  part of how the PMP is used, and giving it to one method only would measure the starts, not
+  the methods. ``*_from_home`` is each method's success from HOME alone (a target retried was
+  one not reached from HOME).
+- **Success**, for both: the FK error of the final joint vector ≤ ``TOLERANCE`` = 1 mm (and, for
+  IK, the solver reporting success). What each is given to aim at: the PMP its own stop rule,
+  ‖x_T − x‖ ≤ 1 mm (``PMPParams.tolerance``); IK a position box of half-width 0.5 mm per axis
+  on the TCP (``IK_BOX_HALF``), inside the 1 mm ball with room for the solver's constraint
+  tolerance, so every feasible answer is a success.
+- **Drake IK as a Drake user runs many targets**: ONE ``InverseKinematics`` program, its
+  position constraint's bounds moved to each target (``PositionConstraint.set_bounds``), solved
+  by one solver object (``ChooseBestSolver``: SNOPT, what ``Solve`` picks) with the start as
+  the initial guess, ``solver.Solve(prog, q0)``. ``ik_new_program_ms`` is the old benchmark's
+  way (a new program a target) on the same targets and starts, for the record.
+- PMP single: :func:`~gnosys_drake.pmp.relaxation.reach` once per target; PMP batched: one
+  :func:`reach` over all targets (vectorized).
 
 The PMP runs the compiled (numba) relaxation kernel when numba is available; its first-call
 compile (or cache load) is timed apart as ``pmp_compile_s`` (``pmp_compile_cached``: loaded from
-numba's on-disk cache), never inside the per-target times. Times are milliseconds per target;
-success means within 1 mm (PMP: status reached; IK: solver success and FK error ≤ 1 mm).
+numba's on-disk cache), never inside the per-target times. Times are milliseconds per target,
+retries included.
 """
 
 from __future__ import annotations
@@ -18,29 +37,87 @@ import time
 
 import numpy as np
 
+TOLERANCE = 1e-3  # m: success for both methods
+# IK's box: half-width 0.5 mm per axis, its corners 0.87 mm away. The largest box inside the 1 mm
+# ball (1/√3 mm) is no good: SNOPT stops at the first feasible point, often a corner, within its
+# constraint tolerance of it (FK error 1.000001 mm: 12 of 50 solver successes failed the test).
+IK_BOX_HALF = 0.5e-3
 
-def _ik_solve(kp, target, q_start, tol=1e-4):
+
+class ReusedIK:
+    """One Drake ``InverseKinematics`` program for every target: a position box on the TCP whose
+    bounds :meth:`solve` moves to each target, one solver object, the start as initial guess."""
+
+    def __init__(self, kp, half: float = IK_BOX_HALF):
+        from pydrake.multibody.inverse_kinematics import InverseKinematics
+        from pydrake.solvers import ChooseBestSolver, MakeSolver
+
+        self.kp, self.half = kp, half
+        ik = InverseKinematics(kp.plant, kp.context)
+        # The bounds are placeholders: solve() sets them to each target's box.
+        self.position = ik.AddPositionConstraint(kp.tcp, np.zeros(3), kp.base, -np.ones(3), np.ones(3)).evaluator()
+        self.prog, self.q = ik.prog(), ik.q()
+        self.solver = MakeSolver(ChooseBestSolver(self.prog))
+
+    def solve(self, target, q_start) -> tuple[bool, np.ndarray]:
+        """(solver success, the arm's 5 joint angles) for ``target`` from ``q_start``."""
+        self.position.set_bounds(target - self.half, target + self.half)
+        result = self.solver.Solve(self.prog, self.kp.full_q(q_start), None)
+        return result.is_success(), result.GetSolution(self.q)[self.kp.arm_indices]
+
+
+def new_program_ik(kp, target, q_start, half: float = IK_BOX_HALF) -> tuple[bool, np.ndarray]:
+    """The old benchmark's IK: a new program for the target, ``Solve`` from ``q_start``."""
     from pydrake.multibody.inverse_kinematics import InverseKinematics
     from pydrake.solvers import Solve
 
     ik = InverseKinematics(kp.plant, kp.context)
-    ik.AddPositionConstraint(kp.tcp, np.zeros(3), kp.base, target - tol, target + tol)
-    prog = ik.prog()
-    result = Solve(prog, kp.full_q(q_start))
-    return result.is_success(), result.GetSolution(ik.q())
+    ik.AddPositionConstraint(kp.tcp, np.zeros(3), kp.base, target - half, target + half)
+    result = Solve(ik.prog(), kp.full_q(q_start))
+    return result.is_success(), result.GetSolution(ik.q())[kp.arm_indices]
+
+
+def ik_reach(solve, chain, target, starts) -> tuple[np.ndarray, int, float]:
+    """IK from each of ``starts`` in turn until a success (solver success, FK error ≤ TOLERANCE):
+    (joint angles, index of the start used, FK error), the closest end if none succeeds."""
+    best = None
+    for k, q0 in enumerate(starts):
+        ok, q = solve(target, q0)
+        err = float(np.linalg.norm(chain.point(q) - target))
+        if ok and err <= TOLERANCE:
+            return q, k, err
+        if best is None or err < best[2]:
+            best = (q, k, err)
+    return best[0], best[1], np.inf  # no success: counted as a failure whatever the error
+
+
+def whole_reachable_targets(rng: np.random.Generator, count: int, chain) -> np.ndarray:
+    """``count`` TCP targets: FK of joint vectors uniform inside the limits (no region left out)."""
+    return chain.point(chain.random_configurations(rng, count))
+
+
+def _rates(ok, near) -> dict:
+    return {
+        "": float(np.mean(ok)),
+        "_near_axis": float(np.mean(ok[near])) if near.any() else None,
+        "_off_axis": float(np.mean(ok[~near])) if (~near).any() else None,
+    }
 
 
 def run(quick: bool = False, seed: int = 20110503) -> dict:
     from gnosys_drake.pmp import _kernel
-    from gnosys_drake.pmp.katana import HOME, HOME_FOLDED, katana_chain, random_reachable_targets
+    from gnosys_drake.pmp.katana import HOME, HOME_FOLDED, MIN_TARGET_RADIUS, katana_chain
     from gnosys_drake.pmp.plant import katana_plant
-    from gnosys_drake.pmp.relaxation import reach
+    from gnosys_drake.pmp.relaxation import PMPParams, reach
 
+    if PMPParams().tolerance != TOLERANCE:
+        raise RuntimeError(f"the PMP's tolerance {PMPParams().tolerance} m is not the benchmark's {TOLERANCE} m")
     count = 50 if quick else 1000
-    rng = np.random.default_rng(seed)
-    targets, _ = random_reachable_targets(rng, count)
     chain = katana_chain()
-    retry = [HOME_FOLDED]
+    targets = whole_reachable_targets(np.random.default_rng(seed), count, chain)
+    near = np.hypot(targets[:, 0], targets[:, 1]) < MIN_TARGET_RADIUS  # (no tool: tip = hand)
+    starts = [HOME, HOME_FOLDED]
+    retry = starts[1:]
 
     # Warm-up outside the timed regions: the first call compiles the numba kernel (or, with its
     # cache under __pycache__ from an earlier process, loads it); that time is reported on its own.
@@ -57,34 +134,67 @@ def run(quick: bool = False, seed: int = 20110503) -> dict:
     t0 = time.perf_counter()
     single = [reach(chain, HOME, x, retry_from=retry) for x in targets]
     t_single = time.perf_counter() - t0
-    single_err = np.array([r.distance[0] for r in single])
-    single_ok = np.array([bool(r.reached[0]) for r in single])
+
+    # The PMP's success by the same test as IK's: the FK error of its final joint vector.
+    pmp_err = np.linalg.norm(chain.point(batched.q) - targets, axis=1)
+    single_err = np.array([np.linalg.norm(chain.point(r.q[0]) - x) for r, x in zip(single, targets)])
+    pmp_ok = (pmp_err <= TOLERANCE) & (single_err <= TOLERANCE)
+    pmp_home = pmp_ok & np.all(batched.start == HOME, axis=1)
 
     kp = katana_plant()
-    _ik_solve(kp, targets[0], HOME)
-    ik_ok = np.zeros(count, dtype=bool)
+    ik = ReusedIK(kp)
+    ik_reach(ik.solve, chain, targets[0], starts)  # warm-up: the solver's first call
     t0 = time.perf_counter()
-    sols = [_ik_solve(kp, x, HOME) for x in targets]
+    ik_runs = [ik_reach(ik.solve, chain, x, starts) for x in targets]
     t_ik = time.perf_counter() - t0
-    for k, (ok, q) in enumerate(sols):
-        err = np.linalg.norm(chain.point(q[kp.arm_indices]) - targets[k])
-        ik_ok[k] = ok and err <= 1e-3
+    ik_err = np.array([e for _, _, e in ik_runs])
+    ik_ok = ik_err <= TOLERANCE
+    ik_home = ik_ok & (np.array([k for _, k, _ in ik_runs]) == 0)
 
-    return {
-        "pmp": {
-            "targets": int(count),
-            "pmp_success": float(np.mean(batched.reached & single_ok)),
-            "ik_success": float(np.mean(ik_ok)),
-            "pmp_max_error_mm": float(1e3 * max(batched.distance.max(), single_err.max())),
+    def fresh(target, q0):
+        return new_program_ik(kp, target, q0)
+
+    t0 = time.perf_counter()
+    fresh_ok = np.array([ik_reach(fresh, chain, x, starts)[2] <= TOLERANCE for x in targets])
+    t_fresh = time.perf_counter() - t0
+
+    out = {
+        "targets": int(count),
+        "targets_near_axis": int(near.sum()),
+        "near_axis_radius_m": MIN_TARGET_RADIUS,
+        "starts": "HOME, then HOME_FOLDED for the targets not reached from HOME (both methods)",
+        "success_test": f"FK error <= {1e3 * TOLERANCE:g} mm (IK: and solver success), both methods",
+        "pmp_aim": f"stop rule |x_T - x| <= {1e3 * TOLERANCE:g} mm",
+        "ik_aim": f"position box of half-width {1e3 * IK_BOX_HALF:.3f} mm per axis "
+        f"(corners at {1e3 * IK_BOX_HALF * 3**0.5:.2f} mm)",
+        "ik_solver": ik.solver.solver_id().name(),
+    }
+    for name, ok, home in (("pmp", pmp_ok, pmp_home), ("ik", ik_ok, ik_home)):
+        for suffix, rate in _rates(ok, near).items():
+            out[f"{name}_success{suffix}"] = rate
+        out[f"{name}_success_from_home"] = float(np.mean(home))
+        out[f"{name}_failures"] = int((~ok).sum())
+        out[f"{name}_failures_near_axis"] = int((~ok & near).sum())
+    ok_err = np.r_[pmp_err[pmp_ok], single_err[pmp_ok]]
+    out.update(
+        {
+            "both_fail": int((~pmp_ok & ~ik_ok).sum()),
+            "pmp_max_error_mm": float(1e3 * ok_err.max()) if ok_err.size else None,  # over its successes
+            "ik_max_error_mm": float(1e3 * ik_err[ik_ok].max()) if ik_ok.any() else None,
             "pmp_single_ms": 1e3 * t_single / count,
             "pmp_batched_ms": 1e3 * t_batched / count,
             "ik_ms": 1e3 * t_ik / count,
-            "pmp_retried": int(np.sum(np.any(batched.start != HOME, axis=1))),
+            "ik_new_program_ms": 1e3 * t_fresh / count,
+            "ik_new_program_success": float(np.mean(fresh_ok)),
+            # Retried: not reached from HOME, so started again at HOME_FOLDED.
+            "pmp_retried": int((~pmp_home).sum()),
+            "ik_retried": int((~ik_home).sum()),
             "pmp_compiled": bool(_kernel.HAVE_NUMBA),
             "pmp_compile_s": float(t_compile),
             "pmp_compile_cached": compile_cached,
         }
-    }
+    )
+    return {"pmp": out}
 
 
 if __name__ == "__main__":

@@ -154,18 +154,21 @@ def test_leaf_system_in_simulator_matches_batched_relaxation():
 
 
 def test_benchmark_quick():
+    """`bench pmp` on equal work: the whole reachable set, the same starts and test for both."""
     from gnosys_drake.benchmarks.pmp import run
 
     out = run(quick=True)["pmp"]
-    for key in (
-        "targets",
-        "pmp_success",
-        "ik_success",
-        "pmp_max_error_mm",
-        "pmp_single_ms",
-        "pmp_batched_ms",
-        "ik_ms",
-        "pmp_compile_s",
-    ):
-        assert key in out
-    assert out["pmp_success"] == 1.0 and out["pmp_max_error_mm"] <= 1.0
+    for key in ("pmp_single_ms", "pmp_batched_ms", "ik_ms", "ik_new_program_ms", "pmp_compile_s"):
+        assert out[key] > 0
+    assert "HOME_FOLDED" in out["starts"] and "both methods" in out["starts"]
+    n, near = out["targets"], out["targets_near_axis"]
+    assert 0 < near < n  # the region near the pan axis is sampled, not left out
+    for method in ("pmp", "ik"):
+        # Failures are counted on the same targets, and reported on both parts of the set.
+        assert out[f"{method}_failures"] == round((1 - out[f"{method}_success"]) * n)
+        parts = out[f"{method}_success_near_axis"] * near + out[f"{method}_success_off_axis"] * (n - near)
+        assert parts == pytest.approx(out[f"{method}_success"] * n)
+        assert out[f"{method}_success_from_home"] <= out[f"{method}_success"]  # the retry only adds
+        assert out[f"{method}_max_error_mm"] <= 1.0  # a success is within 1 mm, for both
+    # The PMP reaches every target off the pan axis (the old benchmark's set) and most near it.
+    assert out["pmp_success_off_axis"] == 1.0 and out["pmp_success"] >= 0.9
