@@ -14,10 +14,20 @@ measures on it:
   the training ones), the first planned push goes away from the trap (mental world, whole
   grid); ``trap_ball_lost_rate`` and ``trap_exploration_rate``: physical episodes on the grid
   (all configs in the full run, a few in quick mode);
-* ``physical_trials_to_learn``: the physical goal-directed trials of learning (the trap
-  episodes; the reward trials run in the mental world), against the chapter's 50 trials + 8
-  experiences; the physical exploration episodes that the pushing SMS was learnt from are
-  reported apart.
+* ``physical_trials_to_learn``: every physical episode of the pushing phase: the exploration
+  episodes the pushing SMS is learnt from (``physical_exploration_episodes``, the budget's, each
+  a fresh ball placement and up to ``explore_pushes`` pushes) and the trap episodes
+  (``physical_trap_episodes``: every attempt at every training configuration, failed ones
+  included); the reward trials run in the mental world and are reported apart
+  (``mental_reward_trials``). ``physical_trials_ratio_to_chapter`` is that count over the
+  chapter's 50 + 8. What the chapter's count covers (section 17.4.5): "about 50 trials" of
+  pushing followed by an attempt to get the ball, from which the reward structure is averaged
+  ("these trials can also be done in the mental space"; the chapter does not say which it did),
+  and "eight different single trap configurations" (one experience each). It gives no count
+  for the exploration that its pushing SMS was learnt from (section 17.4.1: "repeated
+  sequences" of reaching the ball with a stick, pushing and tracking it), so 58 is a lower
+  bound of its physical episodes and the ratio an upper bound of ours over its.
+  ``physical_trap_trials_ratio_to_chapter`` is the old figure, the trap episodes alone over 58.
 """
 
 from __future__ import annotations
@@ -313,7 +323,7 @@ def run(quick: bool = False) -> dict:
     params = memory.get("pushing_map").params
     from gnosys_drake.learning.pushing import BUDGETS
 
-    b = BUDGETS[budget]
+    b = BUDGETS[params.get("budget", budget)]  # the budget the memory was learnt with
     # (a) held-out physical pushes
     ant = anticipation_stats(su.model, held_out_pushes(su.scenario, episodes=6 if quick else 20))
     # (b) mental: 200 starts (quick 100); physical: 10 (quick 3)
@@ -346,7 +356,9 @@ def run(quick: bool = False) -> dict:
         [e.first_direction == int(np.sign(ball - trap)) for e, (trap, ball) in zip(phys_eps, phys_grid)]
     )
     trap_attempts = int(params.get("trap_attempts", 0))
-    physical_trials = trap_attempts
+    # Every physical episode of learning (module docstring): exploration + trap attempts.
+    physical_trials = b.explore_episodes + trap_attempts
+    chapter = CHAPTER_TRIALS + CHAPTER_EXPERIENCES
     return {
         "push": {
             "budget": budget,
@@ -379,13 +391,15 @@ def run(quick: bool = False) -> dict:
             "trap_first_push_correct_rate_physical": float(phys_first.mean()),
             "physical_trials_to_learn": physical_trials,
             "physical_exploration_episodes": b.explore_episodes,
+            "physical_exploration_pushes": int(params.get("pushes", 0)),
+            "physical_trap_episodes": trap_attempts,
             "mental_reward_trials": int(params.get("reward_trials", b.reward_trials)),
             "experiences": int(params.get("experiences", 0)),
             "chapter_trials": CHAPTER_TRIALS,
             "chapter_experiences": CHAPTER_EXPERIENCES,
-            "physical_trials_ratio_to_chapter": physical_trials / (CHAPTER_TRIALS + CHAPTER_EXPERIENCES),
-            "trials_ratio_to_chapter": (int(params.get("reward_trials", 0)) + physical_trials)
-            / (CHAPTER_TRIALS + CHAPTER_EXPERIENCES),
+            "physical_trials_ratio_to_chapter": physical_trials / chapter,
+            "physical_trap_trials_ratio_to_chapter": trap_attempts / chapter,
+            "trials_ratio_to_chapter": (int(params.get("reward_trials", 0)) + physical_trials) / chapter,
             "learn_seconds": float(params.get("seconds", learn_seconds)),
             "learn_memory_seconds": learn_seconds,
         }
