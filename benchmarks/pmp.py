@@ -23,7 +23,8 @@ the same starts, the same success test.
   the initial guess, ``solver.Solve(prog, q0)``. ``ik_new_program_ms`` is the old benchmark's
   way (a new program a target) on the same targets and starts, for the record.
 - PMP single: :func:`~gnosys_drake.pmp.relaxation.reach` once per target; PMP batched: one
-  :func:`reach` over all targets (vectorized).
+  :func:`reach` over all targets (vectorized). PMP single, IK and the new-program IK run in
+  turn in blocks of ``BLOCK`` targets (the same machine load for all three).
 
 The PMP runs the compiled (numba) relaxation kernel when numba is available; its first-call
 compile (or cache load) is timed apart as ``pmp_compile_s`` (``pmp_compile_cached``: loaded from
@@ -42,6 +43,7 @@ TOLERANCE = 1e-3  # m: success for both methods
 # ball (1/√3 mm) is no good: SNOPT stops at the first feasible point, often a corner, within its
 # constraint tolerance of it (FK error 1.000001 mm: 12 of 50 solver successes failed the test).
 IK_BOX_HALF = 0.5e-3
+BLOCK = 25  # targets each one-target method runs in turn (see run)
 
 
 class ReusedIK:
@@ -77,18 +79,16 @@ def new_program_ik(kp, target, q_start, half: float = IK_BOX_HALF) -> tuple[bool
     return result.is_success(), result.GetSolution(ik.q())[kp.arm_indices]
 
 
-def ik_reach(solve, chain, target, starts) -> tuple[np.ndarray, int, float]:
-    """IK from each of ``starts`` in turn until a success (solver success, FK error ≤ TOLERANCE):
-    (joint angles, index of the start used, FK error), the closest end if none succeeds."""
-    best = None
+def ik_reach(solve, target, starts) -> tuple[np.ndarray, int, bool]:
+    """IK from each of ``starts`` in turn until the solver reports success (the box is inside the
+    1 mm ball, so its success is its own "reached", as the PMP's stop rule is the PMP's):
+    (joint angles, index of the start used, solver success). The FK test is applied afterwards,
+    outside the timing, to both methods alike."""
     for k, q0 in enumerate(starts):
         ok, q = solve(target, q0)
-        err = float(np.linalg.norm(chain.point(q) - target))
-        if ok and err <= TOLERANCE:
-            return q, k, err
-        if best is None or err < best[2]:
-            best = (q, k, err)
-    return best[0], best[1], np.inf  # no success: counted as a failure whatever the error
+        if ok:
+            return q, k, True
+    return q, len(starts) - 1, False
 
 
 def whole_reachable_targets(rng: np.random.Generator, count: int, chain) -> np.ndarray:
@@ -129,34 +129,45 @@ def run(quick: bool = False, seed: int = 20110503) -> dict:
 
     t0 = time.perf_counter()
     batched = reach(chain, HOME, targets, retry_from=retry)
-    t_batched = time.perf_counter() - t0
-
-    t0 = time.perf_counter()
-    single = [reach(chain, HOME, x, retry_from=retry) for x in targets]
-    t_single = time.perf_counter() - t0
-
-    # The PMP's success by the same test as IK's: the FK error of its final joint vector.
-    pmp_err = np.linalg.norm(chain.point(batched.q) - targets, axis=1)
-    single_err = np.array([np.linalg.norm(chain.point(r.q[0]) - x) for r, x in zip(single, targets)])
-    pmp_ok = (pmp_err <= TOLERANCE) & (single_err <= TOLERANCE)
-    pmp_home = pmp_ok & np.all(batched.start == HOME, axis=1)
+    t_batched = time.perf_counter() - t0  # one call: nothing to interleave it with
 
     kp = katana_plant()
     ik = ReusedIK(kp)
-    ik_reach(ik.solve, chain, targets[0], starts)  # warm-up: the solver's first call
-    t0 = time.perf_counter()
-    ik_runs = [ik_reach(ik.solve, chain, x, starts) for x in targets]
-    t_ik = time.perf_counter() - t0
-    ik_err = np.array([e for _, _, e in ik_runs])
-    ik_ok = ik_err <= TOLERANCE
-    ik_home = ik_ok & (np.array([k for _, k, _ in ik_runs]) == 0)
+    ik_reach(ik.solve, targets[0], starts)  # warm-up: the solver's first call
 
     def fresh(target, q0):
         return new_program_ik(kp, target, q0)
 
-    t0 = time.perf_counter()
-    fresh_ok = np.array([ik_reach(fresh, chain, x, starts)[2] <= TOLERANCE for x in targets])
-    t_fresh = time.perf_counter() - t0
+    # In blocks of BLOCK targets, the three one-target methods in turn, so that all see the same
+    # load from the other processes sharing the machine (it changes over seconds). Not target by
+    # target: a SNOPT solve between two PMP reaches leaves the PMP's kernel cold in the caches
+    # (measured: PMP single 0.30-0.40 ms a target interleaved one by one, 0.19-0.20 in blocks).
+    single, ik_runs, fresh_runs = [], [], []
+    t_single = t_ik = t_fresh = 0.0
+    for b in range(0, count, BLOCK):
+        block = targets[b : b + BLOCK]
+        t0 = time.perf_counter()
+        single += [reach(chain, HOME, x, retry_from=retry) for x in block]
+        t1 = time.perf_counter()
+        ik_runs += [ik_reach(ik.solve, x, starts) for x in block]
+        t2 = time.perf_counter()
+        fresh_runs += [ik_reach(fresh, x, starts) for x in block]
+        t3 = time.perf_counter()
+        t_single, t_ik, t_fresh = t_single + (t1 - t0), t_ik + (t2 - t1), t_fresh + (t3 - t2)
+
+    # Both methods' success by the same test: the FK error of the final joint vector.
+    pmp_err = np.linalg.norm(chain.point(batched.q) - targets, axis=1)
+    single_err = np.linalg.norm(chain.point(np.vstack([r.q for r in single])) - targets, axis=1)
+    pmp_ok = (pmp_err <= TOLERANCE) & (single_err <= TOLERANCE)
+    pmp_home = pmp_ok & np.all(batched.start == HOME, axis=1)
+
+    def judged(runs):
+        err = np.linalg.norm(chain.point(np.array([q for q, _, _ in runs])) - targets, axis=1)
+        ok = np.array([solved for _, _, solved in runs]) & (err <= TOLERANCE)
+        return err, ok, ok & (np.array([k for _, k, _ in runs]) == 0)
+
+    ik_err, ik_ok, ik_home = judged(ik_runs)
+    _, fresh_ok, _ = judged(fresh_runs)
 
     out = {
         "targets": int(count),
