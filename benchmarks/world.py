@@ -3,15 +3,19 @@
 - **arm sweep**: Push-Move-Reach's world with every arm joint, the fingers and the base moving
   slowly; the objects only rest on their supports (little contact work);
 - **push**: the pushing skill (:class:`~gnosys_drake.skills.push.GroovePusher`, what the pushing
-  exploration and every physical push run) on the learning scenario's table: the held stick's tip
+  exploration and every physical push run) in the same world (Push-Move-Reach is also the
+  learning scenario), the stick taken into the pushing grip: the held stick's tip
   in the groove, pushing the ball along it push after push (the stick stays in the groove
   between pushes on the same side), the ball rolling ahead of it and coming to rest; waits for
   the ball included, as in every real push. The first push (the stick put into the groove) is
   not timed.
 
-``real_time_factor`` is the slower of the two. Anchor: real time (a factor of 1); the target is
-at least 5x on a 2-core machine. Setting up (building the diagrams, the pushing grip's PMP
-reaches) is not timed.
+``real_time_factor`` is the slower of the two, in wall-clock time; ``*_cpu_real_time_factor``
+is the same per CPU second of this process, which the other processes sharing the machine
+change much less (they take a core: the wall-clock factor falls, the CPU one hardly);
+``push_over_sweep`` is the ratio of the CPU factors. Anchor: real time (a factor of 1); the
+target is at least 5x on a 2-core machine. Setting up (building the diagrams, the pushing
+grip's PMP reaches) is not timed.
 """
 
 from __future__ import annotations
@@ -24,8 +28,8 @@ PUSH_START = 0.15  # the ball's groove fraction before the first push
 PUSH_STEP = 0.06  # m: each timed push's slide (the ball moves about 5 cm)
 
 
-def arm_sweep(seconds: float) -> tuple[float, float, object]:
-    """(simulated seconds, wall seconds, world config) of the arm-and-base sweep."""
+def arm_sweep(seconds: float) -> tuple[float, float, float, object]:
+    """(simulated seconds, wall seconds, CPU seconds, world config) of the arm-and-base sweep."""
     from gnosys_drake.cli import scenario_path
     from gnosys_drake.diagram import build_diagram
     from gnosys_drake.world.plant import HOME_POSTURE
@@ -34,7 +38,7 @@ def arm_sweep(seconds: float) -> tuple[float, float, object]:
     gd = build_diagram(load_scenario(scenario_path("push_move_reach.yaml")), "physical")
     dt = 0.05
     home = np.array(HOME_POSTURE)
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     t = 0.0
     while t < seconds - 1e-9:
         # A slow sweep of every joint and a slow drive along the table: the arm's dynamics,
@@ -47,7 +51,7 @@ def arm_sweep(seconds: float) -> tuple[float, float, object]:
         )
         gd.advance(dt)
         t += dt
-    return seconds, time.perf_counter() - start, gd.world.config
+    return seconds, time.perf_counter() - start, time.process_time() - cpu, gd.world.config
 
 
 def groove_pushes(pushes: int) -> dict:
@@ -65,14 +69,15 @@ def groove_pushes(pushes: int) -> dict:
     pusher.push(-1, PUSH_STEP)  # puts the stick into the groove left of the ball (not timed)
     x0, sim0 = pusher.ball_x(), gd.context.get_time()
     in_groove = True
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     for _ in range(pushes):
         outcome = pusher.push(-1, PUSH_STEP)
         in_groove &= pusher.down_side == -1 and not outcome.lost
-    wall = time.perf_counter() - start
+    wall, cpu = time.perf_counter() - start, time.process_time() - cpu
     return {
         "sim_seconds": gd.context.get_time() - sim0,
         "wall_seconds": wall,
+        "cpu_seconds": cpu,
         "pushes": pushes,
         "ball_travel_m": pusher.ball_x() - x0,
         "stick_stayed_in_groove": bool(in_groove),
@@ -80,7 +85,7 @@ def groove_pushes(pushes: int) -> dict:
 
 
 def run(quick: bool = False) -> dict:
-    sim, wall, config = arm_sweep(1.0 if quick else 4.0)
+    sim, wall, cpu, config = arm_sweep(1.0 if quick else 4.0)
     push = groove_pushes(2 if quick else 8)
     sweep_rtf = sim / wall
     push_rtf = push["sim_seconds"] / push["wall_seconds"]
@@ -90,13 +95,15 @@ def run(quick: bool = False) -> dict:
             "arm_sweep_real_time_factor": round(sweep_rtf, 3),
             "arm_sweep_sim_seconds": sim,
             "arm_sweep_wall_seconds": round(wall, 3),
+            "arm_sweep_cpu_real_time_factor": round(sim / cpu, 3),
             "push_real_time_factor": round(push_rtf, 3),
             "push_sim_seconds": round(push["sim_seconds"], 3),
             "push_wall_seconds": round(push["wall_seconds"], 3),
+            "push_cpu_real_time_factor": round(push["sim_seconds"] / push["cpu_seconds"], 3),
             "push_pushes": push["pushes"],
             "push_ball_travel_m": round(push["ball_travel_m"], 4),
             "push_stick_stayed_in_groove": push["stick_stayed_in_groove"],
-            "push_over_sweep": round(push_rtf / sweep_rtf, 3),
+            "push_over_sweep": round((push["sim_seconds"] / push["cpu_seconds"]) / (sim / cpu), 3),
             "target_real_time_factor": 5.0,
             "time_step": config.time_step,
             "contact_model": f"{config.contact_model} ({config.contact_approximation})",

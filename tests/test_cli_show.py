@@ -44,5 +44,6 @@ def test_bench_world_reports_its_fields(tmp_path):
     assert world["real_time_factor"] > 0.5
     # The contact-rich load: the stick stays in the groove and the ball rolls ahead of it.
     assert world["push_stick_stayed_in_groove"] and world["push_ball_travel_m"] > 0.05
+    assert world["push_cpu_real_time_factor"] > 0.5 and world["arm_sweep_cpu_real_time_factor"] > 0.5
     assert world["real_time_factor"] == min(world["arm_sweep_real_time_factor"], world["push_real_time_factor"])
     assert world["time_step"] == 0.002 and "sap" in world["contact_model"]
