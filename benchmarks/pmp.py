@@ -7,11 +7,13 @@ the same starts, the same success test.
   fail). Every figure is also reported on the two parts, ``*_near_axis`` (within 0.2 m) and
   ``*_off_axis`` (the old benchmark's set), and the failures are counted.
 - **Starts**: both methods start at ``katana.HOME`` and, for the targets they did not reach from
-  it, once more at ``katana.HOME_FOLDED`` (the PMP's ``reach(..., retry_from=[HOME_FOLDED])``,
-  the way the planner calls it; Drake IK gets the same second initial guess). A second start is
-  part of how the PMP is used, and giving it to one method only would measure the starts, not
-  the methods. ``*_from_home`` is each method's success from HOME alone (a target retried was
-  one not reached from HOME).
+  it (each by its own signal: the PMP's stop rule, the solver's success), once more at
+  ``katana.HOME_FOLDED``: the PMP by ``reach(..., retry_from=[HOME_FOLDED])``, Drake IK with it
+  as its second initial guess. Both get the retry because it is what ``reach`` offers and
+  giving it to one method only would measure the starts, not the methods.
+  ``*_success_from_home`` is each method's success from HOME alone, which is exactly what the
+  "neither" protocol would give (the first attempt is the same, deterministic) and what the
+  robot uses today (imagination and the skills call ``reach`` from HOME, no retry).
 - **Success**, for both: the FK error of the final joint vector ≤ ``TOLERANCE`` = 1 mm (and, for
   IK, the solver reporting success). What each is given to aim at: the PMP its own stop rule,
   ‖x_T − x‖ ≤ 1 mm (``PMPParams.tolerance``); IK a position box of half-width 0.5 mm per axis
