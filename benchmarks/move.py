@@ -111,12 +111,9 @@ def run_physical(scenario, map_arrays, starts, goals, workers: int | None = None
             return [_walk(t) for t in tasks]
         finally:
             _WORKER.clear()
-    import multiprocessing as mp
-    from concurrent.futures import ProcessPoolExecutor
+    from gnosys_drake._workers import process_pool
 
-    with ProcessPoolExecutor(
-        workers, mp_context=mp.get_context("spawn"), initializer=_init_worker, initargs=(scenario, map_arrays)
-    ) as ex:
+    with process_pool(workers, initializer=_init_worker, initargs=(scenario, map_arrays)) as ex:
         return list(ex.map(_walk, tasks, chunksize=1))
 
 

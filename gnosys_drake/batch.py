@@ -252,10 +252,10 @@ class InlineExecutor(Executor):
 
 
 def process_executor(workers: int) -> Executor:
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
+    """``workers`` spawned processes that end with this one (:mod:`gnosys_drake._workers`)."""
+    from ._workers import process_pool
 
-    return ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+    return process_pool(workers)
 
 
 def dask_executor(address: str, timeout: float = 10.0):

@@ -115,17 +115,17 @@ def _worker_episodes(seeds, pushes: int, persist: int) -> list:
 
 
 def _explore_in_workers(pusher, seeds, pushes: int, persist: int, workers: int, progress) -> list:
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures import as_completed
+
+    from .._workers import process_pool
 
     # Small chunks (two episodes) so that the workers finish together; each chunk's results go
     # back to their episodes' places, so the order is the seeds' whatever finishes first.
     chunks = [list(range(k, min(k + 2, len(seeds)))) for k in range(0, len(seeds), 2)]
     data = [None] * len(seeds)
     done = 0
-    ctx = multiprocessing.get_context("spawn")  # Drake does not survive a fork
     args = (pusher.scenario, pusher.stick.name, pusher.ball)
-    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_worker_init, initargs=args) as pool:
+    with process_pool(workers, initializer=_worker_init, initargs=args) as pool:  # spawn: Drake does not survive a fork
         futures = {pool.submit(_worker_episodes, [seeds[i] for i in c], pushes, persist): c for c in chunks}
         for f in as_completed(futures):
             for i, ep in zip(futures[f], f.result()):
