@@ -1,7 +1,8 @@
 """The ``gnosys-drake`` command.
 
 Usage errors and bad input (a malformed scenario, a missing file) print one line naming the
-problem and exit with status 2, never a traceback.
+problem and exit with status 2, never a traceback. Output to a reader that went away
+(``gnosys-drake solve … | head -1``) ends quietly with status 141, as a Unix tool's would.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from .viz.scene import MeshcatUnavailable
 from .world.scenario import ScenarioError
 
 EXIT_USAGE = 2
+EXIT_CLOSED_PIPE = 128 + 13  # 141: a shell's status for a tool ended by SIGPIPE
 
 
 class UsageError(Exception):
@@ -98,21 +100,46 @@ def _make_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    parser = _make_parser()
-    args = parser.parse_args(argv)
-    from .models import ensure_offline_parsing
-
-    ensure_offline_parsing()
     try:
-        return {"show": _show, "learn": _learn, "solve": _solve, "bench": _bench, "demo": _demo, "batch": _batch}[
-            args.command
-        ](args)
-    except (ScenarioError, UsageError, MeshcatUnavailable, MemoryFileError) as exc:
-        print(f"gnosys-drake: error: {exc}", file=sys.stderr)
-        return EXIT_USAGE
-    except KeyboardInterrupt:
-        print("gnosys-drake: interrupted", file=sys.stderr)
-        return 130
+        parser = _make_parser()
+        args = parser.parse_args(argv)
+        from .models import ensure_offline_parsing
+
+        ensure_offline_parsing()
+        try:
+            status = {"show": _show, "learn": _learn, "solve": _solve, "bench": _bench, "demo": _demo, "batch": _batch}[
+                args.command
+            ](args)
+        except (ScenarioError, UsageError, MeshcatUnavailable, MemoryFileError) as exc:
+            print(f"gnosys-drake: error: {exc}", file=sys.stderr)
+            return EXIT_USAGE
+        except KeyboardInterrupt:
+            print("gnosys-drake: interrupted", file=sys.stderr)
+            return 130
+        sys.stdout.flush()  # a reader gone away (`| head -1`) shows here, not in the interpreter's exit
+        return status
+    except BrokenPipeError:
+        if not _stdout_closed():
+            raise  # some other pipe broke: not the reader's choice, a real error
+        # Python's recipe: nothing more can reach the reader, and the exit's own flush must not
+        # fail again, so stdout becomes /dev/null. The status is what a shell reports for a Unix
+        # tool that SIGPIPE ended (`yes | head -1`), without dying by the signal: clean-ups run.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+        return EXIT_CLOSED_PIPE
+
+
+def _stdout_closed() -> bool:
+    """Whether stdout's reader has gone (a pipe or socket with no one at the other end)."""
+    import select
+
+    try:
+        poller = select.poll()
+        poller.register(sys.stdout.fileno(), 0)
+        return any(events & (select.POLLERR | select.POLLHUP) for _, events in poller.poll(0))
+    except (AttributeError, OSError, ValueError):  # no real stdout (replaced, closed) or no poll()
+        return False
 
 
 def _show(args) -> int:
