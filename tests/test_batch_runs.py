@@ -74,17 +74,117 @@ def test_parallel_gives_the_same_results_as_serial(serial, mixed_scenarios, memo
     assert _by_key(records) == serial
 
 
-def test_dask_cluster_gives_the_same_results(serial, mixed_scenarios, memory_folder, tmp_path):
-    pytest.importorskip("distributed", reason="Dask is an optional extra: pip install 'gnosys_drake[dask]'")
+@pytest.fixture(scope="module")
+def dask_cluster():
+    """A local Dask cluster of two worker processes (one thread each), closed on every path.
+
+    Dask is in the test set-up (``make setup`` installs the ``dask`` extra); without it the
+    Dask tests skip, except in CI, where a missing extra is an error, not a silent skip."""
+    if os.environ.get("CI"):
+        import distributed  # noqa: F401 - CI must run the Dask tests
+    else:
+        pytest.importorskip("distributed", reason="Dask is an optional extra: pip install 'gnosys_drake[dask]'")
     from distributed import LocalCluster
 
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
-        out = tmp_path / "dask.jsonl"
-        summary = run_batch(
-            mixed_scenarios, memory_folder, out, imagine_only=True, scheduler=cluster.scheduler_address, progress=False
-        )
+        yield cluster
+
+
+@pytest.fixture
+def dask_client(dask_cluster):
+    """A client of ``dask_cluster`` for the tests' own looks at it (the batch makes its own)."""
+    from distributed import Client
+
+    with Client(dask_cluster) as client:
+        yield client
+
+
+def test_dask_cluster_gives_the_same_results(dask_cluster, serial, mixed_scenarios, memory_folder, tmp_path):
+    out = tmp_path / "dask.jsonl"
+    summary = run_batch(
+        mixed_scenarios, memory_folder, out, imagine_only=True, scheduler=dask_cluster.scheduler_address, progress=False
+    )
     assert summary.ran == len(mixed_scenarios)
-    assert _by_key(read_results(out)) == serial
+    records = read_results(out)
+    assert len({r["pid"] for r in records if r["status"] == "ok"}) == 2  # both Dask workers solved some
+    assert _by_key(records) == serial
+
+
+def test_dask_results_file_is_resumed(dask_cluster, serial, mixed_scenarios, memory_folder, tmp_path):
+    out = tmp_path / "resumed.jsonl"
+    first = run_batch(
+        mixed_scenarios[:4],
+        memory_folder,
+        out,
+        imagine_only=True,
+        scheduler=dask_cluster.scheduler_address,
+        progress=False,
+    )
+    assert first.ran == 4 and first.skipped == 0
+    again = run_batch(
+        mixed_scenarios, memory_folder, out, imagine_only=True, scheduler=dask_cluster.scheduler_address, progress=False
+    )
+    assert again.skipped == 4 and again.ran == len(mixed_scenarios) - 4
+    records = read_results(out)
+    assert len(records) == len({r["key"] for r in records}) == len(mixed_scenarios)  # each done exactly once
+    assert _by_key(records) == serial
+
+
+def _story(keys, dask_scheduler=None):
+    """The scheduler's transitions of ``keys`` (run on the scheduler: its log is its loop's)."""
+    return [tuple(t[:3]) for t in dask_scheduler.story(*keys)]
+
+
+def test_dask_worker_killed_midway_has_its_scenario_retried(
+    dask_cluster, dask_client, serial, mixed_scenarios, memory_folder, tmp_path
+):
+    import threading
+
+    out = tmp_path / "killed.jsonl"
+    pids = dask_client.run(os.getpid)  # {worker address: the worker process's pid}
+    result = {}
+
+    def batch():
+        try:
+            result["summary"] = run_batch(
+                mixed_scenarios,
+                memory_folder,
+                out,
+                imagine_only=True,
+                scheduler=dask_cluster.scheduler_address,
+                progress=False,
+            )
+        except BaseException as exc:  # noqa: BLE001 - re-raised in the test's thread
+            result["error"] = exc
+
+    thread = threading.Thread(target=batch)
+    thread.start()
+    killed = None
+    try:
+        deadline = time.monotonic() + 90
+        while killed is None and time.monotonic() < deadline and thread.is_alive():
+            done = len(read_results(out)) if out.exists() else 0
+            busy = {w: keys for w, keys in dask_client.processing().items() if keys and w in pids}
+            if done >= 1 and busy:  # mid-batch: some scenarios written, this worker has some in hand
+                worker, keys = next(iter(busy.items()))
+                os.kill(pids[worker], signal.SIGKILL)
+                killed = (worker, list(keys), done)
+            time.sleep(0.01)
+    finally:
+        thread.join(180)
+    assert not thread.is_alive(), "the batch did not finish after a worker was killed"
+    assert "error" not in result, result.get("error")
+    assert killed is not None, "the batch ended before a worker could be killed midway"
+    worker, keys, done = killed
+    assert done < len(mixed_scenarios)
+    story = dask_client.run_on_scheduler(_story, keys)
+    retried = [k for k in keys if sum(1 for key, _, finish in story if key == k and finish == "processing") >= 2]
+    assert retried, f"no task of the killed worker {worker} was run again: {story}"
+    assert all(any(key == k and finish == "memory" for key, _, finish in story) for k in retried), story
+    summary = result["summary"]
+    assert summary.ran == len(mixed_scenarios) and summary.skipped == 0
+    records = read_results(out)
+    assert _by_key(records) == serial  # the retried scenario's record is the serial one, not an error
 
 
 def test_killed_batch_resumes_and_does_each_scenario_once(mixed_scenarios, memory_folder, tmp_path):
