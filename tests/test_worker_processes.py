@@ -77,10 +77,11 @@ def _kill_and_watch(proc: subprocess.Popen, want: int, timeout: float = 120.0, g
                 break
             time.sleep(0.05)
         assert len(_workers(procs)) >= want, f"no {want} workers within {timeout:.0f} s: {procs}"
+        os.kill(proc.pid, signal.SIGSTOP)  # it spawns nothing more between the last look and the kill
+        procs.update(_descendants(proc.pid))
         os.kill(proc.pid, signal.SIGKILL)
         t_kill = time.monotonic()
         proc.wait()
-        procs.update(_descendants(proc.pid))  # anything spawned in the last poll's gap
         left = dict(procs)
         while left and time.monotonic() < t_kill + grace:
             left = {k: cmd for k, cmd in left.items() if _alive(*k)}
