@@ -7,8 +7,8 @@ plans with it may differ from what this code would learn. The memory header ther
 the running code's, the demo (whose ``out/memory`` is a cache) relearns on a mismatch, and
 ``solve``, the notebooks and the scripts say so in one line.
 
-The fingerprint hashes the package's sources that learning runs (the executive, imagination
-and solve in ``mind/``, the figures in ``viz/``, the CLI and the batch runner do not change
+The fingerprint hashes the package's sources that learning runs (the executive, imagination,
+solve and its trace in ``mind/``, the figures in ``viz/``, the CLI and the batch runner do not change
 what is learnt, so editing them keeps memories current), the SDFormat models and the scenario
 learning happens on, and the versions of numpy and Drake. The test suite keys its cached
 memory on the same fingerprint.
@@ -31,6 +31,7 @@ _NOT_LEARNING = (
     "mind/executive.py",
     "mind/imagination.py",
     "mind/solve.py",
+    "mind/trace.py",
     "batch.py",
     "cli.py",
     "provenance.py",

@@ -60,10 +60,18 @@ def imagine(scenario: Scenario, memory) -> tuple[Plan, Imagination]:
 
 
 def solve(
-    scenario: Scenario, memory, imagine_only: bool = False, seed: int | None = None, meshcat=None, record: bool = False
+    scenario: Scenario,
+    memory,
+    imagine_only: bool = False,
+    seed: int | None = None,
+    meshcat=None,
+    record: bool = False,
+    trace=None,
 ) -> dict:
     """Imagine, then (unless ``imagine_only``) act; the report as a dict. With ``meshcat`` and
-    ``record``, the physical run is recorded (publish it, then ``meshcat.StaticHtml()``)."""
+    ``record``, the physical run is recorded (publish it, then ``meshcat.StaticHtml()``). A
+    :class:`~gnosys_drake.mind.trace.PhysicalTrace` as ``trace`` receives the physical run's
+    samples and step times."""
     rng = np.random.default_rng(scenario.seed if seed is None else seed)
     t0 = time.perf_counter()
     plan, im = imagine(scenario, memory)
@@ -79,7 +87,7 @@ def solve(
         return _report("success", plan.reason + " (imagined only)", plan, mental, log, final, imagined=True)
     if meshcat is not None:
         show_imagined(scenario, plan, im, meshcat)
-    actor = Actor(scenario, memory, im, rng, log, meshcat)
+    actor = Actor(scenario, memory, im, rng, log, meshcat, trace)
     if record and actor.gd.visualizers:
         actor.gd.visualizers[0].StartRecording(False)
     outcome, reason = "failed", ""
@@ -179,7 +187,7 @@ def _report(outcome, reason, plan: Plan, mental, log: PhysicalLog, final, imagin
 class Actor:
     """Runs a plan's skills in the physical world."""
 
-    def __init__(self, scenario: Scenario, memory, im: Imagination, rng, log: PhysicalLog, meshcat=None):
+    def __init__(self, scenario: Scenario, memory, im: Imagination, rng, log: PhysicalLog, meshcat=None, trace=None):
         from ..diagram import build_diagram
         from .mind import Mind
 
@@ -191,6 +199,9 @@ class Actor:
         # the sticks joined to it).
         self.joined_tools: dict[str, tuple[str, tuple[str, ...]]] = {}
         self.draws = []  # skills.draw.DrawResult of each draw, in order
+        self.trace = trace
+        if trace is not None:
+            trace.attach(self.gd)
 
     # -- perception -------------------------------------------------------------------------
 
@@ -213,7 +224,12 @@ class Actor:
     def run(self, plan: Plan) -> None:
         self.last_plan = plan
         for step in plan.steps:
-            getattr(self, f"_do_{step.skill}")(step)
+            start = self.gd.context.get_time()
+            try:
+                getattr(self, f"_do_{step.skill}")(step)
+            finally:
+                if self.trace is not None:
+                    self.trace.mark(step.skill, step.object, start, self.gd.context.get_time())
             self.log.actions += 1
 
     def replan(self) -> Plan | None:
