@@ -94,7 +94,17 @@ def _make_parser() -> argparse.ArgumentParser:
     demo.add_argument(
         "--memory", default="out/memory", help="memory folder, learnt there if missing (default out/memory)"
     )
+    _add_figures_parser(sub)
     return parser
+
+
+def _add_figures_parser(sub) -> None:
+    figures = sub.add_parser("figures", help="write the chapter's figures (PNG) from a learnt memory")
+    figures.add_argument("--out", default="docs/figures", help="output folder (default docs/figures)")
+    figures.add_argument(
+        "--memory", default="out/memory", help="memory folder, learnt there if missing (default out/memory)"
+    )
+    figures.add_argument("--quick", action="store_true", help="no physical runs (plans imagined only; for tests)")
 
 
 def main(argv=None) -> int:
@@ -104,9 +114,15 @@ def main(argv=None) -> int:
 
     ensure_offline_parsing()
     try:
-        return {"show": _show, "learn": _learn, "solve": _solve, "bench": _bench, "demo": _demo, "batch": _batch}[
-            args.command
-        ](args)
+        return {
+            "show": _show,
+            "learn": _learn,
+            "solve": _solve,
+            "bench": _bench,
+            "demo": _demo,
+            "batch": _batch,
+            "figures": _figures,
+        }[args.command](args)
     except (ScenarioError, UsageError, MeshcatUnavailable, MemoryFileError) as exc:
         print(f"gnosys-drake: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
@@ -285,6 +301,36 @@ def _demo(args) -> int:
     print(f"wrote {report_path}, {html}" + "".join(f", {f}" for f in figures))
     print(f"done in {time.perf_counter() - t0:.0f} s")
     return 0 if report["outcome"] == "success" else 1
+
+
+def _figures(args) -> int:
+    """The figure gallery (gnosys_drake/viz/gallery.py): learn the memory if there is none."""
+    from .learning.phases import load_or_learn
+    from .viz.gallery import write_gallery
+
+    out, memory_dir = Path(args.out), Path(args.memory)
+    for path, what in ((out, "--out"), (memory_dir, "--memory")):
+        if path.exists() and not path.is_dir():
+            raise UsageError(f"{path} is a file; {what} takes a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UsageError(f"cannot make {out}: {exc.strerror}") from None
+    if not os.access(out, os.W_OK):
+        raise UsageError(f"cannot write into {out}")
+    progress = _Progress()
+    try:
+        memory, learnt = load_or_learn(memory_dir, "small", seed=0, progress=progress, say=_note)
+    finally:
+        progress.close()
+    print(("learnt and saved" if learnt else "using the") + f" memory in {memory_dir}")
+    numbers = write_gallery(out, memory, quick=args.quick)
+    print(f"wrote {len(numbers)} figures and gallery.json into {out}")
+    return 0
+
+
+def _note(text: str) -> None:
+    print(text, file=sys.stderr)
 
 
 def scenario_path(name: str) -> Path:
