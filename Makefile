@@ -4,7 +4,6 @@ PYTHON ?= python3.11
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
-BENCH_STAMP := $(VENV)/.installed-bench
 
 
 
@@ -14,7 +13,7 @@ $(STAMP): pyproject.toml
 	@command -v $(PYTHON) >/dev/null 2>&1 || { echo "Python 3.11 is needed (drake 1.51.1 has wheels for 3.11)"; exit 2; }
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[dev,dask]"
+	$(BIN)/python -m pip install --quiet -e ".[dev,dask,bench]"
 	$(BIN)/python -m ipykernel install --sys-prefix --name python3 >/dev/null
 	touch $(STAMP)
 
@@ -30,12 +29,9 @@ lint: $(STAMP)
 test: lint
 	$(BIN)/python -m pytest -q -n 2 --dist loadfile --no-loadscope-reorder tests
 
-# The benchmarks' anchors (minigng) come with the bench extra; Drake's IK and the chapter's numbers need nothing.
-$(BENCH_STAMP): $(STAMP)
-	$(BIN)/python -m pip install --quiet -e ".[dev,dask,bench]"
-	touch $(BENCH_STAMP)
-
-bench: $(BENCH_STAMP)
+# The benchmarks' anchors (minigng) come with the bench extra, installed with the rest; Drake's IK
+# and the chapter's numbers need nothing.
+bench: $(STAMP)
 	$(BIN)/gnosys-drake bench --json out/bench.json
 
 # The chapter's figures, from a learnt memory (learnt into out/memory first if there is none).
