@@ -40,8 +40,8 @@ def _copies(source: Path, n: int, folder: Path) -> list[Path]:
 
 def run(quick: bool = False) -> dict:
     from gnosys_drake.batch import read_results, run_batch, without_timing
-    from gnosys_drake.cli import scenario_path
     from gnosys_drake.learning.phases import load_or_learn
+    from gnosys_drake.world.examples import scenario_path
 
     memory_dir = Path(os.environ.get("GNOSYS_MEMORY") or "out/memory")
     t0 = time.perf_counter()

@@ -20,9 +20,9 @@ IMPOSSIBLE = ("two_traps", "no_long_tool", "outside_playground")
 def run(quick: bool = False) -> dict:
     import os
 
-    from gnosys_drake.cli import scenario_path
     from gnosys_drake.learning.phases import load_or_learn
     from gnosys_drake.mind.solve import imagine, solve
+    from gnosys_drake.world.examples import scenario_path
     from gnosys_drake.world.scenario import load_scenario
 
     memory_dir = Path(os.environ.get("GNOSYS_MEMORY", "out/memory"))

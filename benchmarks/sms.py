@@ -122,8 +122,8 @@ def _value_vs_dijkstra(sm, repeats):
 
 
 def _spatial_map():
-    from gnosys_drake.cli import scenario_path
     from gnosys_drake.learning.spatial_map import CHAPTER_STEPS, SpatialMap
+    from gnosys_drake.world.examples import scenario_path
     from gnosys_drake.world.scenario import load_scenario
 
     t = time.perf_counter()

@@ -30,8 +30,8 @@ PUSH_STEP = 0.06  # m: each timed push's slide (the ball moves about 5 cm)
 
 def arm_sweep(seconds: float) -> tuple[float, float, float, object]:
     """(simulated seconds, wall seconds, CPU seconds, world config) of the arm-and-base sweep."""
-    from gnosys_drake.cli import scenario_path
     from gnosys_drake.diagram import build_diagram
+    from gnosys_drake.world.examples import scenario_path
     from gnosys_drake.world.plant import HOME_POSTURE
     from gnosys_drake.world.scenario import load_scenario
 

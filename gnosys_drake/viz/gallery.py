@@ -55,9 +55,9 @@ class Gallery:
     def run(self, name: str) -> Run:
         """The solve of ``scenarios/<name>.yaml`` (physical unless quick), made once."""
         if name not in self.runs:
-            from ..cli import scenario_path
             from ..mind.solve import solve
             from ..mind.trace import PhysicalTrace
+            from ..world.examples import scenario_path
             from ..world.scenario import load_scenario
 
             scenario = load_scenario(scenario_path(f"{name}.yaml"))
@@ -335,8 +335,8 @@ def _end_gap(a, b, length_a: float, length_b: float) -> float:
 
 
 def _spatial(g: Gallery):
-    from ..cli import scenario_path
     from ..learning.spatial_map import SpatialMap
+    from ..world.examples import scenario_path
     from ..world.scenario import load_scenario
 
     sc = load_scenario(scenario_path("playground.yaml"))

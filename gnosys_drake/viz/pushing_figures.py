@@ -170,7 +170,7 @@ class PushRecorder:
 
 def case_episode(su, name, with_experiences, physical, seed=0):
     from gnosys_drake.benchmarks import push as bench
-    from gnosys_drake.cli import scenario_path
+    from gnosys_drake.world.examples import scenario_path
     from gnosys_drake.world.scenario import load_scenario
 
     sc = load_scenario(scenario_path(f"{name}.yaml"))
