@@ -315,19 +315,12 @@ def _demo(args) -> int:
     """The main job: learn the memory if none is cached, solve Push-Move-Reach, write it all."""
     import time
 
-    from .learning.phases import load_or_learn
     from .world.scenario import load_scenario
 
     t0 = time.perf_counter()
     out_dir = Path(args.out)
     out_dir.mkdir(parents=True, exist_ok=True)
-    memory_dir = Path(args.memory)
-    progress = _Progress()
-    try:
-        memory, learnt = load_or_learn(memory_dir, "small", seed=0, progress=progress, relearn_stale=True)
-    finally:
-        progress.close()
-    print(("learnt and saved" if learnt else "using the cached") + f" memory in {memory_dir}")
+    memory = _memory_learnt_if_missing(Path(args.memory), relearn_stale=True)
     scenario = load_scenario(scenario_path("push_move_reach.yaml"))
     html = out_dir / "push_move_reach.html"
     report = run_solve(scenario, memory, html=html)
@@ -347,7 +340,6 @@ def _demo(args) -> int:
 
 def _figures(args) -> int:
     """The figure gallery (gnosys_drake/viz/gallery.py): learn the memory if there is none."""
-    from .learning.phases import load_or_learn
     from .viz.gallery import write_gallery
 
     out, memory_dir = Path(args.out), Path(args.memory)
@@ -360,15 +352,26 @@ def _figures(args) -> int:
         raise UsageError(f"cannot make {out}: {exc.strerror}") from None
     if not os.access(out, os.W_OK):
         raise UsageError(f"cannot write into {out}")
-    progress = _Progress()
-    try:
-        memory, learnt = load_or_learn(memory_dir, "small", seed=0, progress=progress, say=_note)
-    finally:
-        progress.close()
-    print(("learnt and saved" if learnt else "using the") + f" memory in {memory_dir}")
+    memory = _memory_learnt_if_missing(memory_dir)
     numbers = write_gallery(out, memory, quick=args.quick)
     print(f"wrote {len(numbers)} figures and gallery.json into {out}")
     return 0
+
+
+def _memory_learnt_if_missing(memory_dir: Path, relearn_stale: bool = False):
+    """The memory in ``memory_dir``, learnt there first (small budget, seed 0, progress bars) if
+    there is none, or (``relearn_stale``, the demo's cache) if other code learnt it."""
+    from .learning.phases import load_or_learn
+
+    progress = _Progress()
+    try:
+        memory, learnt = load_or_learn(
+            memory_dir, "small", seed=0, progress=progress, say=_note, relearn_stale=relearn_stale
+        )
+    finally:
+        progress.close()
+    print(("learnt and saved" if learnt else "using the") + f" memory in {memory_dir}")
+    return memory
 
 
 def _note(text: str) -> None:
