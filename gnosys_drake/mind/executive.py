@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..world.scenario import Scenario
-from .imagination import PUSH_TOOL_MIN_LENGTH, Imagination
+from .imagination import Imagination
 
 DOWN = ((1.0, 0.0, 0.0), (0.0, 0.0, -1.0))  # the hand's approach axis (TCP x) pointing down
 REACH_TOLERANCE = 0.005  # m: a PMP that ends this close counts as a reach (the grasp closes over 2 cm)
@@ -148,41 +148,10 @@ class Executive:
         """The ball lies in the groove out of reach: push it with a tool to an end, then get it."""
         traps = self.scenario.trap_x()
         ball_x = self.scenario.object(ball).pose[0]
-        tools = self._tool_options(start, exclude=ball)
+        survey = self._survey_tools(start, exclude=ball)
+        tools = survey.options
         if not tools:
-            longest = max([s.length for s in self.scenario.objects if s.type == "stick"], default=0.0)
-            unknown = self._joins_not_known(exclude=ball)
-            if unknown:
-                a, b = unknown[0]
-                found = ", ".join(self.affordances.get("joins", ()))
-                if "joins" not in self.affordances:
-                    why = "the robot has not found that they join (no coupling affordance from play in its memory)"
-                else:
-                    why = "nothing it found in play says they join (" + (
-                        f"it found that objects join when both are {found})"
-                        if found
-                        else "in play no property predicted joining)"
-                    )
-                return Plan(
-                    "impossible",
-                    (
-                        f"the {ball.replace('_', ' ')} is {shortfall:.2f} m beyond the hand's reach and no stick "
-                        "alone is long enough "
-                        f"to push it (pushing needs {PUSH_TOOL_MIN_LENGTH:.2f} m; the longest is {longest:.2f} m); the "
-                        f"{a.name.replace('_', ' ')} and the {b.name.replace('_', ' ')} end to end would be long "
-                        f"enough ({a.length + b.length:.2f} m), but {why}"
-                    ),
-                )
-            return Plan(
-                "impossible",
-                (
-                    f"the {ball.replace('_', ' ')} is {shortfall:.2f} m beyond the hand's reach and no stick, alone "
-                    "or joined, "
-                    f"is long enough to push it (pushing needs {PUSH_TOOL_MIN_LENGTH:.2f} m; the longest stick the "
-                    "robot can get is "
-                    f"{longest:.2f} m)"
-                ),
-            )
+            return Plan("impossible", self._no_tool_reason(ball, shortfall, survey))
         # Where can the ball be pushed? The value field's choice first, then each end.
         imagined = [self.im.imagine_push(ball_x, traps)]
         for end in (-1, 1):
@@ -252,24 +221,26 @@ class Executive:
         )
         return Plan("feasible", reason, steps, cost)
 
-    def _tool_options(self, start, exclude: str) -> list[dict]:
-        """Ways to hold a stick at least PUSH_TOOL_MIN_LENGTH long: one lying in reach; two
-        sticks that join (if the robot learnt that they do); a long one brought within reach by
-        a short one."""
+    def _survey_tools(self, start, exclude: str) -> "ToolSurvey":
+        """Ways to hold a stick long enough to push with, the PMP of arm + tool deciding what is
+        long enough (``Imagination.push_shortfall``, one batch for every stick and pair): one
+        lying in reach; two sticks that join (if the robot learnt that they do); a long one drawn
+        within reach by a short one (``Imagination.imagine_draw``). Also what was found on the
+        way, for the reason when there is no way."""
         sticks = [s for s in self.scenario.objects if s.type == "stick" and s.name != exclude]
-        reach = {}
+        survey = ToolSurvey(sticks)
         for s in sticks:
             stand, point = self._direct(s.name, start)
             if stand is not None:
-                reach[s.name] = (stand, point)
-        options = []
+                survey.reach[s.name] = (stand, point)
+        pairs = list(itertools.combinations(sticks, 2))
+        need = self.im.push_shortfall([s.length for s in sticks] + [a.length + b.length for a, b in pairs])
+        survey.short = {s.name: float(need[k]) for k, s in enumerate(sticks)}
+        survey.pair_short = {(a.name, b.name): float(need[len(sticks) + k]) for k, (a, b) in enumerate(pairs)}
+        options = survey.options
         for s in sticks:
-            if (
-                s.length >= PUSH_TOOL_MIN_LENGTH
-                and s.name in reach
-                and reach[s.name][0].reach_distance <= REACH_TOLERANCE
-            ):
-                stand, point = reach[s.name]
+            if survey.long_enough(s.name) and survey.in_reach(s.name):
+                stand, point = survey.reach[s.name]
                 options.append(
                     {
                         "name": s.name,
@@ -282,18 +253,14 @@ class Executive:
                         ],
                     }
                 )
-        for a, b in itertools.combinations(sticks, 2):
-            if not self._join_known(a, b):
+        for a, b in pairs:
+            if survey.long_enough(a.name) or survey.long_enough(b.name):
+                continue  # one alone will do
+            if survey.pair_short[(a.name, b.name)] > REACH_TOLERANCE or not self._join_known(a, b):
                 continue
-            if (
-                a.length + b.length < PUSH_TOOL_MIN_LENGTH
-                or a.length >= PUSH_TOOL_MIN_LENGTH
-                or b.length >= PUSH_TOOL_MIN_LENGTH
-            ):
-                continue
-            if all(n in reach and reach[n][0].reach_distance <= REACH_TOLERANCE for n in (a.name, b.name)):
-                sa, pa = reach[a.name]
-                sb, pb = reach[b.name]
+            if survey.in_reach(a.name) and survey.in_reach(b.name):
+                sa, pa = survey.reach[a.name]
+                sb, pb = survey.reach[b.name]
                 grip_pose, grip_walk = self._couple_stand(start, sa, a, pa, pb)
                 joined = f"{a.name}+{b.name}"
                 options.append(
@@ -310,24 +277,13 @@ class Executive:
                     }
                 )
         for short, long_ in itertools.permutations(sticks, 2):
-            if (
-                long_.length < PUSH_TOOL_MIN_LENGTH
-                or short.name not in reach
-                or reach[short.name][0].reach_distance > REACH_TOLERANCE
-            ):
-                continue
-            if long_.name in reach and reach[long_.name][0].reach_distance <= REACH_TOLERANCE:
-                continue  # already in reach: the single-stick option covers it
-            stand, _ = reach[short.name]
+            if not survey.long_enough(long_.name) or not survey.in_reach(short.name) or survey.in_reach(long_.name):
+                continue  # nothing to draw with, nothing worth drawing, or no need: the single stick covers it
+            stand, _ = survey.reach[short.name]
             point = _object_point(self.scenario, long_.name)
-            tool = _stick_tool(short.length)
-            if self.im.hand_reach(stand.pose, [point], tool=tool)[0] > REACH_TOLERANCE:
-                continue
-            # Drawn toward the robot by the short stick's tip until the hand reaches it.
-            hx, hy = self.scenario.table.half_extents()
-            edge_y = self.scenario.table.center[1] - hy + 0.12
-            drawn = np.array([point[0], edge_y, point[2]])
-            if self.im.hand_reach(stand.pose, [drawn])[0] > REACH_TOLERANCE:
+            draw = self.im.imagine_draw(stand.pose, short.length, point, long_.thickness)
+            if draw.drawn is None:
+                survey.draws.append((short, long_, draw))
                 continue
             options.append(
                 {
@@ -337,14 +293,92 @@ class Executive:
                     "walk": stand.walk_neurons,
                     "steps": [
                         Step("move", None, {"to": stand.pose, "walk_neurons": stand.walk_neurons}),
-                        Step("grasp", short.name, {"at": reach[short.name][1]}),
-                        Step("push", long_.name, {"with": short.name, "draw_to": drawn}),
+                        Step("grasp", short.name, {"at": survey.reach[short.name][1]}),
+                        Step("push", long_.name, {"with": short.name, "draw_to": draw.drawn}),
                         Step("release", short.name),
-                        Step("grasp", long_.name, {"at": drawn}),
+                        Step("grasp", long_.name, {"at": draw.drawn}),
                     ],
                 }
             )
-        return options
+        return survey
+
+    def _no_tool_reason(self, ball: str, shortfall: float, survey: "ToolSurvey") -> str:
+        """Why no stick can push the ball, in what the PMP said: how far short of the pushing
+        posture the best stick the robot can get leaves its tip; which long enough stick it
+        cannot get, and why; which pair would do if it knew that they join."""
+        said = f"the {_words(ball)} is {shortfall:.2f} m beyond the hand's reach"
+        if not survey.sticks:
+            return f"{said} and there is no stick to push it with"
+        parts = []
+        got = [s for s in survey.sticks if survey.in_reach(s.name)]
+        if got:
+            best = min(got, key=lambda s: (survey.short[s.name], -s.length))
+            parts.append(
+                f"no stick, alone or joined, is long enough to push it: the longest stick it can get, the "
+                f"{_words(best.name)} ({best.length:.2f} m), held in the pushing grip leaves its tip "
+                f"{survey.short[best.name]:.2f} m short of the pushing posture (the PMP of arm + stick from the "
+                "pushing stand)"
+            )
+            joined = [
+                (a, b)
+                for (na, nb), gap in survey.pair_short.items()
+                for a, b in [(self.scenario.object(na), self.scenario.object(nb))]
+                if gap > REACH_TOLERANCE and survey.in_reach(na) and survey.in_reach(nb) and self._join_known(a, b)
+            ]
+            if joined:
+                a, b = min(joined, key=lambda ab: survey.pair_short[(ab[0].name, ab[1].name)])
+                parts.append(
+                    f"the {_words(a.name)} and the {_words(b.name)} joined ({a.length + b.length:.2f} m) leave it "
+                    f"{survey.pair_short[(a.name, b.name)]:.2f} m short"
+                )
+        else:
+            parts.append("no stick is within the hand's reach from anywhere the robot can stand")
+        for s in survey.sticks:
+            if not survey.long_enough(s.name) or survey.in_reach(s.name):
+                continue
+            where = survey.reach.get(s.name)
+            why = (
+                f"it is {where[0].reach_distance:.2f} m beyond the hand's reach from every place the robot can stand"
+                if where is not None
+                else "there is nowhere the robot can stand near it"
+            )
+            draws = [d for d in survey.draws if d[1].name == s.name]
+            if draws:
+                short, _, d = draws[0]
+                how = (
+                    f"the {_words(short.name)}'s tip ends {d.behind:.2f} m short of getting behind it"
+                    if d.behind > 0.0
+                    else f"drawn in by the {_words(short.name)} as far as its tip reaches, it stays "
+                    f"{d.hand_short:.2f} m beyond the hand"
+                )
+                why += f", and {how}"
+            elif not got:
+                why += ", and no stick the robot can get could draw it in"
+            parts.append(f"the {_words(s.name)} ({s.length:.2f} m) is long enough, but {why}")
+        unknown = [
+            (a, b)
+            for (na, nb), gap in survey.pair_short.items()
+            for a, b in [(self.scenario.object(na), self.scenario.object(nb))]
+            if gap <= REACH_TOLERANCE
+            and not (survey.long_enough(na) or survey.long_enough(nb))
+            and not self._join_known(a, b)
+        ]
+        if unknown:
+            a, b = unknown[0]
+            found = ", ".join(self.affordances.get("joins", ()))
+            if "joins" not in self.affordances:
+                why = "the robot has not found that they join (no coupling affordance from play in its memory)"
+            else:
+                why = "nothing it found in play says they join (" + (
+                    f"it found that objects join when both are {found})"
+                    if found
+                    else "in play no property predicted joining)"
+                )
+            parts.append(
+                f"the {_words(a.name)} and the {_words(b.name)} end to end would be long enough "
+                f"({a.length + b.length:.2f} m), but {why}"
+            )
+        return f"{said}; " + "; ".join(parts)
 
     def _join_known(self, a, b) -> bool:
         """Whether play taught the robot that ``a`` and ``b`` join end to end: both have a
@@ -372,16 +406,6 @@ class Executive:
         if not walk.reachable:
             return stand.pose, stand.walk_neurons
         return pose, len(walk.neurons)
-
-    def _joins_not_known(self, exclude: str) -> list:
-        """Pairs of short sticks that end to end would be long enough to push, but that the robot
-        does not know to join (for the reason of an impossible plan)."""
-        sticks = [s for s in self.scenario.objects if s.type == "stick" and s.name != exclude]
-        return [
-            (a, b)
-            for a, b in itertools.combinations(sticks, 2)
-            if max(a.length, b.length) < PUSH_TOOL_MIN_LENGTH <= a.length + b.length and not self._join_known(a, b)
-        ]
 
     # -- stack and fetch ----------------------------------------------------------------------
 
@@ -449,11 +473,30 @@ class Executive:
         )
 
 
-def _stick_tool(length: float):
-    """A stick held 5 cm from its end, along the hand's approach axis: the PMP's arm + tool."""
-    from ..pmp.kinematics import Tool
+def _words(name: str) -> str:
+    return name.replace("_", " ")
 
-    return Tool.stick(length, grasp_from_tip=length - 0.05)
+
+@dataclass
+class ToolSurvey:
+    """What the executive found about the sticks for pushing: ``reach`` (name → (Stand, point),
+    the hand's best stand and the stick's point), ``short`` (name → m the PMP's tip ends short
+    of the pushing posture with that stick; 0 long enough), ``pair_short`` (the same for two
+    sticks end to end), ``draws`` ((short, long, ImaginedDraw) that drew nothing), ``options``
+    the ways found."""
+
+    sticks: list
+    reach: dict = field(default_factory=dict)
+    short: dict = field(default_factory=dict)
+    pair_short: dict = field(default_factory=dict)
+    draws: list = field(default_factory=list)
+    options: list = field(default_factory=list)
+
+    def in_reach(self, name: str) -> bool:
+        return name in self.reach and self.reach[name][0].reach_distance <= REACH_TOLERANCE
+
+    def long_enough(self, name: str) -> bool:
+        return self.short[name] <= REACH_TOLERANCE
 
 
 def plan_to_dicts(plan: Plan) -> list[dict]:

@@ -1,7 +1,8 @@
 """The robot's internal models bound to one scenario: what the executive imagines with.
 
 Everything here is the robot's own knowledge, never the physics engine: the PMP (can the hand,
-or a held stick's tip, get there from that stand, and if not, how far short — case (b)), the
+or a held stick's tip, get there from that stand, and if not, how far short — case (b); is a
+stick long enough to push with; can one stick draw another in), the
 spatial map (can the body get to that stand, at what walking cost), the pushing SMS with its
 learnt reward and trap experiences (where would pushing take the ball; does the robot know
 that a trap swallows balls). Each call counts as one mental trial.
@@ -19,13 +20,19 @@ from ..learning.pushing import END_MARGIN, PushingMemory, end_stands, hand_reach
 from ..learning.spatial_map import SpatialMap
 from ..pmp.katana import HOME, katana_chain
 from ..pmp.kinematics import Tool
+from ..pmp.relaxation import RelaxResult
 from ..pmp.relaxation import reach as pmp_reach
-from ..skills.push import GRIP_FROM_TIP
+from ..skills import draw as draw_skill
+from ..skills import push as push_skill
+from ..skills.reach import GRASP_WITHIN
 from ..world.free_space import BaseFreeSpace
 from ..world.scenario import ARM_MOUNT_XYZ, BASE_LENGTH, Scenario
 
-# The pushing grip holds the stick GRIP_FROM_TIP from its tip, with room for the hand behind.
-PUSH_TOOL_MIN_LENGTH = GRIP_FROM_TIP + 0.05
+HAND_ROOM = draw_skill.DRAW_GRIP_FROM_END  # m of stick a grip needs behind the hand
+# The hand field's weight in the pushing-posture relaxation: 100 times the tip's, so the hand keeps
+# the learnt grip's place (to 1 %) and the tip's case-(b) residual is what the tool lacks.
+HAND_HOLD = 100.0
+DRAW_STEP = 0.02  # m between the imagined positions of a stick being drawn in
 STAND_GAP = 0.025  # the chassis this far from the table when standing beside it
 FLOOR_OBJECT_CLEARANCE = 0.02  # m a walk keeps from the objects it sees lying on the floor
 
@@ -64,6 +71,32 @@ class Stand:
     walk_neurons: int  # Dist_iter of the walk there from the current pose
     walk_length: float
     reach_distance: float  # PMP: how far short of the target the hand ends (0 = reached)
+
+
+@dataclass(frozen=True)
+class PushingPosture:
+    """The pushing grip as the pushing SMS learnt it (skills/push.py), in the world: the base at
+    ``stand`` beside the table facing it; the tip in the groove (``tips[0]``) and lifted out of
+    it (``tips[1]``); the hand ``GRIP_FROM_TIP`` behind the tip along the stick's ``slope``
+    (``hands``); ``axis_tcp`` the stick's direction in the hand's (TCP) frame in that grip."""
+
+    stand: tuple
+    tips: np.ndarray
+    hands: np.ndarray
+    slope: np.ndarray
+    axis_tcp: np.ndarray
+
+
+@dataclass
+class ImaginedDraw:
+    """A stick drawn in by another in imagination (PMP only). ``drawn``: where its centre can be
+    drawn to, the hand reaching it there (None: nowhere); ``behind``: how far short of the
+    stick's far side the held stick's tip ends (0: it gets behind it); ``hand_short``: how far
+    the hand stays from the drawn stick's middle at the last place the tip can draw it to."""
+
+    drawn: np.ndarray | None
+    behind: float
+    hand_short: float
 
 
 @dataclass
@@ -108,23 +141,141 @@ class Imagination:
 
     # -- the PMP ----------------------------------------------------------------------------
 
-    def hand_reach(self, base_pose, points, tool: Tool | None = None, orientation=None) -> np.ndarray:
-        """PMP relaxations (batched) toward ``points`` (N, 3) from the base at ``base_pose``;
-        the distance by which each ends short of its point (0 when reached). ``orientation``:
-        (axis in the TCP frame, direction in the world) for the wrist field, e.g. the hand down."""
+    def relax_from(self, base_pose, points, tool=None, orientation=None, hand_target=None, weights=None) -> RelaxResult:
+        """One batched PMP relaxation from HOME toward ``points`` (N, 3, world) with the base at
+        ``base_pose``: the arm's own model, in the arm's frame. ``tool``: a :class:`Tool` or tip
+        offsets in the TCP frame (3,)/(N, 3); ``orientation``: (axis in the TCP frame, direction
+        in the world), each (3,) or (N, 3); ``hand_target`` (N, 3, world) for the hand field;
+        ``weights`` the fields' (5,)/(N, 5). Counts as one mental trial."""
         self.trials += 1
         x, y, th = base_pose
         c, s = math.cos(th), math.sin(th)
         ax, ay = x + c * ARM_MOUNT_XYZ[0], y + s * ARM_MOUNT_XYZ[0]
-        P = np.atleast_2d(np.asarray(points, float))
-        dx, dy = P[:, 0] - ax, P[:, 1] - ay
-        local = np.stack([c * dx + s * dy, -s * dx + c * dy, P[:, 2] - ARM_MOUNT_XYZ[2]], axis=1)
+
+        def local(points):
+            P = np.atleast_2d(np.asarray(points, float))
+            dx, dy = P[:, 0] - ax, P[:, 1] - ay
+            return np.stack([c * dx + s * dy, -s * dx + c * dy, P[:, 2] - ARM_MOUNT_XYZ[2]], axis=1)
+
         fields = {}
         if orientation is not None:
-            axis, d = (np.asarray(v, float) for v in orientation)
-            fields["orientation"] = (axis, np.array([c * d[0] + s * d[1], -s * d[0] + c * d[1], d[2]]))
-        result = pmp_reach(self.chain, HOME, local, tool=tool, **fields)
+            axis, d = (np.atleast_2d(np.asarray(v, float)) for v in orientation)
+            d_local = np.stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1], d[:, 2]], axis=1)
+            axis, d_local = np.broadcast_arrays(axis, d_local)
+            fields["orientation"] = np.concatenate([axis, d_local], axis=1)
+        if hand_target is not None:
+            fields["hand_target"] = local(hand_target)
+        if weights is not None:
+            fields["weights"] = weights
+        return pmp_reach(self.chain, HOME, local(points), tool=tool, **fields)
+
+    def hand_reach(self, base_pose, points, tool: Tool | None = None, orientation=None) -> np.ndarray:
+        """PMP relaxations (batched) toward ``points`` (N, 3) from the base at ``base_pose``;
+        the distance by which each ends short of its point (0 when reached). ``orientation``:
+        (axis in the TCP frame, direction in the world) for the wrist field, e.g. the hand down."""
+        result = self.relax_from(base_pose, points, tool=tool, orientation=orientation)
         return np.where(result.reached, 0.0, result.distance)
+
+    # -- tools: is a stick long enough to push with; can one stick draw another in -------------
+
+    @property
+    def pushing_posture(self) -> PushingPosture:
+        """The learnt pushing grip (skills/push.py ``GroovePusher``) for this table: the hand is
+        where the PMP puts it for the tip in the groove, as the skill's own posture, and the
+        stick's direction in the TCP frame is read off that posture (its forward model)."""
+        posture = self.__dict__.get("_pushing_posture")
+        if posture is None:
+            table = self.scenario.table
+            stand = (table.center[0], self.stand_y, math.pi / 2)
+            tip = np.array([table.center[0], table.center[1], table.groove_floor_z + push_skill.TIP_ABOVE_GROOVE])
+            tips = np.array([tip, tip + [0.0, 0.0, push_skill.LIFT]])
+            tilt = push_skill.STICK_TILT
+            slope = np.array([0.0, math.cos(tilt), -math.sin(tilt)])  # hand → tip, facing +y
+            hands = tips - push_skill.GRIP_FROM_TIP * slope
+            q_low = self.relax_from(stand, hands[:1]).q[0]
+            # The slope in the arm's frame is the world's turned by −θ = −π/2: (y, −x, z).
+            axis_tcp = self.chain.rotation(q_low).T @ np.array([slope[1], -slope[0], slope[2]])
+            posture = PushingPosture(stand, tips, hands, slope, axis_tcp)
+            self.__dict__["_pushing_posture"] = posture
+        return posture
+
+    def push_shortfall(self, lengths) -> np.ndarray:
+        """For each stick length (m; a lone stick or sticks joined end to end), how far short of
+        the pushing posture its tip ends (0: it reaches it), by one batched PMP relaxation of arm
+        + tool from the pushing stand, for the tip in the groove and lifted out of it.
+
+        The tool is the stick held where the pushing grip holds it: GRIP_FROM_TIP from its tip,
+        or, on a stick too short for that, HAND_ROOM from its back end. The fields: the tip to
+        the pushing posture's tip (17.1), the stick along the learnt slope (wrist field), and the
+        hand to the learnt grip's place (the hand field, HAND_HOLD times stiffer), since the
+        pushing SMS learnt its pushes with the hand there. At the case-(b) equilibrium of a short
+        tool the tip's residual is what the tool lacks (docs/decisions.md, "Tool need")."""
+        P = self.pushing_posture
+        L = np.atleast_1d(np.asarray(lengths, float))
+        grip = np.clip(np.minimum(push_skill.GRIP_FROM_TIP, L - HAND_ROOM), 0.0, None)
+        n = len(L)
+        result = self.relax_from(
+            P.stand,
+            np.tile(P.tips, (n, 1)),
+            tool=np.repeat(grip[:, None] * P.axis_tcp, 2, axis=0),
+            orientation=(P.axis_tcp, P.slope),
+            hand_target=np.tile(P.hands, (n, 1)),
+            weights=(1.0, 1.0, 1.0, 0.0, HAND_HOLD),
+        )
+        return np.where(result.reached, 0.0, result.distance).reshape(n, 2).max(axis=1)
+
+    def imagine_draw(self, stand_pose, tool_length: float, centre, thickness: float) -> ImaginedDraw:
+        """Draw the stick lying at ``centre`` (3,) toward the robot at ``stand_pose`` with a held
+        stick of ``tool_length`` in the drawing grip (skills/draw.py), by one batched PMP
+        relaxation over the draw's path: does the tip get behind the stick (APPROACH_BEYOND past
+        its far face, lifted and down on the table); to which places along the line toward the
+        arm can the tip press it on (its far face, at the drawing height), one after the other;
+        and at which of them does the hand reach the stick's middle with the grasp's wrist field.
+        The stick is drawn to the last such place (the tip draws it as far as it can)."""
+        table = self.scenario.table
+        top = table.height
+        x, y, th = stand_pose
+        arm = np.array([x + math.cos(th) * ARM_MOUNT_XYZ[0], y + math.sin(th) * ARM_MOUNT_XYZ[0]])
+        centre = np.asarray(centre, float)
+        toward = arm - centre[:2]
+        u = np.append(toward / np.linalg.norm(toward), 0.0)  # the drawing direction, toward the arm
+        n = -u  # the stick's far side, away from the robot
+        hx, hy = table.half_extents()
+        path = [centre]
+        while True:
+            p = path[-1] + DRAW_STEP * u
+            # The drawn stick stays on the table, its middle short of the arm.
+            if abs(p[0] - table.center[0]) > hx - 0.03 or abs(p[1] - table.center[1]) > hy - 0.03:
+                break
+            if np.linalg.norm(arm - p[:2]) < 0.1:
+                break
+            path.append(p)
+        path = np.array(path)
+        K = len(path)
+        press = path + 0.5 * thickness * n
+        press[:, 2] = top + draw_skill.TIP_HEIGHT
+        beyond = centre + (0.5 * thickness + draw_skill.APPROACH_BEYOND) * n
+        beyond_low = np.array([beyond[0], beyond[1], top + draw_skill.TIP_HEIGHT])
+        beyond_high = np.array([beyond[0], beyond[1], top + draw_skill.LIFT])
+        targets = np.vstack([beyond_high, beyond_low, press, path])
+        tool_tip = Tool.stick(tool_length, grasp_from_tip=tool_length - draw_skill.DRAW_GRIP_FROM_END).tip_in_tcp
+        tips = np.zeros((len(targets), 3))
+        tips[: K + 2] = tool_tip
+        axis, direction = (np.asarray(v, float) for v in draw_skill.GRASP_ACROSS)
+        weights = np.tile([1.0, 0.0, 1.0, 0.0, 0.0], (len(targets), 1))
+        weights[K + 2 :, 1] = 1.0  # the grasp's wrist field for the hand's reaches only
+        result = self.relax_from(stand_pose, targets, tool=tips, orientation=(axis, direction), weights=weights)
+        short = np.where(result.reached, 0.0, result.distance)
+        behind = float(max(short[0], short[1]))
+        pressed = short[2 : K + 2] <= 0.0
+        hand = short[K + 2 :]
+        run = K if pressed.all() else int(np.argmin(pressed))  # the places the tip draws it to in turn
+        if behind > 0.0 or run == 0:
+            return ImaginedDraw(None, behind, float(hand[0]))
+        ok = np.flatnonzero(hand[:run] <= GRASP_WITHIN)
+        if len(ok) == 0:
+            return ImaginedDraw(None, behind, float(hand[run - 1]))
+        return ImaginedDraw(path[ok[-1]], behind, float(hand[ok[-1]]))
 
     # -- the spatial map --------------------------------------------------------------------
 

@@ -2,7 +2,7 @@
 
 The hand holds a short stick; a longer one lies on the table beyond the hand's reach. Holding the
 short stick in a *drawing grip* (along the hand's approach axis, 5 cm from its end: the very tool
-the executive imagined with, ``executive._stick_tool``), the robot
+the executive imagined with, ``Imagination.imagine_draw``), the robot
 
 1. puts the stick's tip beyond the far stick (on its far side from the robot), just above the
    table, and lowers it onto the table;

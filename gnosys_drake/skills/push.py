@@ -28,6 +28,7 @@ from .reach import object_pose
 
 STICK_TILT = np.deg2rad(50.0)  # the held stick's slope down into the groove
 GRIP_FROM_TIP = 0.35  # the hand holds the stick this far from its tip
+TIP_ABOVE_GROOVE = 0.032  # the tip's centre this far above the groove's floor: at the ball's height
 TIP_CLEARANCE = 0.010  # gap between the stick's side and the ball when the stick goes in
 LIFT = 0.07  # how high the tip is raised out of the groove between pushes
 PUSH_SPEED = 0.2  # m/s, the base's speed while pushing
@@ -78,7 +79,7 @@ class GroovePusher:
         self.stand_y = stand_y if stand_y is not None else table.center[1] - table.width / 2 - 0.255 - 0.025
         self.chain = katana_chain()
         self.groove_z = table.groove_floor_z
-        self.tip_z = self.groove_z + 0.032  # the tip's centre: at the ball's height
+        self.tip_z = self.groove_z + TIP_ABOVE_GROOVE
         d = np.array([0.0, np.cos(STICK_TILT), -np.sin(STICK_TILT)])  # hand → tip
         self.direction = d
         self.q_low, self.q_high = self._postures()
