@@ -345,12 +345,18 @@ class Executive:
             draws = [d for d in survey.draws if d[1].name == s.name]
             if draws:
                 short, _, d = draws[0]
-                how = (
-                    f"the {_words(short.name)}'s tip ends {d.behind:.2f} m short of getting behind it"
-                    if d.behind > 0.0
-                    else f"drawn in by the {_words(short.name)} as far as its tip reaches, it stays "
-                    f"{d.hand_short:.2f} m beyond the hand"
-                )
+                if d.behind > 0.0:
+                    how = f"the {_words(short.name)}'s tip ends {d.behind:.2f} m short of getting behind it"
+                elif d.groove_between:
+                    how = (
+                        f"the groove lies between it and where the robot holds the {_words(short.name)}: drawn "
+                        f"in as far as the groove, it stays {d.hand_short:.2f} m beyond the hand"
+                    )
+                else:
+                    how = (
+                        f"drawn in by the {_words(short.name)} as far as its tip reaches, it stays "
+                        f"{d.hand_short:.2f} m beyond the hand"
+                    )
                 why += f", and {how}"
             elif not got:
                 why += ", and no stick the robot can get could draw it in"

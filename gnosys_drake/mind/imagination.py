@@ -97,6 +97,7 @@ class ImaginedDraw:
     drawn: np.ndarray | None
     behind: float
     hand_short: float
+    groove_between: bool = False  # the groove lies between the stick and the arm: not drawn over it
 
 
 @dataclass
@@ -249,9 +250,16 @@ class Imagination:
                 break
             if np.linalg.norm(arm - p[:2]) < 0.1:
                 break
+            # Nor is it drawn over the groove (it would fall in): it stays on its own side.
+            if (
+                abs(p[1] - table.center[1]) < 0.5 * (table.groove_width + thickness)
+                or (p[1] - table.center[1]) * (centre[1] - table.center[1]) < 0.0
+            ):
+                break
             path.append(p)
         path = np.array(path)
         K = len(path)
+        crossing = (centre[1] - table.center[1]) * (arm[1] - table.center[1]) < 0.0
         press = path + 0.5 * thickness * n
         press[:, 2] = top + draw_skill.TIP_HEIGHT
         beyond = centre + (0.5 * thickness + draw_skill.APPROACH_BEYOND) * n
@@ -271,11 +279,11 @@ class Imagination:
         hand = short[K + 2 :]
         run = K if pressed.all() else int(np.argmin(pressed))  # the places the tip draws it to in turn
         if behind > 0.0 or run == 0:
-            return ImaginedDraw(None, behind, float(hand[0]))
+            return ImaginedDraw(None, behind, float(hand[0]), crossing)
         ok = np.flatnonzero(hand[:run] <= GRASP_WITHIN)
         if len(ok) == 0:
-            return ImaginedDraw(None, behind, float(hand[run - 1]))
-        return ImaginedDraw(path[ok[-1]], behind, float(hand[ok[-1]]))
+            return ImaginedDraw(None, behind, float(hand[run - 1]), crossing)
+        return ImaginedDraw(path[ok[-1]], behind, float(hand[ok[-1]]), crossing)
 
     # -- the spatial map --------------------------------------------------------------------
 
