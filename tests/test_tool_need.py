@@ -126,3 +126,9 @@ def test_drawing_ends_where_the_pmp_says_the_hand_reaches_the_stick(repo_root, l
     # Not drawn farther than the short stick's tip can press on it, nor less than needed.
     long_y = scenario.object("long_stick").pose[1]
     assert -0.6 < to[1] < long_y - 0.1
+
+
+def test_no_stick_at_all_is_said(learnt_memory):
+    report = solve(_layout([], NEAR), learnt_memory, imagine_only=True)
+    assert report["outcome"] == "impossible"
+    assert report["reason"] == "the green ball is 0.14 m beyond the hand's reach and there is no stick to push it with"

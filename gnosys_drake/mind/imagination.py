@@ -215,6 +215,8 @@ class Imagination:
         L = np.atleast_1d(np.asarray(lengths, float))
         grip = np.clip(np.minimum(push_skill.GRIP_FROM_TIP, L - HAND_ROOM), 0.0, None)
         n = len(L)
+        if n == 0:
+            return np.zeros(0)
         result = self.relax_from(
             P.stand,
             np.tile(P.tips, (n, 1)),
