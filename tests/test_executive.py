@@ -19,8 +19,10 @@ SOLVABLE = [
     "stacking",
     "playground",
     "two_sticks",
-    "magnetic_sticks",
 ]
+# magnetic_sticks.yaml is solvable by a memory whose play found that sticks looking like its red
+# ones join, and only by such a memory (play's worlds vary the magnetic sticks' colour):
+# test_tool_paradigms.py checks that its outcome follows the memory's rule.
 IMPOSSIBLE = {
     "two_traps": "traps at 0.35, 0.70 of the groove block both ends",
     "no_long_tool": "no stick, alone or joined, is long enough",

@@ -3,14 +3,17 @@
 1. the spatial map: random exploration of the playground (section 17.4.2);
 2. pushing: the pushing SMS from real pushes, the reward structure from trials, experiences of
    traps (sections 17.4.3–17.4.5);
-3. play: which objects join end to end (the coupling affordance of Betty's hook), found by
-   handling sticks in the physical world (:mod:`gnosys_drake.learning.play`).
+3. play: which perceived features tell that two objects join end to end (the coupling affordance
+   of Betty's hook), found by handling sticks in the physical world
+   (:mod:`gnosys_drake.learning.play`).
 
 Each phase learns on the chapter's playground with the Push–Move–Reach table (the memory is
 about this robot's body and this table; the ball, stick and traps of later scenarios vary).
 Play needs sticks of both kinds, which the learning scenario lacks: it uses a play room made
-from the learning scenario with its objects replaced by three short sticks
-(:func:`gnosys_drake.learning.play.play_room`).
+from the learning scenario with its objects replaced by three short sticks drawn from a seeded
+distribution (:func:`gnosys_drake.learning.play.draw_play_world`). Its generator is the
+memory's seed's own play stream (``PLAY_STREAM``), so which world a seed plays in does not
+change when an earlier phase draws more or fewer numbers.
 """
 
 from __future__ import annotations
@@ -27,6 +30,7 @@ from ..world.scenario import Scenario, load_scenario
 
 BUDGET_NAMES = ("small", "paper")
 LEARNING_SCENARIO = "push_move_reach.yaml"
+PLAY_STREAM = 3  # the play phase's generator: default_rng((seed, PLAY_STREAM))
 
 
 def learning_scenario() -> Scenario:
@@ -57,7 +61,9 @@ def learn_memory(budget: str = "small", seed: int = 0, scenario: Scenario | None
     stats = {k: v for k, v in pushing.stats.items() if k != "lessons"}
     for name, section in pushing.sections().items():
         memory.put(name, section, {"budget": budget, **stats}, seed)
-    played = learn_play(scenario, rng, progress=None if progress is None else (lambda d, t: progress("play", d, t)))
+    play_rng = np.random.default_rng((seed, PLAY_STREAM))
+    play_progress = None if progress is None else (lambda d, t: progress("play", d, t))
+    played = learn_play(scenario, play_rng, progress=play_progress)
     arrays, params = played.section()
     memory.put("affordances", arrays, params, seed)
     memory.put(

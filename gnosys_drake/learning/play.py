@@ -1,26 +1,26 @@
 """Play: the robot finds, in the physical world, which objects join end to end (Betty's hook).
 
-Nothing in the planner says that magnetic sticks join. In play the robot handles the sticks on
-the table: it grasps one, brings its end to the end of another lying there (the couple skill's
-motions, :mod:`gnosys_drake.skills.couple`), lifts its hand and watches, by the perceived object
-poses only, whether the other stick came up with the held one at the same relative pose (a rigid
-join) or stayed on the table. Which stick it picks up, which neighbour it tries and where along
-the stick it grips are random choices of a seeded generator; the experimenter puts the sticks
-back between trials.
+Nothing in the planner says which sticks join, and the robot cannot see magnetism. In play it
+handles the sticks on the table: it grasps one, brings its end to the end of another lying there
+(the couple skill's motions, :mod:`gnosys_drake.skills.couple`), lifts its hand and watches, by
+the perceived object poses only, whether the other stick came up with the held one at the same
+relative pose (a rigid join) or stayed on the table. Which stick it picks up, which neighbour it
+tries and where along the stick it grips are random choices of a seeded generator; the
+experimenter puts the sticks back between trials.
 
-From the outcomes it learns an *affordance*: for each property an object can have (``magnetic``,
-its colour, its type) the evidence of the trials sorted by whether both objects, one or neither
-had it, and how many of those joined. A property *predicts* joining when every trial in which
-both objects had it joined, no other trial joined, and play has seen at least one join and one
-failure to join; those properties are the section's ``joins`` (e.g. ``["magnetic"]``), which the
-executive uses to consider joining two sticks. A colour that magnetic and plain sticks share is
-refuted by the trials; a robot that never played has no ``affordances`` section and never plans
-a join.
+Each informative trial (the grip held and the ends met) is kept with the perceived features of
+both sticks (:mod:`gnosys_drake.mind.perceived`: shape, colour, binned length and thickness);
+:class:`~gnosys_drake.mind.affordance.JoinAffordance` learns from them which features predict
+joining (or that none does), with its evidence, into the memory's ``affordances`` section.
 
-The play room is the learning scenario's playground and table with its objects replaced by a
-row of three short sticks on the table's near side (:func:`play_room`): a plain red one and two
-red magnetic ones, so that the neighbours are a magnetic–plain pair and a magnetic–magnetic pair
-of the same colour.
+The play room (:func:`play_room`) is the learning scenario's playground and table with its
+objects replaced by a row of three short sticks on the table's near side, drawn from a seeded
+distribution (:func:`draw_play_world`): two magnetic sticks side by side, of one colour drawn
+from :data:`PALETTE`, and a plain one at either end of the row, of that colour in a third of the
+worlds (colour then cannot tell which sticks join) and of another colour otherwise; every
+stick's length is drawn from :data:`LENGTHS`, whatever it is, so that length is sometimes
+shared by the joining pair only and sometimes not (docs/decisions.md, "Play from what is
+perceivable").
 """
 
 from __future__ import annotations
@@ -31,11 +31,14 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ..mind.affordance import PLAY, JoinAffordance
 from ..world.scenario import ObjectSpec, Scenario
 
-PLAY_STICK_LENGTH = 0.30
+PALETTE = ("red", "blue", "green", "yellow")  # the magnetic sticks' colour, one per world
+SAME_COLOUR_SHARE = 1.0 / 3.0  # of worlds whose plain stick has the magnetic sticks' colour
+LENGTHS = (0.25, 0.30, 0.35)  # m, each stick's, uniformly (two length features apart)
 PLAY_ROW_Y = -0.48  # the sticks' row on the table, in reach from the table's −y side
-PLAY_ROW_X = (-0.5, 0.0, 0.5)  # their centres: 0.2 m between facing ends
+PLAY_ROW_X = (-0.5, 0.0, 0.5)  # their centres: 0.15-0.25 m between facing ends
 PLAY_STAND_Y = -0.93  # the base's y while playing (facing +y, 7.5 cm from the table's edge)
 # The hand grips a stick with the arm 0.10 m to the side of the grip, toward the stick it will
 # carry it to: the 5-joint arm holds a stick across the fingers well there (docs/decisions.md).
@@ -47,29 +50,47 @@ TRIALS = 3  # with the 4 neighbour pairs in a random order, any 3 include both k
 MAX_TRIALS = 8
 
 
-def object_properties(spec: ObjectSpec) -> set[str]:
-    """The properties the robot perceives an object to have: its type, its colour, and for a
-    stick whether it is magnetic (the candidates play tests as predictors of joining)."""
-    props = {f"type={spec.type}", f"color={spec.color}"}
-    if spec.type == "stick" and spec.magnetic:
-        props.add("magnetic")
-    return props
+@dataclass(frozen=True)
+class PlayWorld:
+    """One play room's sticks, left to right (:func:`play_room`): colour, length and whether
+    each is magnetic (the world's physics; the robot perceives colour and length only)."""
+
+    colors: tuple[str, str, str]
+    lengths: tuple[float, float, float]
+    magnetic: tuple[bool, bool, bool]
+
+    def describe(self) -> str:
+        return ", ".join(
+            f"{'magnetic' if m else 'plain'} {c} {length:.2f} m"
+            for c, length, m in zip(self.colors, self.lengths, self.magnetic)
+        )
 
 
-def play_room(scenario: Scenario) -> Scenario:
-    """The learning scenario with its objects replaced by the play sticks (module doc)."""
-    base = ObjectSpec(
-        name="play_stick",
-        type="stick",
-        place="table",
-        pose=(0.0, PLAY_ROW_Y, 0.0),
-        color="red",
-        length=PLAY_STICK_LENGTH,
-    )
-    kinds = (("plain_red_stick", False), ("magnetic_red_stick_a", True), ("magnetic_red_stick_b", True))
+def draw_play_world(rng: np.random.Generator) -> PlayWorld:
+    """A play room's sticks from the seeded distribution of the module doc."""
+    color = PALETTE[int(rng.integers(len(PALETTE)))]
+    others = [c for c in PALETTE if c != color]
+    plain = color if rng.random() < SAME_COLOUR_SHARE else others[int(rng.integers(len(others)))]
+    lengths = tuple(float(LENGTHS[int(i)]) for i in rng.integers(len(LENGTHS), size=3))
+    if rng.random() < 0.5:  # the plain stick at the left end of the row, else at the right
+        return PlayWorld((plain, color, color), lengths, (False, True, True))
+    return PlayWorld((color, color, plain), lengths, (True, True, False))
+
+
+def play_room(scenario: Scenario, world: PlayWorld) -> Scenario:
+    """The learning scenario with its objects replaced by ``world``'s sticks, named stick_1..3
+    from −x to +x along the row (module doc)."""
     sticks = [
-        replace(base, name=name, magnetic=magnetic, pose=(x, PLAY_ROW_Y, 0.0))
-        for (name, magnetic), x in zip(kinds, PLAY_ROW_X)
+        ObjectSpec(
+            name=f"stick_{k + 1}",
+            type="stick",
+            place="table",
+            pose=(x, PLAY_ROW_Y, 0.0),
+            color=color,
+            length=length,
+            magnetic=magnetic,
+        )
+        for k, (x, color, length, magnetic) in enumerate(zip(PLAY_ROW_X, world.colors, world.lengths, world.magnetic))
     ]
     return replace(scenario, name=f"{scenario.name}_play_room", goal=None).with_objects(sticks)
 
@@ -88,65 +109,44 @@ class PlayTrial:
     relative_change: float
 
 
+def informative(trial: PlayTrial) -> bool:
+    """Whether a trial tells anything about joining: the grip held and the ends met."""
+    from ..skills.couple import ENDS_MET
+
+    return bool(np.isfinite(trial.miss) and trial.miss <= ENDS_MET)
+
+
 @dataclass
 class PlayResult:
-    """A play phase: its trials, the evidence table and the properties found to predict joining."""
+    """A play phase: its world, its trials and what the robot learnt from them."""
 
+    world: PlayWorld
     trials: list
-    joins: list  # the properties found to predict joining
-    properties: list  # every candidate property, in the order of ``evidence``
-    evidence: np.ndarray  # (properties, 3: both / one / neither has it, 2: trials, joins)
+    affordance: JoinAffordance
     seconds: float
 
+    @property
+    def joins(self) -> list[str]:
+        """The rule found: the features both objects must have to join ([] none)."""
+        return self.affordance.rule()
+
     def section(self) -> tuple[dict, dict]:
-        """The memory section ``affordances``: arrays and parameters (plain JSON)."""
-        arrays = {
-            "evidence": self.evidence.astype(np.int64),
-            "joined": np.array([t.joined for t in self.trials], np.int8),
-            "miss": np.array([t.miss for t in self.trials], float),
-            "other_rise": np.array([t.other_rise for t in self.trials], float),
-            "relative_change": np.array([t.relative_change for t in self.trials], float),
+        """The memory section ``affordances``: the affordance's trials and evidence
+        (mind/affordance.py) with every play trial's observations, and plain-JSON parameters."""
+        arrays, params = self.affordance.section()
+        arrays |= {
+            "play_joined": np.array([t.joined for t in self.trials], np.int8),
+            "play_miss": np.array([t.miss for t in self.trials], float),
+            "play_other_rise": np.array([t.other_rise for t in self.trials], float),
+            "play_relative_change": np.array([t.relative_change for t in self.trials], float),
         }
-        ev = {
-            p: {c: [int(self.evidence[i, k, 0]), int(self.evidence[i, k, 1])] for k, c in enumerate(CATEGORIES)}
-            for i, p in enumerate(self.properties)
-        }
-        params = {
-            "joins": list(self.joins),
+        params |= {
+            "world": self.world.describe(),
             "trials": len(self.trials),
-            "joins_observed": int(sum(t.joined for t in self.trials)),
             "pairs": [[t.held, t.other] for t in self.trials],
-            "properties": list(self.properties),
-            "evidence": ev,  # property -> {both|one|neither: [trials, joins]}
             "seconds": round(self.seconds, 2),
         }
         return arrays, params
-
-
-CATEGORIES = ("both", "one", "neither")
-
-
-def learn_affordances(scenario: Scenario, trials_and_specs) -> tuple[list, list, np.ndarray]:
-    """From (held spec, other spec, joined) outcomes: the candidate properties, the evidence
-    table and the properties that predict joining (module doc)."""
-    props = sorted(set().union(*(object_properties(s) for s in scenario.objects)))
-    evidence = np.zeros((len(props), 3, 2), int)
-    for a, b, joined in trials_and_specs:
-        pa, pb = object_properties(a), object_properties(b)
-        for i, p in enumerate(props):
-            k = 2 - ((p in pa) + (p in pb))  # both → 0, one → 1, neither → 2
-            evidence[i, k, 0] += 1
-            evidence[i, k, 1] += int(joined)
-    joins_seen = sum(int(j) for _, _, j in trials_and_specs)
-    fails_seen = len(trials_and_specs) - joins_seen
-    predicts = []
-    if joins_seen and fails_seen:
-        for i, p in enumerate(props):
-            both_t, both_j = evidence[i, 0]
-            others_j = evidence[i, 1, 1] + evidence[i, 2, 1]
-            if both_t > 0 and both_j == both_t and others_j == 0:
-                predicts.append(p)
-    return props, predicts, evidence
 
 
 def _candidate_pairs(room: Scenario) -> list[tuple[str, str]]:
@@ -179,28 +179,36 @@ def play_trial(gd, held: str, other: str, grip_offset: float) -> PlayTrial:
     return PlayTrial(held, other, grip_offset, out.joined, out.miss, out.other_rise, out.relative_change)
 
 
-def play(scenario: Scenario, rng: np.random.Generator, trials: int = TRIALS, progress=None, gd=None) -> PlayResult:
-    """Play in the physical world of :func:`play_room` (``scenario``: the learning scenario)
-    and learn which property predicts that two objects join. ``progress(done, total)``."""
+def play(
+    scenario: Scenario,
+    rng: np.random.Generator,
+    trials: int = TRIALS,
+    progress=None,
+    world: PlayWorld | None = None,
+) -> PlayResult:
+    """Play in the physical world of :func:`play_room` (``scenario``: the learning scenario;
+    ``world``: its sticks, else drawn from ``rng``) and learn which perceived features predict
+    that two objects join. ``progress(done, total)``."""
     from ..diagram import build_diagram
     from ..mind.mind import Mind
 
     t0 = time.perf_counter()
-    room = play_room(scenario)
-    gd = gd if gd is not None else build_diagram(room, "physical", mind=Mind())
+    world = world if world is not None else draw_play_world(rng)
+    room = play_room(scenario, world)
+    gd = build_diagram(room, "physical", mind=Mind())
     pairs = _candidate_pairs(room)
     # A random order of the possible pairs, repeated: every kind of pair gets tried early.
     most = max(trials, MAX_TRIALS)
     order = [pairs[i] for _ in range(-(-most // len(pairs))) for i in rng.permutation(len(pairs))][:most]
     done = []
     for n, (held, other) in enumerate(order):
-        outcomes = {t.joined for t in done if np.isfinite(t.miss)}
-        if n >= trials and outcomes == {True, False}:
+        if n >= trials and {t.joined for t in done if informative(t)} == {True, False}:
             break  # past the planned trials, play goes on until it has seen both outcomes
         done.append(play_trial(gd, held, other, float(rng.uniform(-GRIP_JITTER, GRIP_JITTER))))
         if progress is not None:
             progress(n + 1, max(trials, n + 1))
-    # A trial whose grasp missed taught nothing about joining.
-    seen = [(room.object(t.held), room.object(t.other), t.joined) for t in done if np.isfinite(t.miss)]
-    props, joins, evidence = learn_affordances(room, seen)
-    return PlayResult(done, joins, props, evidence, time.perf_counter() - t0)
+    affordance = JoinAffordance()
+    for t in done:
+        if informative(t):
+            affordance.add(room.object(t.held), room.object(t.other), t.joined, PLAY)
+    return PlayResult(world, done, affordance, time.perf_counter() - t0)

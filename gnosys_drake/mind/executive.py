@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..world.scenario import Scenario
+from .affordance import JoinAffordance
 from .imagination import PUSH_TOOL_MIN_LENGTH, Imagination
 
 DOWN = ((1.0, 0.0, 0.0), (0.0, 0.0, -1.0))  # the hand's approach axis (TCP x) pointing down
@@ -83,10 +84,10 @@ def _outside(scenario: Scenario, name: str) -> bool:
 class Executive:
     """Plans a scenario's goal with the robot's imagination."""
 
-    def __init__(self, scenario: Scenario, imagination: Imagination, affordances: dict | None = None):
+    def __init__(self, scenario: Scenario, imagination: Imagination, affordance: JoinAffordance | None = None):
         self.scenario = scenario
         self.im = imagination
-        self.affordances = affordances or {}
+        self.affordance = affordance if affordance is not None else JoinAffordance()
 
     # -- public -------------------------------------------------------------------------------
 
@@ -154,15 +155,19 @@ class Executive:
             unknown = self._joins_not_known(exclude=ball)
             if unknown:
                 a, b = unknown[0]
-                found = ", ".join(self.affordances.get("joins", ()))
-                if "joins" not in self.affordances:
+                rule = self.affordance.rule()
+                if not self.affordance.has_evidence:
                     why = "the robot has not found that they join (no coupling affordance from play in its memory)"
-                else:
-                    why = "nothing it found in play says they join (" + (
-                        f"it found that objects join when both are {found})"
-                        if found
-                        else "in play no property predicted joining)"
+                elif rule:
+                    both = " and ".join(rule)
+                    why = f"nothing it found in play says they join (it found that objects join when both have {both})"
+                elif self.affordance.contradicted():
+                    why = (
+                        "nothing it found in play says they join (no perceived feature predicts joining since "
+                        "the world refused a join it had planned)"
                     )
+                else:
+                    why = "nothing it found in play says they join (in play no perceived feature predicted joining)"
                 return Plan(
                     "impossible",
                     (
@@ -347,11 +352,9 @@ class Executive:
         return options
 
     def _join_known(self, a, b) -> bool:
-        """Whether play taught the robot that ``a`` and ``b`` join end to end: both have a
-        property that it found predicts joining (the memory's ``affordances``, learning/play.py)."""
-        from ..learning.play import object_properties
-
-        return bool(set(self.affordances.get("joins", ())) & object_properties(a) & object_properties(b))
+        """Whether the robot expects ``a`` and ``b`` to join end to end: both have every perceived
+        feature its play found predicts joining (the memory's ``affordances``, mind/affordance.py)."""
+        return self.affordance.expects_join(a, b)
 
     def _couple_stand(self, start, stand, a, point_a, point_b) -> tuple[tuple, int]:
         """Where to stand to grip stick ``a`` for coupling it to the stick at ``point_b``: the

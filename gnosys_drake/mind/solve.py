@@ -23,6 +23,7 @@ import numpy as np
 from ..world.plant import HOME_POSTURE
 from ..world.ports import object_positions
 from ..world.scenario import Scenario
+from .affordance import ACTING, JoinAffordance
 from .executive import DOWN, Executive, Plan, plan_to_dicts
 from .imagination import Imagination, floor_object_boxes
 
@@ -46,16 +47,12 @@ class ActionFailed(RuntimeError):
     pass
 
 
-def affordances_from_memory(memory) -> dict:
-    if "affordances" in memory:
-        joins = memory.get("affordances").params.get("joins", [])
-        return {"joins": list(joins)}
-    return {}
-
-
-def imagine(scenario: Scenario, memory) -> tuple[Plan, Imagination]:
+def imagine(scenario: Scenario, memory, affordance: JoinAffordance | None = None) -> tuple[Plan, Imagination]:
+    """The executive's plan from the memory (``affordance``: what the robot knows of joining
+    now, else the memory's)."""
     im = Imagination.from_memory(scenario, memory)
-    plan = Executive(scenario, im, affordances_from_memory(memory)).plan()
+    affordance = affordance if affordance is not None else JoinAffordance.from_memory(memory)
+    plan = Executive(scenario, im, affordance).plan()
     return plan, im
 
 
@@ -191,6 +188,9 @@ class Actor:
         # the sticks joined to it).
         self.joined_tools: dict[str, tuple[str, tuple[str, ...]]] = {}
         self.draws = []  # skills.draw.DrawResult of each draw, in order
+        # What the robot knows of joining; a couple the world refuses is learnt from here (the
+        # caller's memory is not changed, like the pushing model's experiences in ``im``).
+        self.affordance = JoinAffordance.from_memory(memory)
 
     # -- perception -------------------------------------------------------------------------
 
@@ -233,7 +233,7 @@ class Actor:
         scenario = replace(self.scenario, objects=tuple(specs), robot=RobotStart(pose=base))
         self.im = Imagination(scenario, self.im.spatial, self.im.pushing)
         self.see_floor()  # as perceived: a stick laid aside on the floor is there now
-        return Executive(scenario, self.im, affordances_from_memory(self.memory)).plan()
+        return Executive(scenario, self.im, self.affordance).plan()
 
     def see_floor(self) -> None:
         """Show the spatial map the objects lying on the floor now, for the walks to go round."""
@@ -352,7 +352,7 @@ class Actor:
     def _do_couple(self, step) -> None:
         """Join the held stick to another lying on the table, end to end (skills/couple.py), and
         check by their poses that the other comes along: the hand then holds one long tool."""
-        from ..skills.couple import couple
+        from ..skills.couple import ENDS_MET, couple
         from ..skills.reach import object_pose, tcp_pose
 
         held, other = step.object, step.args["with"]
@@ -376,10 +376,17 @@ class Actor:
         hand_at = np.asarray(grip, float) + along * axis + [0.0, 0.0, 0.05]
         out = couple(self.gd, other, level=(hand_at, axis))
         if not out.joined:
-            raise ActionFailed(
+            said = (
                 f"the {held} did not join the {other}: with their ends {1000 * out.miss:.0f} mm apart, the {other} "
                 f"rose {100 * out.other_rise:.1f} cm as the hand lifted {100 * out.hand_rise:.1f} cm"
             )
+            if out.miss <= ENDS_MET:
+                # The ends met and did not hold: the world contradicts the expected join. It is
+                # evidence like a play trial's; the rule it refutes is gone from the replan.
+                self.affordance.add(spec, self.scenario.object(other), False, ACTING)
+                self.log.contradictions += 1
+                said += "; the robot learns that such sticks need not join"
+            raise ActionFailed(said)
         self.joined_tools[f"{held}+{other}"] = (held, (other,))
 
     def _do_push(self, step) -> None:

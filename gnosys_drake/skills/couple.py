@@ -34,6 +34,9 @@ DRIVE_SPEED = 0.2  # m/s, the base's speed while carrying the held stick
 # hand's rise, and its pose relative to the held stick changed by less than JOIN_KEPT.
 JOIN_FOLLOW = 0.6
 JOIN_KEPT = 0.005  # m
+# The ends met when the reaches left them this close (they aim at APPROACH_GAP): only then does
+# a failure to join say anything about the sticks; a grip that slid leaves them centimetres apart.
+ENDS_MET = 0.005  # m
 
 
 @dataclass
