@@ -47,12 +47,9 @@ class ActionFailed(RuntimeError):
     pass
 
 
-def imagine(scenario: Scenario, memory, affordance: JoinAffordance | None = None) -> tuple[Plan, Imagination]:
-    """The executive's plan from the memory (``affordance``: what the robot knows of joining
-    now, else the memory's)."""
+def imagine(scenario: Scenario, memory) -> tuple[Plan, Imagination]:
     im = Imagination.from_memory(scenario, memory)
-    affordance = affordance if affordance is not None else JoinAffordance.from_memory(memory)
-    plan = Executive(scenario, im, affordance).plan()
+    plan = Executive(scenario, im, JoinAffordance.from_memory(memory)).plan()
     return plan, im
 
 
