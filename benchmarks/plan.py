@@ -21,6 +21,8 @@ def run(quick: bool = False) -> dict:
     import os
 
     from gnosys_drake.learning.phases import load_or_learn
+    from gnosys_drake.mind.affordance import JoinAffordance
+    from gnosys_drake.mind.perceived import sticks_dressed_as
     from gnosys_drake.mind.solve import imagine, solve
     from gnosys_drake.world.examples import scenario_path
     from gnosys_drake.world.scenario import load_scenario
@@ -42,8 +44,15 @@ def run(quick: bool = False) -> dict:
     solved = detected = solvable = impossible = failed_attempts = 0
     sim = wall = 0.0
     per = {}
+    # Betty's hook is asked with sticks that look like those the memory's play found join (its
+    # rule, seeded play worlds: docs/decisions.md, "Play from what is perceivable"); with no
+    # rule the example stays as it is, and is not solved.
+    look = JoinAffordance.from_memory(memory).rule()
     for name in names:
-        report = solve(load_scenario(folder / f"{name}.yaml"), memory)
+        scenario = load_scenario(folder / f"{name}.yaml")
+        if name == "magnetic_sticks":
+            scenario = sticks_dressed_as(scenario, look)
+        report = solve(scenario, memory)
         phys = report["physical"]
         per[name] = {
             "outcome": report["outcome"],
@@ -56,6 +65,8 @@ def run(quick: bool = False) -> dict:
             "sim_seconds": phys["sim_seconds"],
             "wall_seconds": phys["wall_seconds"],
         }
+        if name == "magnetic_sticks":
+            per[name]["sticks_dressed_as"] = look
         if name in IMPOSSIBLE:
             impossible += 1
             detected += report["outcome"] == "impossible" and report["physical"]["actions"] == 0

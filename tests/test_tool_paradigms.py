@@ -20,6 +20,7 @@ from gnosys_drake.learning.phases import learning_scenario
 from gnosys_drake.learning.play import PlayWorld, informative, play, play_room
 from gnosys_drake.mind.affordance import JoinAffordance
 from gnosys_drake.mind.memory import Memory
+from gnosys_drake.mind.perceived import sticks_dressed_as
 from gnosys_drake.mind.solve import solve
 from gnosys_drake.world.scenario import load_scenario
 
@@ -53,13 +54,9 @@ def _betty(repo_root, color=None, magnetic=True, look=None):
     changes = {"magnetic": magnetic}
     if color is not None:
         changes["color"] = color
-    for feature in look or ():
-        key, value = feature.split("=")
-        if key == "color":
-            changes["color"] = value
-        elif key in ("length", "thickness"):
-            changes[key] = float(value)
-    return s.with_objects([replace(o, **changes) if o.type == "stick" else o for o in s.objects])
+    return sticks_dressed_as(
+        s.with_objects([replace(o, **changes) if o.type == "stick" else o for o in s.objects]), look or ()
+    )
 
 
 def test_play_finds_which_perceived_feature_predicts_joining(played):

@@ -53,20 +53,31 @@ class Gallery:
     runs: dict = field(default_factory=dict)
 
     def run(self, name: str) -> Run:
-        """The solve of ``scenarios/<name>.yaml`` (physical unless quick), made once."""
+        """The solve of ``scenarios/<name>.yaml`` (physical unless quick), made once. Betty's
+        hook (``magnetic_sticks``) is laid out with its sticks looking like those the memory's
+        play found join (:meth:`join_look`): which sticks join is what the robot learnt."""
         if name not in self.runs:
+            from ..mind.perceived import sticks_dressed_as
             from ..mind.solve import solve
             from ..mind.trace import PhysicalTrace
             from ..world.examples import scenario_path
             from ..world.scenario import load_scenario
 
             scenario = load_scenario(scenario_path(f"{name}.yaml"))
+            if name == "magnetic_sticks":
+                scenario = sticks_dressed_as(scenario, self.join_look())
             trace = None if self.quick else PhysicalTrace()
             self.log(f"solving {name} ({'imagined only' if self.quick else 'imagine, then act'}) ...")
             report = solve(scenario, self.memory, imagine_only=self.quick, trace=trace)
             self.log(f"  {report['outcome']}: {report['reason']}")
             self.runs[name] = Run(scenario, report, trace)
         return self.runs[name]
+
+    def join_look(self) -> list[str]:
+        """The perceived features that the memory's play found predict joining (its rule)."""
+        from ..mind.affordance import JoinAffordance
+
+        return JoinAffordance.from_memory(self.memory).rule()
 
 
 def write_gallery(out, memory, quick: bool = False, log=print) -> dict:
@@ -176,7 +187,7 @@ def _stick_at_ball(g: Gallery):
 
 
 def _sticks_coupled(g: Gallery):
-    """(d) the end of the couple step of ``magnetic_sticks.yaml``: red sticks a and b end to end."""
+    """(d) the end of the couple step of ``magnetic_sticks.yaml``: sticks a and b end to end."""
     run = g.run("magnetic_sticks")
     tr, sc = run.trace, run.scenario
     couple = _span(tr, "couple")
@@ -184,7 +195,8 @@ def _sticks_coupled(g: Gallery):
     a, b = (tr.objects[k][sc.object_names().index(n)] for n in ("red_stick_a", "red_stick_b"))
     gap = _end_gap(a, b, sc.object("red_stick_a").length, sc.object("red_stick_b").length)
     note = f"ends {1000 * gap:.1f} mm apart: one 0.60 m tool"
-    title = "(d) coupling two red magnetic sticks end to end"
+    look = " and ".join(g.join_look()) or "no rule"
+    title = f"(d) coupling two magnetic sticks end to end (dressed as play found joins: {look})"
     moment = _moment(title, run, k, tr.at(couple.start), note, focus=(tuple(b[:2]),))
     return moment, {"couple_end_gap_mm": round(1000 * gap, 1)}
 
@@ -298,7 +310,9 @@ def two_sticks(g: Gallery, path) -> dict:
 
 def bettys_hook(g: Gallery, path) -> dict:
     """Betty's hook: two magnetic sticks joined into a tool long enough to push the ball."""
-    return _plan_figure(g, path, "magnetic_sticks", "Betty's hook (magnetic sticks joined), imagined and done")
+    look = " and ".join(g.join_look()) or "no rule"
+    title = f"Betty's hook (magnetic sticks joined; they look as play found joins: {look}), imagined and done"
+    return _plan_figure(g, path, "magnetic_sticks", title)
 
 
 DRAW = {
