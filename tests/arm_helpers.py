@@ -1,62 +1,15 @@
-"""Test helpers: an independent arm oracle (least squares on Drake's own FK of the shipped model)
-and a physical push rig (the arm holds a stick whose tip is in the groove; the base drives)."""
+"""Test helpers: the independent arm oracle (``gnosys_drake.world.reach_oracle``: least squares on
+Drake's own FK of the shipped model) and a physical push rig (the arm holds a stick whose tip is
+in the groove; the base drives)."""
 
 from __future__ import annotations
 
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.multibody.parsing import Parser
-from pydrake.multibody.plant import MultibodyPlant
-from scipy.optimize import least_squares
 
-from gnosys_drake.models import add_package, package_url
-from gnosys_drake.world.plant import ARM_JOINTS
-from gnosys_drake.world.scenario import ARM_MOUNT_XYZ
+from gnosys_drake.world.reach_oracle import ArmOracle
 
-
-class ArmOracle:
-    """FK of the KATANA on a base at (x, y, θ), and closest-approach IK by least squares."""
-
-    def __init__(self):
-        self.plant = MultibodyPlant(0.0)
-        parser = Parser(self.plant)
-        add_package(parser)
-        (self.arm,) = parser.AddModelsFromUrl(package_url("katana.sdf"))
-        self.plant.WeldFrames(self.plant.world_frame(), self.plant.GetFrameByName("katana_base"))
-        self.plant.Finalize()
-        self.context = self.plant.CreateDefaultContext()
-        self.tcp = self.plant.GetFrameByName("katana_tcp")
-        self.lower = np.array([self.plant.GetJointByName(n).position_lower_limits()[0] for n in ARM_JOINTS])
-        self.upper = np.array([self.plant.GetJointByName(n).position_upper_limits()[0] for n in ARM_JOINTS])
-
-    def mount(self, base_pose) -> RigidTransform:
-        x, y, th = base_pose
-        X_WB = RigidTransform(RotationMatrix.MakeZRotation(th), [x, y, 0.0])
-        return X_WB @ RigidTransform(list(ARM_MOUNT_XYZ))
-
-    def tcp_in_world(self, base_pose, q) -> np.ndarray:
-        self.plant.SetPositions(self.context, np.concatenate([q, [0.0, 0.0]]))
-        # The arm's base is welded at the world origin of this plant: its world is the mount frame.
-        return self.mount(base_pose) @ self.tcp.CalcPoseInWorld(self.context).translation()
-
-    def closest(self, base_pose, target, starts=12, seed=0, fixed_pan=None):
-        """Joint angles (within limits) whose TCP comes closest to ``target``; and that distance."""
-        rng = np.random.default_rng(seed)
-        best_q, best_d = None, np.inf
-        for _ in range(starts):
-            q0 = rng.uniform(self.lower, self.upper)
-            if fixed_pan is not None:
-                q0[0] = fixed_pan
-            lo, hi = self.lower.copy(), self.upper.copy()
-            if fixed_pan is not None:
-                lo[0], hi[0] = fixed_pan - 1e-9, fixed_pan + 1e-9
-            result = least_squares(
-                lambda q: self.tcp_in_world(base_pose, q) - target, q0, bounds=(lo, hi), xtol=1e-12, ftol=1e-12
-            )
-            d = np.linalg.norm(result.fun)
-            if d < best_d:
-                best_q, best_d = result.x, d
-        return best_q, best_d
+__all__ = ["ArmOracle", "push_rig"]
 
 
 STICK_TILT = np.deg2rad(50.0)  # the held stick slopes down into the groove at this angle
