@@ -93,6 +93,18 @@ def _make_parser() -> argparse.ArgumentParser:
     )
     batch.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
 
+    generate = sub.add_parser(
+        "generate",
+        help="draw scenario files of a family, with their expected outcomes from the geometry (expected.json)",
+        description="Draw COUNT scenarios of FAMILY (or of every family: all) from SEED into OUT, with the "
+        "expected outcome of each, decided from the true geometry, in OUT/expected.json (never in the scenario "
+        "files). The same arguments write the same bytes.",
+    )
+    generate.add_argument("family", metavar="FAMILY", help="a scenario family, or all")
+    generate.add_argument("--count", type=int, default=10, help="scenarios per family (default 10)")
+    generate.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    generate.add_argument("--out", required=True, metavar="DIR", help="folder for the scenario files and expected.json")
+
     demo = sub.add_parser("demo", help="the main job: learn (if needed), then solve Push-Move-Reach")
     demo.add_argument("--out", default="out/demo", help="output folder (default out/demo)")
     demo.add_argument(
@@ -108,9 +120,15 @@ def main(argv=None) -> int:
 
     ensure_offline_parsing()
     try:
-        return {"show": _show, "learn": _learn, "solve": _solve, "bench": _bench, "demo": _demo, "batch": _batch}[
-            args.command
-        ](args)
+        return {
+            "show": _show,
+            "learn": _learn,
+            "solve": _solve,
+            "bench": _bench,
+            "demo": _demo,
+            "batch": _batch,
+            "generate": _generate,
+        }[args.command](args)
     except (ScenarioError, UsageError, MeshcatUnavailable, MemoryFileError) as exc:
         print(f"gnosys-drake: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
@@ -255,6 +273,29 @@ def _batch(args) -> int:
     for record in summary.failed:
         print(f"  {record['scenario']}: {record['error']}")
     return 1 if summary.failed else 0
+
+
+def _generate(args) -> int:
+    """Write generated scenarios and their manifest of expected outcomes."""
+    from .world.generate import FAMILIES, write_families
+
+    families = list(FAMILIES) if args.family == "all" else [args.family]
+    if args.family != "all" and args.family not in FAMILIES:
+        raise UsageError(f"unknown scenario family {args.family!r} (families: {', '.join(FAMILIES)}, or all)")
+    if args.count < 1:
+        raise UsageError(f"--count must be at least 1, got {args.count}")
+    if args.seed < 0:
+        raise UsageError(f"--seed must be >= 0, got {args.seed}")
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"{out} is a file; --out takes a folder")
+    manifest = write_families(families, args.count, args.seed, out)
+    outcomes = [e["expected"] for e in manifest["scenarios"]]
+    print(
+        f"wrote {len(outcomes)} scenarios ({outcomes.count('success')} expected success, "
+        f"{outcomes.count('impossible')} impossible) and {out / 'expected.json'}"
+    )
+    return 0
 
 
 def _example_or_file(argument: str) -> str:
