@@ -102,16 +102,18 @@ class ArmOracle:
         lo, hi = self.lower.copy(), self.upper.copy()
         if fixed_pan is not None:
             lo[0], hi[0] = fixed_pan - 1e-9, fixed_pan + 1e-9
-        best_q, best_d = None, np.inf
+        found = []
         for _ in range(starts):
             q0 = rng.uniform(self.lower, self.upper)
             if fixed_pan is not None:
                 q0[0] = fixed_pan
             result = least_squares(residual, q0, jac=jacobian, bounds=(lo, hi), xtol=1e-12, ftol=1e-12)
-            d = float(np.linalg.norm(result.fun[:3]))
-            if d < best_d:
-                best_q, best_d = result.x, d
-        return best_q, best_d
+            found.append((float(np.linalg.norm(result.fun[:3])), result.x))
+        # Of the postures that come as close as the best (to a micrometre), the least bent one
+        # (smallest joint angles): a stable choice among the arm's several solutions.
+        best_d = min(d for d, _ in found)
+        d, q = min(((d, q) for d, q in found if d <= best_d + 1e-6), key=lambda dq: float(np.linalg.norm(dq[1])))
+        return q, d
 
     def reach_band(self, height: float, tolerance: float = 0.005, offset=(0.0, 0.0, 0.0), approach=None):
         """(inner, outer): the horizontal distances from the arm's pan axis between which a
