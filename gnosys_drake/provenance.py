@@ -34,6 +34,9 @@ _NOT_LEARNING = (
     "batch.py",
     "cli.py",
     "provenance.py",
+    # the experimenter's instruments: generated scenarios and their ground truth
+    "world/generate.py",
+    "world/reach_oracle.py",
 )
 LEARNING_SCENARIO = "push_move_reach.yaml"
 
