@@ -82,7 +82,7 @@ MAX_TRIES = 500
 
 
 class Redraw(Exception):
-    """A draw whose truth is ambiguous (within a stated margin) or whose scenario is invalid."""
+    """A draw whose truth is ambiguous (within one of the stated margins): drawn again."""
 
 
 @dataclass(frozen=True)
@@ -129,10 +129,8 @@ class Truth:
         depth = min(x - (cx - hx), (cx + hx) - x, y - (cy - hy), (cy + hy) - y)
         return depth + EDGE_TO_PAN
 
-    def table_outer(self, scenario: Scenario, height: float) -> float:
-        return self.band(height)[1]
-
     def stick_points(self, spec, n: int = 21) -> list[tuple[float, float]]:
+        """Points along the stick's centre line, end to end."""
         x, y, yaw = spec.pose
         return [
             (x + s * math.cos(yaw), y + s * math.sin(yaw)) for s in np.linspace(-spec.length / 2, spec.length / 2, n)
@@ -141,7 +139,7 @@ class Truth:
     def stick_in_reach(self, scenario: Scenario, spec) -> bool:
         """The stick's middle within reach (True); the whole stick beyond reach (False); else Redraw
         (a robot might grasp it off its middle)."""
-        outer = self.table_outer(scenario, scenario.table.height + spec.rest_height())
+        outer = self.band(scenario.table.height + spec.rest_height())[1]
         mid = self.table_rho(scenario, spec.pose[0], spec.pose[1])
         if mid <= outer - MARGIN:
             return True
@@ -610,13 +608,10 @@ def draw_magnetic_sticks(rng) -> dict:
 
 @dataclass(frozen=True)
 class Family:
-    name: str
-    draw: Callable  # rng -> the scenario's traps, objects and goal (a partial dict)
-    robot_anywhere: bool = True
+    """A family of scenarios: its name and how to draw one."""
 
-    @property
-    def summary(self) -> str:
-        return (self.draw.__doc__ or "").strip().splitlines()[0]
+    name: str
+    draw: Callable  # rng -> the scenario's traps, objects and goal (a partial dict); the robot is drawn apart
 
 
 FAMILIES: dict[str, Family] = {
