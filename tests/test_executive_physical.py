@@ -20,6 +20,10 @@ def test_push_move_reach_physically(repo_root, learnt_memory):
     assert final["objects"]["green_ball"][2] > s.table.height + 0.03, "lifted above the table"
     assert report["physical"]["actions"] == len(report["plan"])
     assert report["physical"]["failed_attempts"] == 0, "the robot has experienced this trap: no failed attempt"
+    # Every write of the world's state is counted: here the one regrip into the pushing grip
+    # (docs/decisions.md, "Pushing grip"; issue 13 replaces it by manipulation).
+    assert report["physical"]["resets"] == 1, report["physical"]["reset_what"]
+    assert "pushing grip (regrip)" in report["physical"]["reset_what"][0]
 
 
 def test_playground_reach_physically(repo_root, learnt_memory):
@@ -29,6 +33,7 @@ def test_playground_reach_physically(repo_root, learnt_memory):
     report = solve(s, learnt_memory)
     assert report["outcome"] == "success", report["reason"]
     assert report["physical"]["failed_attempts"] == 0, report["physical"]["failures"]
+    assert report["physical"]["resets"] == 0, "a reach without a tool writes nothing into the world"
     ball = np.array(report["final"]["objects"]["red_ball"])
     assert np.hypot(*(ball[:2] - s.object("red_ball").pose[:2])) < 0.01, "the walk did not knock the ball"
 
@@ -44,6 +49,7 @@ def test_the_trap_cases_physically(repo_root, learnt_memory, name):
     assert report["final"]["objects"]["green_ball"][2] > s.table.height + 0.03
     assert report["physical"]["failed_attempts"] == 0, report["physical"]["failures"]
     assert report["physical"]["contradictions"] == 0
+    assert report["physical"]["resets"] == 1, report["physical"]["reset_what"]  # the pushing grip's regrip
 
 
 def test_stacking_physically(repo_root, learnt_memory):
@@ -52,5 +58,6 @@ def test_stacking_physically(repo_root, learnt_memory):
     assert a["outcome"] == "success", a["reason"]
     y, p = (np.array(a["final"]["objects"][n]) for n in ("yellow_cylinder", "purple_cylinder"))
     assert np.hypot(*(y[:2] - p[:2])) < 0.02 and abs(y[2] - p[2] - 0.09) < 0.01, "resting on the purple one"
+    assert a["physical"]["resets"] == 0 and a["physical"]["reset_what"] == []
     b = solve(s, learnt_memory)
     assert _strip_timing(a) == _strip_timing(b), "same seed, same physical run"

@@ -169,9 +169,9 @@ def play_trial(gd, held: str, other: str, grip_offset: float) -> PlayTrial:
     h, o = room.object(held), room.object(other)
     d = 1.0 if o.pose[0] > h.pose[0] else -1.0  # the direction the held stick will be carried
     grip = np.array([h.pose[0] + grip_offset, h.pose[1], room.table.height + h.rest_height()])
-    pp = gd.world.pp
-    ctx = gd.world.plant_context(gd.world_context)
-    pp.set_base_pose(ctx, [grip[0] + d * GRIP_SIDE, PLAY_STAND_Y, np.pi / 2])
+    gd.world.reset_robot(
+        gd.world_context, "the play trial's start", base=[grip[0] + d * GRIP_SIDE, PLAY_STAND_Y, np.pi / 2]
+    )
     r = grasp_stick_across(gd, grip, lift=0.05)
     if r.held < 0 or room.objects[r.held].name != held:
         return PlayTrial(held, other, grip_offset, False, float("nan"), 0.0, float("nan"))

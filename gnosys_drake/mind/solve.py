@@ -41,6 +41,7 @@ class PhysicalLog:
     wall_seconds: float = 0.0
     failed_attempts: int = 0  # skills that failed in the world and sent the robot back to imagine
     failures: list = field(default_factory=list)  # what the world said each time, in plain words
+    resets: list = field(default_factory=list)  # state writes during the task (world/physical.py)
 
 
 class ActionFailed(RuntimeError):
@@ -106,6 +107,7 @@ def solve(
             current = replanned
     log.wall_seconds = time.perf_counter() - wall0
     log.sim_seconds = actor.gd.context.get_time()
+    log.resets = list(actor.gd.world.resets)
     if record and actor.gd.visualizers:
         actor.gd.visualizers[0].StopRecording()
         actor.gd.visualizers[0].PublishRecording()
@@ -172,6 +174,9 @@ def _report(outcome, reason, plan: Plan, mental, log: PhysicalLog, final, imagin
             "wall_seconds": round(log.wall_seconds, 3),
             "failed_attempts": log.failed_attempts,
             "failures": list(log.failures),
+            # Writes of the world's state during the task (the regrips); 0 is the aim (issue 13).
+            "resets": len(log.resets),
+            "reset_what": list(log.resets),
         },
         "final": final,
         **({"imagined_only": True} if imagined else {}),

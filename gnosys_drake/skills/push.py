@@ -118,8 +118,8 @@ class GroovePusher:
         not simulated contact manipulation (docs/decisions.md, "Pushing grip").
         """
         gd = self.gd
-        pp = gd.world.pp
-        ctx = gd.world.plant_context(gd.world_context)
+        world, pp = gd.world, gd.world.pp
+        ctx = world.plant_context(gd.world_context)
         x = self.ball_x()
         if regrip:
             if gd.output("held_object")[0] != self.stick_index:
@@ -133,14 +133,16 @@ class GroovePusher:
             gd.command(grasp=[0.0])
             gd.world.supervise(gd.world_context)
         else:
-            pp.set_base_pose(ctx, [x, self.stand_y, np.pi / 2])
-            pp.set_arm_positions(ctx, self.q_high)
+            world.reset_robot(
+                gd.world_context, "the pushing phase's start", base=[x, self.stand_y, np.pi / 2], arm=self.q_high
+            )
         X_WT = pp.tcp_frame.CalcPoseInWorld(ctx)
         X_TS = self._grip_in_tcp()
         X_WS = X_WT @ X_TS
-        pp.set_object_pose(ctx, self.stick.name, X_WS)
+        why = "the pushing grip (regrip)" if regrip else "the pushing phase's start"
+        world.reset_object(gd.world_context, self.stick.name, X_WS, why)
         for name, X_SJ in self.joined.items():  # a joined tool is re-gripped as one piece
-            pp.set_object_pose(ctx, name, X_WS @ X_SJ)
+            world.reset_object(gd.world_context, name, X_WS @ X_SJ, why)
         gd.command(arm_position=self.q_high, gripper=[1.0], grasp=[1.0], base_velocity=[0.0, 0.0, 0.0])
         gd.world.supervise(gd.world_context)
         if gd.output("held_object")[0] != self.stick_index:
@@ -282,11 +284,11 @@ class GroovePusher:
         self.lift()
         gd = self.gd
         table = self.scenario.table
-        ctx = gd.world.plant_context(gd.world_context)
         radius = self.scenario.object(self.ball).radius
-        gd.world.pp.set_object_pose(
-            ctx,
+        gd.world.reset_object(
+            gd.world_context,
             self.ball,
             RigidTransform([table.groove_x(at), table.center[1], table.groove_floor_z + radius + 0.0005]),
+            "the experimenter puts the ball back",
         )
         gd.advance(0.05)

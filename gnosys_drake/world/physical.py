@@ -115,6 +115,7 @@ class PhysicalWorld:
         self.diagram = builder.Build()
         self.diagram.set_name("physical_world")
         self.joined: set[tuple[str, str]] = set()
+        self.resets: list[str] = []  # the state writes since initialize() (reset_object, reset_robot)
 
     # ----------------------------------------------------------------------------------------
     # Between-step supervision: grasp and magnets
@@ -124,6 +125,27 @@ class PhysicalWorld:
         deactivate_all_constraints(self.pp, plant_context)
         self.held_register.set_held(self.diagram.GetMutableSubsystemContext(self.held_register, world_context), -1)
         self.joined = set()
+        self.resets = []
+
+    # ----------------------------------------------------------------------------------------
+    # Writes of the simulated state. During a task the world should change by simulation only;
+    # every write that a skill still makes (the regrips, docs/decisions.md "Pushing grip") or an
+    # experimenter makes between learning episodes goes through here and is counted, in words,
+    # until the next initialize() (a fresh context). The solve report's ``physical.resets``.
+
+    def reset_object(self, world_context, name: str, X_WO, why: str) -> None:
+        """Put object ``name`` at ``X_WO`` at rest (a write, counted with ``why``)."""
+        self.pp.set_object_pose(self.plant_context(world_context), name, X_WO)
+        self.resets.append(f"{why}: the {name} put at a pose")
+
+    def reset_robot(self, world_context, why: str, base=None, arm=None) -> None:
+        """Put the base at ``base`` (x, y, θ) and/or the arm at ``arm`` (a write, counted)."""
+        ctx = self.plant_context(world_context)
+        if base is not None:
+            self.pp.set_base_pose(ctx, base)
+        if arm is not None:
+            self.pp.set_arm_positions(ctx, arm)
+        self.resets.append(f"{why}: the robot put in a posture")
 
     def supervise(self, world_context) -> None:
         """Apply the grasp command and join magnetic ends that have met."""
