@@ -18,7 +18,10 @@ Anchors (issue 15's acceptance, full mode): imagined accuracy 1.0, impossible de
 physical success ≥ 0.95 overall and ≥ 0.90 in every family, first attempt ≥ 0.90, no ball lost.
 Full mode: memories learnt with seeds 0, 1, 2 (``GNOSYS_MEMORY`` or ``out/memory`` for seed 0,
 ``out/memory-seed1``, ``out/memory-seed2``, learnt there if missing: ~4 min each), 50 imagined
-scenarios per family and memory, 10 physical per family with seed 0 and 5 with the others.
+scenarios per family and memory; physically, per family, 10 expected-solvable and 10
+expected-impossible ones (where a family has them) with seed 0, and 5 and 5 with the others.
+The magnetic-stick family's sticks are coloured, per memory, as that memory's play found sticks
+join (only the colour: the truth of lengths and reach holds).
 Quick mode: the seed-0 memory only, 2 imagined and 1 physical per family.
 """
 
@@ -72,8 +75,18 @@ def run(quick: bool = False, imagined: int | None = None, physical: dict | None 
         for seed in memories:
             folder = memory_folder(seed)
             memory, learnt = load_or_learn(folder, "small", seed=seed)
-            used.append({"seed": seed, "folder": str(folder), "learnt_now": learnt, "stale": memory.stale_reason()})
-            runs.append(_one_memory(seed, folder, files, manifest, physical.get(seed, 0), tmp))
+            look = _colour_look(memory)
+            used.append(
+                {
+                    "seed": seed,
+                    "folder": str(folder),
+                    "learnt_now": learnt,
+                    "stale": memory.stale_reason(),
+                    "magnetic_sticks_coloured": look,
+                }
+            )
+            mine = _dressed(files, manifest, look, tmp / f"dressed-{seed}")
+            runs.append(_one_memory(seed, folder, mine, manifest, physical.get(seed, 0), tmp))
         files_by_name = {f.name: f for f in files}
         per_memory = {}
         for run in runs:
@@ -88,6 +101,8 @@ def run(quick: bool = False, imagined: int | None = None, physical: dict | None 
     return {
         "generalize": {
             "families": families,
+            # physical solves per family with the seed-0 memory: this many expected-solvable and as
+            # many expected-impossible ones (where the family has them)
             "scenarios_per_family": physical.get(0, 0),
             "memories": used,
             **_headline(tallies),
@@ -105,6 +120,39 @@ def run(quick: bool = False, imagined: int | None = None, physical: dict | None 
             "workers": WORKERS,
         }
     }
+
+
+def _colour_look(memory) -> str | None:
+    """The colour that the memory's play found predicts joining, if its rule has one."""
+    from gnosys_drake.mind.affordance import JoinAffordance
+
+    colours = [f.split("=", 1)[1] for f in JoinAffordance.from_memory(memory).rule() if f.startswith("color=")]
+    return colours[0] if colours else None
+
+
+def _dressed(files, manifest, colour, folder) -> list:
+    """``files`` with the magnetic-stick family's sticks in ``colour`` (copies in ``folder``):
+    which colour joins is what each memory's play found (docs/decisions.md, "Play from what is
+    perceivable"), as ``bench plan`` lays out Betty's hook. Only the colour changes, so the
+    manifest's truth (lengths, reach) holds; with no colour in the rule the files stay as drawn."""
+    import yaml
+
+    if colour is None:
+        return list(files)
+    folder.mkdir(parents=True, exist_ok=True)
+    out = []
+    for f in files:
+        if manifest[f.name]["family"] != "magnetic_sticks":
+            out.append(f)
+            continue
+        data = yaml.safe_load(f.read_text())
+        for obj in data.get("objects", []):
+            if obj.get("type") == "stick":
+                obj["color"] = colour
+        copy = folder / f.name
+        copy.write_text(yaml.safe_dump(data, sort_keys=False))
+        out.append(copy)
+    return out
 
 
 def _one_memory(seed, folder, files, manifest, n_physical, tmp) -> dict:

@@ -22,9 +22,8 @@ def run(quick: bool = False) -> dict:
 
     from gnosys_drake.learning.phases import load_or_learn
     from gnosys_drake.mind.affordance import JoinAffordance
-    from gnosys_drake.mind.perceived import sticks_dressed_as
     from gnosys_drake.mind.solve import imagine, solve
-    from gnosys_drake.world.examples import scenario_path
+    from gnosys_drake.world.examples import scenario_path, sticks_dressed_as
     from gnosys_drake.world.scenario import load_scenario
 
     memory_dir = Path(os.environ.get("GNOSYS_MEMORY", "out/memory"))

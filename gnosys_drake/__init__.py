@@ -13,8 +13,7 @@ The public API, in the order a script uses it::
     report = solve(load_scenario("scenarios/push_move_reach.yaml"), memory)
     gd = build_diagram(load_scenario(...), "mental")  # the one diagram, on either world
 
-The names are imported on first use, so ``import gnosys_drake`` (and the CLI's start) does
-not load Drake.
+The names are imported on first use, so ``import gnosys_drake`` does not load Drake.
 """
 
 from __future__ import annotations

@@ -318,7 +318,7 @@ def _batch(args) -> int:
 
 def _generate(args) -> int:
     """Write generated scenarios and their manifest of expected outcomes."""
-    from .world.generate import FAMILIES, write_families
+    from .world.generate import FAMILIES, GenerationError, write_families
 
     families = list(FAMILIES) if args.family == "all" else [args.family]
     if args.family != "all" and args.family not in FAMILIES:
@@ -330,7 +330,13 @@ def _generate(args) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise UsageError(f"{out} is a file; --out takes a folder")
-    manifest = write_families(families, args.count, args.seed, out)
+    try:
+        manifest = write_families(families, args.count, args.seed, out)
+    except OSError as exc:
+        raise UsageError(f"cannot write into {out}: {exc.strerror or exc}") from None
+    except GenerationError as exc:
+        print(f"gnosys-drake: error: {exc}", file=sys.stderr)
+        return 1
     outcomes = [e["expected"] for e in manifest["scenarios"]]
     print(
         f"wrote {len(outcomes)} scenarios ({outcomes.count('success')} expected success, "
@@ -376,7 +382,7 @@ def _demo(args) -> int:
 
 def _figures(args) -> int:
     """The figure gallery (gnosys_drake/viz/gallery.py): learn the memory if there is none."""
-    from .viz.gallery import write_gallery
+    from .viz.gallery import GalleryError, write_gallery
 
     out, memory_dir = Path(args.out), Path(args.memory)
     for path, what in ((out, "--out"), (memory_dir, "--memory")):
@@ -389,7 +395,11 @@ def _figures(args) -> int:
     if not os.access(out, os.W_OK):
         raise UsageError(f"cannot write into {out}")
     memory = _memory_learnt_if_missing(memory_dir)
-    numbers = write_gallery(out, memory, quick=args.quick)
+    try:
+        numbers = write_gallery(out, memory, quick=args.quick)
+    except GalleryError as exc:
+        print(f"gnosys-drake: error: {exc}", file=sys.stderr)
+        return 1
     print(f"wrote {len(numbers)} figures and gallery.json into {out}")
     return 0
 

@@ -29,11 +29,16 @@ def test_missing_anchor_is_an_error_naming_the_package(no_minigng):
     _says_what_and_how(str(err.value))
 
 
-def test_anchors_are_checked_before_any_benchmark_runs(no_minigng):
-    # run_benchmarks checks every named benchmark first: `world` (no anchor) comes before `sms`.
+def test_anchors_are_checked_before_any_benchmark_runs(no_minigng, monkeypatch):
+    # `world` (no anchor) comes before `sms` (missing anchor): it must never start.
+    from gnosys_drake.benchmarks import world
+
+    ran = []
+    monkeypatch.setattr(world, "run", lambda quick=False: ran.append("world") or {})
     with pytest.raises(MissingAnchor) as err:
-        check_anchors(["world", "sms"])
+        run_benchmarks(["world", "sms"], quick=True)
     _says_what_and_how(str(err.value))
+    assert ran == [], "a benchmark ran before every anchor was checked"
 
 
 def test_cli_reports_a_missing_anchor_in_one_line_exit_2(no_minigng, capsys):

@@ -17,15 +17,13 @@ robot: {pose: [0.0, -0.93, 1.5707963]}
 """
 
 
-def test_defaults_are_this_projects_plant_and_drakes_simulator():
-    from pydrake.systems.analysis import ExtractSimulatorConfig
-
+def test_defaults_are_this_projects_plant():
     gd = build_diagram(parse_scenario(SCENE), "physical")
     plant = gd.plant
     assert plant.time_step() == DEFAULT_PLANT["time_step"] == 0.002
     assert plant.get_contact_model().name == "kPoint"
     assert plant.get_discrete_contact_approximation().name == "kSap"
-    assert ExtractSimulatorConfig(gd.simulator).accuracy == pytest.approx(1e-4)
+    assert plant.get_sap_near_rigid_threshold() == 1.0  # MultibodyPlantConfig's own default kept
 
 
 def test_physics_section_sets_the_plant_and_the_simulator():
@@ -33,7 +31,7 @@ def test_physics_section_sets_the_plant_and_the_simulator():
 
     text = SCENE + (
         "physics:\n"
-        "  plant: {time_step: 0.001, contact_model: hydroelastic_with_fallback, penetration_allowance: 0.002}\n"
+        "  plant: {time_step: 0.001, contact_model: hydroelastic_with_fallback, sap_near_rigid_threshold: 0.5}\n"
         "  simulator: {integration_scheme: implicit_euler, accuracy: 0.001, target_realtime_rate: 0.0}\n"
     )
     scenario = parse_scenario(text)
@@ -44,7 +42,7 @@ def test_physics_section_sets_the_plant_and_the_simulator():
     assert plant.get_discrete_contact_approximation().name == "kSap"  # the default kept
     sim = ExtractSimulatorConfig(gd.simulator)
     assert sim.integration_scheme == "implicit_euler" and sim.accuracy == pytest.approx(1e-3)
-    assert scenario.physics.as_dict()["plant"]["penetration_allowance"] == 0.002
+    assert plant.get_sap_near_rigid_threshold() == 0.5  # a field read back from the plant itself
     # It runs: the ball rests in the groove with the finer step.
     gd.advance(0.2)
     assert np.all(np.isfinite(gd.output("object_poses")))

@@ -19,6 +19,7 @@ change when an earlier phase draws more or fewer numbers.
 from __future__ import annotations
 
 import shutil
+import sys
 import time
 from pathlib import Path
 
@@ -73,7 +74,7 @@ def learn_memory(budget: str = "small", seed: int = 0, scenario: Scenario | None
 
 
 def load_or_learn(
-    folder: str | Path, budget: str = "small", seed: int = 0, progress=None, say=print, relearn_stale: bool = False
+    folder: str | Path, budget: str = "small", seed: int = 0, progress=None, say=None, relearn_stale: bool = False
 ) -> tuple[Memory, bool]:
     """The memory in ``folder`` if there is one, else learn it and save it there. Returns
     (memory, learnt_now).
@@ -81,8 +82,11 @@ def load_or_learn(
     A memory there that other learning code made (:mod:`gnosys_drake.provenance`) is used as
     it is, and ``say`` notes it; with ``relearn_stale`` (the demo, whose ``out/memory`` is a
     cache) it is copied to ``memory-<its fingerprint>.npz`` (nothing is lost), ``say`` tells
-    why, and a new one is learnt in its place."""
+    why, and a new one is learnt in its place. ``say`` defaults to stderr: stdout is for results
+    (the benchmarks print their JSON there)."""
     folder = Path(folder)
+    if say is None:
+        say = _to_stderr
     if (folder / "memory.npz").exists():
         memory = Memory.load(folder)
         stale = memory.stale_reason()
@@ -97,3 +101,7 @@ def load_or_learn(
     memory = learn_memory(budget, seed, progress=progress)
     memory.save(folder)
     return memory, True
+
+
+def _to_stderr(text: str) -> None:
+    print(text, file=sys.stderr)

@@ -77,27 +77,3 @@ def perceive(spec, X_WO: RigidTransform | None = None) -> PerceivedObject:
 def features(spec) -> frozenset[str]:
     """The perceived features of ``spec`` (:attr:`PerceivedObject.features`)."""
     return perceive(spec).features
-
-
-def dressed_as(spec, wanted) -> object:
-    """``spec`` (an ObjectSpec) changed to show the perceived ``wanted`` features (e.g.
-    ``color=green``, ``length=0.30``): the experimenter's way to lay out objects that look like
-    those a memory's play found join (its rule, mind/affordance.py). ``shape`` cannot change;
-    only what the look has (colour, length, thickness) is set, and nothing else of the object."""
-    from dataclasses import replace
-
-    changes = {}
-    for feature in wanted:
-        key, value = feature.split("=", 1)
-        if key == "color":
-            changes["color"] = value
-        elif key in ("length", "thickness") and spec.type == "stick":
-            changes[key] = float(value)
-        elif key == "shape" and value != spec.type:
-            raise ValueError(f"the {spec.name} is a {spec.type}; it cannot be dressed as a {value}")
-    return replace(spec, **changes)
-
-
-def sticks_dressed_as(scenario, wanted):
-    """``scenario`` with every stick :func:`dressed_as` ``wanted`` (validated as any change)."""
-    return scenario.with_objects([dressed_as(o, wanted) if o.type == "stick" else o for o in scenario.objects])

@@ -405,6 +405,8 @@ class Actor:
                 self.log.contradictions += 1
                 said += "; the robot learns that such sticks need not join"
             raise ActionFailed(said)
+        # A join as expected is evidence too (the rule it confirms stands).
+        self.affordance.add(spec, self.scenario.object(other), True, ACTING)
         self.joined_tools[f"{held}+{other}"] = (held, (other,))
 
     def _do_push(self, step) -> None:

@@ -57,10 +57,9 @@ class Gallery:
         hook (``magnetic_sticks``) is laid out with its sticks looking like those the memory's
         play found join (:meth:`join_look`): which sticks join is what the robot learnt."""
         if name not in self.runs:
-            from ..mind.perceived import sticks_dressed_as
             from ..mind.solve import solve
             from ..mind.trace import PhysicalTrace
-            from ..world.examples import scenario_path
+            from ..world.examples import scenario_path, sticks_dressed_as
             from ..world.scenario import load_scenario
 
             scenario = load_scenario(scenario_path(f"{name}.yaml"))
@@ -94,7 +93,10 @@ def write_gallery(out, memory, quick: bool = False, log=print) -> dict:
         if quick and needs == "physical":
             continue
         log(f"{name} ...")
-        numbers[name] = DRAW[name](g, out / name)
+        try:
+            numbers[name] = DRAW[name](g, out / name)
+        except GalleryError as exc:
+            raise GalleryError(f"{name}: {exc}") from None
         size = (out / name).stat().st_size
         if size > MAX_BYTES:
             raise RuntimeError(f"{name} is {size} bytes, more than {MAX_BYTES}: lower its size or dpi")
@@ -161,7 +163,10 @@ def _stick_grasped(g: Gallery):
     tr = run.trace
     stick = run.scenario.object_names().index("blue_stick")
     grasp = _span(tr, "grasp")
-    k = next(k for k in range(tr.at(grasp.start), tr.at(grasp.end) + 1) if tr.held[k] == stick)
+    held = [k for k in range(tr.at(grasp.start), tr.at(grasp.end) + 1) if tr.held[k] == stick]
+    if not held:
+        raise GalleryError("push_move_reach: the hand never held the blue stick in its first grasp")
+    k = held[0]
     note = "the hand comes down over the stick and closes"
     return _moment("(b) grasping the blue stick, fingers across it", run, k, tr.at(grasp.start), note), {}
 
@@ -193,8 +198,9 @@ def _sticks_coupled(g: Gallery):
     couple = _span(tr, "couple")
     k = tr.at(couple.end)
     a, b = (tr.objects[k][sc.object_names().index(n)] for n in ("red_stick_a", "red_stick_b"))
-    gap = _end_gap(a, b, sc.object("red_stick_a").length, sc.object("red_stick_b").length)
-    note = f"ends {1000 * gap:.1f} mm apart: one 0.60 m tool"
+    la, lb = sc.object("red_stick_a").length, sc.object("red_stick_b").length
+    gap = _end_gap(a, b, la, lb)
+    note = f"ends {1000 * gap:.1f} mm apart: one {la + lb:.2f} m tool"
     look = " and ".join(g.join_look()) or "no rule"
     title = f"(d) coupling two magnetic sticks end to end (dressed as play found joins: {look})"
     moment = _moment(title, run, k, tr.at(couple.start), note, focus=(tuple(b[:2]),))
@@ -331,9 +337,18 @@ DRAW = {
 # -- helpers ----------------------------------------------------------------------------------
 
 
+class GalleryError(RuntimeError):
+    """A figure cannot be drawn from this memory's runs (a physical run failed, or took no such
+    step): the message names the figure's run and what it lacked."""
+
+
 def _span(trace, skill: str):
     """The first executed step of ``skill``."""
-    return next(s for s in trace.steps if s.skill == skill)
+    for step in trace.steps:
+        if step.skill == skill:
+            return step
+    done = ", ".join(s.skill for s in trace.steps) or "none"
+    raise GalleryError(f"the physical run took no {skill} step (its steps: {done})")
 
 
 def _ghosts(k0: int, k1: int, count: int = 3) -> tuple:

@@ -54,3 +54,27 @@ def find_scenario(argument: str | Path) -> Path:
         f"{argument}: no such scenario file, nor an example scenario of that name "
         f"(examples: {', '.join(example_names())})"
     )
+
+
+def dressed_as(spec, wanted) -> object:
+    """``spec`` (an ObjectSpec) changed to show the ``wanted`` features (``key=value`` as the
+    robot's perception names them, mind/perceived.py: ``color=green``, ``length=0.30``): the
+    experimenter's way to lay out objects that look like those a memory's play found join (its
+    rule). ``shape`` cannot change; only the look (colour, length, thickness) is set."""
+    from dataclasses import replace
+
+    changes = {}
+    for feature in wanted:
+        key, value = feature.split("=", 1)
+        if key == "color":
+            changes["color"] = value
+        elif key in ("length", "thickness") and spec.type == "stick":
+            changes[key] = float(value)
+        elif key == "shape" and value != spec.type:
+            raise ValueError(f"the {spec.name} is a {spec.type}; it cannot be dressed as a {value}")
+    return replace(spec, **changes)
+
+
+def sticks_dressed_as(scenario, wanted):
+    """``scenario`` with every stick :func:`dressed_as` ``wanted`` (validated as any change)."""
+    return scenario.with_objects([dressed_as(o, wanted) if o.type == "stick" else o for o in scenario.objects])

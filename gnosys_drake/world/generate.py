@@ -81,6 +81,10 @@ BALL_HOLE_GAP = 0.03  # m between the ball and a hole's edge (room for the stick
 MAX_TRIES = 500
 
 
+class GenerationError(RuntimeError):
+    """A family drew no valid, unambiguous scenario within MAX_TRIES (a defect of the family)."""
+
+
 class Redraw(Exception):
     """A draw whose truth is ambiguous (within one of the stated margins): drawn again."""
 
@@ -667,7 +671,7 @@ def generate(family: str, rng: np.random.Generator, index: int = 0, truth: Truth
             last = str(exc)
             continue
         return Generated(family, index, data, expected, tries)
-    raise RuntimeError(f"{family}: no valid, unambiguous scenario in {MAX_TRIES} draws (last: {last})")
+    raise GenerationError(f"{family}: no valid, unambiguous scenario in {MAX_TRIES} draws (last: {last})")
 
 
 def scenario_yaml(data: dict) -> str:

@@ -15,7 +15,9 @@ contact, SAP; docs/decisions.md, "Contact and time step") over ``MultibodyPlantC
 none of these: it is the robot's imagination, not a physics engine.
 
 The values are checked here, with one message naming the field, so that a bad setting fails
-when the scenario is read rather than deep inside Drake when the world is built.
+when the scenario is read rather than deep inside Drake when the world is built. Drake is
+imported only when a physics section is read or a config is made, so reading a scenario stays
+light.
 """
 
 from __future__ import annotations
@@ -23,9 +25,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from typing import Any, Callable
-
-from pydrake.multibody.plant import MultibodyPlantConfig
-from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
 
 # This project's plant settings where they differ from MultibodyPlantConfig().
 DEFAULT_PLANT = {"time_step": 0.002, "contact_model": "point", "discrete_contact_approximation": "sap"}
@@ -92,6 +91,9 @@ class Physics:
         for key in data:
             if key not in ("plant", "simulator"):
                 fail(str(key), "unknown field (known fields: plant, simulator)")
+        from pydrake.multibody.plant import MultibodyPlantConfig
+        from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
+
         parts = {}
         for part, config_type, choices in (
             ("plant", MultibodyPlantConfig, _PLANT_CHOICES),
@@ -106,17 +108,14 @@ class Physics:
                 parts[part] = _check(part, config_type, value, fail, choices)
         return cls(**parts)
 
-    def plant_config(self) -> MultibodyPlantConfig:
+    def plant_config(self):
         """``MultibodyPlantConfig()`` with :data:`DEFAULT_PLANT`, then the scenario's fields."""
+        from pydrake.multibody.plant import MultibodyPlantConfig
+
         return MultibodyPlantConfig(**{**DEFAULT_PLANT, **dict(self.plant)})
 
-    def simulator_config(self) -> SimulatorConfig:
-        return SimulatorConfig(**dict(self.simulator))
+    def simulator_config(self):
+        """``SimulatorConfig()`` with the scenario's fields."""
+        from pydrake.systems.analysis import SimulatorConfig
 
-    def as_dict(self) -> dict:
-        """Every field of both configs as it will be applied (for reports)."""
-        plant, sim = self.plant_config(), self.simulator_config()
-        return {
-            "plant": {name: getattr(plant, name) for name in _fields(MultibodyPlantConfig)},
-            "simulator": {name: getattr(sim, name) for name in _fields(SimulatorConfig)},
-        }
+        return SimulatorConfig(**dict(self.simulator))

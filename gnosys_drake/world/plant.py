@@ -118,15 +118,12 @@ def initial_object_pose(scenario: Scenario, spec: ObjectSpec) -> RigidTransform:
     return RigidTransform(RollPitchYaw(0.0, 0.0, yaw), [x, y, z])
 
 
-def add_playground(
-    plant: MultibodyPlant, scenario: Scenario, *, grasping: bool = True, before_finalize=None
-) -> PlaygroundPlant:
+def add_playground(plant: MultibodyPlant, scenario: Scenario, *, grasping: bool = True) -> PlaygroundPlant:
     """Add every model of the scenario to ``plant`` and finalize it.
 
     ``grasping`` declares the grasp and magnet constraints (SAP only), used by the physical
-    world; the mental world moves held objects kinematically and needs none.
-    ``before_finalize(plant, playground_plant)`` may set what must be set before Finalize
-    (PD gains).
+    world; the mental world moves held objects kinematically and needs none. The servos' PD
+    gains come with the models (SDF ``drake:controller_gains``).
     """
     parser = Parser(plant)
     add_package(parser)
@@ -165,8 +162,6 @@ def add_playground(
     for name, instance in objects.items():
         X = initial_object_pose(scenario, scenario.object(name))
         joints[name].SetDefaultPose(X)
-    if before_finalize is not None:
-        before_finalize(plant, pp)
     plant.Finalize()
     _set_default_robot(pp)
     return pp
