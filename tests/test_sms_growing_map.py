@@ -70,7 +70,7 @@ def test_kernel_tables_stay_consistent_with_the_neighbour_table():
     # and one past the last used slot of each row) in step with every change: creation,
     # refresh, eviction from a full row, ageing out, pruning of isolated neurons, removal
     # from outside the kernel. They must equal what a rebuild from `neighbors` gives.
-    from gnosys_drake.sms.growing_map import _rebuild_reverse
+    from gnosys_drake.sms._kernel import _rebuild_reverse
 
     rng = np.random.default_rng(4)
     for rule, dim in (("gng", 2), ("traversal", 2), ("gng", 1), ("gng", 3)):
