@@ -27,15 +27,16 @@ Quick mode: the seed-0 memory only, 2 imagined and 1 physical per family.
 
 from __future__ import annotations
 
-import os
 import tempfile
 import time
 from pathlib import Path
 
+from ._memories import QUICK_SEEDS, SEEDS, memory_folder
+
 WORKERS = 2
 SEED = 15  # the scenarios' seed (issue 15)
-FULL = {"imagined": 50, "physical": {0: 10, 1: 5, 2: 5}, "memories": (0, 1, 2)}
-QUICK = {"imagined": 2, "physical": {0: 1}, "memories": (0,)}
+FULL = {"imagined": 50, "physical": {0: 10, 1: 5, 2: 5}, "memories": SEEDS}
+QUICK = {"imagined": 2, "physical": {0: 1}, "memories": QUICK_SEEDS}
 TARGETS = {
     "imagined_accuracy": 1.0,
     "impossible_detected_rate": 1.0,
@@ -44,12 +45,6 @@ TARGETS = {
     "first_attempt_rate": 0.90,
     "balls_lost": 0,
 }
-
-
-def memory_folder(seed: int) -> Path:
-    if seed == 0:
-        return Path(os.environ.get("GNOSYS_MEMORY") or "out/memory")
-    return Path(f"out/memory-seed{seed}")
 
 
 def run(quick: bool = False, imagined: int | None = None, physical: dict | None = None, memories=None) -> dict:

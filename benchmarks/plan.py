@@ -5,7 +5,8 @@ median of repeated warm imaginations of it alone), the physical execution's real
 what was solved and what was detected impossible; per scenario the imagination's time in its
 solve (its first in this run, after the Push-Move-Reach warm-up: compiled code and caches are
 warm), its failed physical attempts and what the world said each time, and which code learnt
-the memory the run used.
+the memory the run used. Over the memories learnt with seeds 0, 1 and 2 (quick mode: seed 0),
+each existing figure is the worst seed's; ``per_seed`` has each seed's own section.
 """
 
 from __future__ import annotations
@@ -14,20 +15,38 @@ import statistics
 import time
 from pathlib import Path
 
+from ._memories import QUICK_SEEDS, SEEDS, memory_folder, worst_of
+
 IMPOSSIBLE = ("two_traps", "no_long_tool", "outside_playground")
 
 
 def run(quick: bool = False) -> dict:
-    import os
-
+    """The ``plan`` section over the memories of ``SEEDS`` (quick: seed 0 alone): under each
+    existing name the worst seed's figure, each seed's own section in ``per_seed``."""
     from gnosys_drake.learning.phases import load_or_learn
+
+    per_seed = []
+    for seed in QUICK_SEEDS if quick else SEEDS:
+        folder = memory_folder(seed)
+        memory, _ = load_or_learn(folder, "small", seed=seed)
+        per_seed.append({"seed": seed, **_one_memory(memory, folder, quick)})
+    section = worst_of(
+        per_seed,
+        lower_is_better=("mental_ms_median", "mental_ms_max", "physical_failed_attempts"),
+        higher_is_better=("solved_rate", "impossible_detected_rate", "real_time_factor"),
+    )
+    section.pop("seed")
+    section["seeds"] = len(per_seed)
+    section["per_seed"] = per_seed
+    return {"plan": section}
+
+
+def _one_memory(memory, memory_dir: Path, quick: bool) -> dict:
     from gnosys_drake.mind.affordance import JoinAffordance
     from gnosys_drake.mind.solve import imagine, solve
     from gnosys_drake.world.examples import scenario_path, sticks_dressed_as
     from gnosys_drake.world.scenario import load_scenario
 
-    memory_dir = Path(os.environ.get("GNOSYS_MEMORY", "out/memory"))
-    memory, _ = load_or_learn(memory_dir, "small", seed=0)
     stale = memory.stale_reason()
     folder = scenario_path("push_move_reach.yaml").parent
     names = sorted(p.stem for p in folder.glob("*.yaml"))
@@ -63,6 +82,7 @@ def run(quick: bool = False) -> dict:
             "failures": [f[:160] for f in phys["failures"]],
             "sim_seconds": phys["sim_seconds"],
             "wall_seconds": phys["wall_seconds"],
+            "real_time_factor": round(phys["sim_seconds"] / phys["wall_seconds"], 3) if phys["wall_seconds"] else None,
         }
         if name == "magnetic_sticks":
             per[name]["sticks_dressed_as"] = look
@@ -76,17 +96,15 @@ def run(quick: bool = False) -> dict:
         sim += report["physical"]["sim_seconds"]
         wall += report["physical"]["wall_seconds"]
     return {
-        "plan": {
-            "scenarios": len(names),
-            "solved_rate": round(solved / max(solvable, 1), 3),
-            "impossible_detected_rate": round(detected / max(impossible, 1), 3),
-            # Push-Move-Reach alone, warm, median of repeated imaginations (the target's anchor)
-            "mental_ms_median": round(statistics.median(mental_ms), 2),
-            "mental_ms_max": round(max(mental_ms), 2),
-            "mental_ms_target": 100.0,
-            "physical_failed_attempts": failed_attempts,
-            "real_time_factor": round(sim / wall, 3) if wall else None,
-            "per_scenario": per,
-            "memory": {"folder": str(memory_dir), "code": memory.code, "stale": stale},
-        }
+        "scenarios": len(names),
+        "solved_rate": round(solved / max(solvable, 1), 3),
+        "impossible_detected_rate": round(detected / max(impossible, 1), 3),
+        # Push-Move-Reach alone, warm, median of repeated imaginations (the target's anchor)
+        "mental_ms_median": round(statistics.median(mental_ms), 2),
+        "mental_ms_max": round(max(mental_ms), 2),
+        "mental_ms_target": 100.0,
+        "physical_failed_attempts": failed_attempts,
+        "real_time_factor": round(sim / wall, 3) if wall else None,
+        "per_scenario": per,
+        "memory": {"folder": str(memory_dir), "code": memory.code, "stale": stale},
     }

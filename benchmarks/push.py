@@ -1,9 +1,11 @@
 """Pushing benchmark (issue 5's acceptance, in numbers), and the evaluation helpers that the
 tests (``tests/test_pushing_*.py``) and the figures share.
 
-``run(quick)`` learns a memory (in quick mode it may load the one in ``GNOSYS_MEMORY``): the
-spatial map, then the pushing phase (``BUDGETS["paper"]``, or ``"small"`` in quick mode). Then it
-measures on it:
+``run(quick)`` learns a memory per learning seed, 0, 1 and 2 (quick mode: seed 0 alone, which
+may be the one in ``GNOSYS_MEMORY``): the spatial map, then the pushing phase
+(``BUDGETS["paper"]``, or ``"small"`` in quick mode). On each it measures the figures below;
+under each name the report gives the worst seed's, with ``seeds`` and every seed's own figures
+(``per_seed``):
 
 * ``anticipation_median_cm``: |anticipated − real| ball place over held-out physical pushes
   (a fresh exploration with another seed), and the same over the pushes that moved the ball;
@@ -36,6 +38,8 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+
+from ._memories import QUICK_SEEDS, SEEDS, worst_of
 
 CHAPTER_TRIALS = 50
 CHAPTER_EXPERIENCES = 8
@@ -304,21 +308,55 @@ def mental_trap_pusher(su: PushingSetup, trap: float) -> MentalPusher:
 # ------------------------------------------------------------------------------------------
 
 
+# Under the existing names, the worst seed's figure (the others are counts, budgets, chapter
+# numbers and timings, reported as seed 0's; every seed's own figures are in ``per_seed``).
+WORST_LOWER = (
+    "anticipation_median_cm",
+    "anticipation_moved_median_cm",
+    "anticipation_p90_cm",
+    "trap_ball_lost_rate_mental",
+    "trap_ball_lost_rate",
+    "trap_exploration_rate",
+    "physical_trials_to_learn",
+    "physical_trials_ratio_to_chapter",
+)
+WORST_HIGHER = (
+    "end_reached_rate",
+    "cheaper_end_rate",
+    "end_reached_rate_physical",
+    "cheaper_end_rate_physical",
+    "trap_first_push_correct_rate",
+    "trap_first_push_correct_rate_default_only",
+    "trap_first_push_correct_rate_physical",
+)
+
+
 def run(quick: bool = False) -> dict:
+    """The ``push`` section over memories learnt with seeds 0, 1 and 2 (quick mode: seed 0, which
+    may be the small-budget memory in ``GNOSYS_MEMORY``, the tests' cache)."""
     import os
 
     from gnosys_drake.learning.phases import learn_memory
 
     budget = "small" if quick else "paper"
-    t0 = time.perf_counter()
-    if quick and os.environ.get("GNOSYS_MEMORY"):
-        # Quick mode may score a memory already learnt with the small budget (the tests' cache).
-        from gnosys_drake.mind.memory import Memory
+    per_seed = []
+    for seed in QUICK_SEEDS if quick else SEEDS:
+        t0 = time.perf_counter()
+        if quick and seed == 0 and os.environ.get("GNOSYS_MEMORY"):
+            from gnosys_drake.mind.memory import Memory
 
-        memory = Memory.load(os.environ["GNOSYS_MEMORY"])
-    else:
-        memory = learn_memory(budget, seed=0)
-    learn_seconds = time.perf_counter() - t0
+            memory = Memory.load(os.environ["GNOSYS_MEMORY"])
+        else:
+            memory = learn_memory(budget, seed=seed)
+        per_seed.append({"seed": seed, **_score(memory, budget, quick, time.perf_counter() - t0)})
+    section = worst_of(per_seed, WORST_LOWER, WORST_HIGHER)
+    section.pop("seed")
+    section["seeds"] = len(per_seed)
+    section["per_seed"] = per_seed
+    return {"push": section}
+
+
+def _score(memory, budget: str, quick: bool, learn_seconds: float) -> dict:
     su = setup(memory)
     params = memory.get("pushing_map").params
     from gnosys_drake.learning.pushing import BUDGETS
@@ -360,47 +398,45 @@ def run(quick: bool = False) -> dict:
     physical_trials = b.explore_episodes + trap_attempts
     chapter = CHAPTER_TRIALS + CHAPTER_EXPERIENCES
     return {
-        "push": {
-            "budget": budget,
-            "anticipation_median_cm": ant["median_cm"],
-            "anticipation_moved_median_cm": ant["moved_median_cm"],
-            "anticipation_p90_cm": ant["p90_cm"],
-            "anticipation_pushes": ant["pushes"],
-            "anticipation_moved_pushes": ant["moved_pushes"],
-            "end_reached_rate": end_rate,
-            "cheaper_end_rate": cheaper_rate,
-            "end_trials_mental": len(mental),
-            "end_reached_rate_physical": phys_end_rate,
-            "cheaper_end_rate_physical": phys_cheaper_rate,
-            "end_trials_physical": len(phys),
-            "trap_grid_configs": len(grid),
-            # Left out of the grid: holes wholly inside a graspable zone (trap_grid); how the first
-            # push goes there, for the record (toward such a trap is no mistake: nothing is lost).
-            "trap_grid_unmeetable_configs": len(unmeetable),
-            "trap_first_push_away_rate_unmeetable": float(
-                np.mean([first_push(su, t, ball) == int(np.sign(ball - t)) for t, ball in unmeetable])
-            )
-            if unmeetable
-            else None,
-            "trap_first_push_correct_rate": float(correct.mean()),
-            "trap_first_push_correct_rate_default_only": float(default_correct.mean()),
-            "trap_ball_lost_rate_mental": float(np.mean([e.lost or e.end == 0 for e in mental_eps])),
-            "trap_physical_configs": len(phys_eps),
-            "trap_ball_lost_rate": float(lost.mean()),
-            "trap_exploration_rate": float(explored.mean()),
-            "trap_first_push_correct_rate_physical": float(phys_first.mean()),
-            "physical_trials_to_learn": physical_trials,
-            "physical_exploration_episodes": b.explore_episodes,
-            "physical_exploration_pushes": int(params.get("pushes", 0)),
-            "physical_trap_episodes": trap_attempts,
-            "mental_reward_trials": int(params.get("reward_trials", b.reward_trials)),
-            "experiences": int(params.get("experiences", 0)),
-            "chapter_trials": CHAPTER_TRIALS,
-            "chapter_experiences": CHAPTER_EXPERIENCES,
-            "physical_trials_ratio_to_chapter": physical_trials / chapter,
-            "physical_trap_trials_ratio_to_chapter": trap_attempts / chapter,
-            "trials_ratio_to_chapter": (int(params.get("reward_trials", 0)) + physical_trials) / chapter,
-            "learn_seconds": float(params.get("seconds", learn_seconds)),
-            "learn_memory_seconds": learn_seconds,
-        }
+        "budget": budget,
+        "anticipation_median_cm": ant["median_cm"],
+        "anticipation_moved_median_cm": ant["moved_median_cm"],
+        "anticipation_p90_cm": ant["p90_cm"],
+        "anticipation_pushes": ant["pushes"],
+        "anticipation_moved_pushes": ant["moved_pushes"],
+        "end_reached_rate": end_rate,
+        "cheaper_end_rate": cheaper_rate,
+        "end_trials_mental": len(mental),
+        "end_reached_rate_physical": phys_end_rate,
+        "cheaper_end_rate_physical": phys_cheaper_rate,
+        "end_trials_physical": len(phys),
+        "trap_grid_configs": len(grid),
+        # Left out of the grid: holes wholly inside a graspable zone (trap_grid); how the first
+        # push goes there, for the record (toward such a trap is no mistake: nothing is lost).
+        "trap_grid_unmeetable_configs": len(unmeetable),
+        "trap_first_push_away_rate_unmeetable": float(
+            np.mean([first_push(su, t, ball) == int(np.sign(ball - t)) for t, ball in unmeetable])
+        )
+        if unmeetable
+        else None,
+        "trap_first_push_correct_rate": float(correct.mean()),
+        "trap_first_push_correct_rate_default_only": float(default_correct.mean()),
+        "trap_ball_lost_rate_mental": float(np.mean([e.lost or e.end == 0 for e in mental_eps])),
+        "trap_physical_configs": len(phys_eps),
+        "trap_ball_lost_rate": float(lost.mean()),
+        "trap_exploration_rate": float(explored.mean()),
+        "trap_first_push_correct_rate_physical": float(phys_first.mean()),
+        "physical_trials_to_learn": physical_trials,
+        "physical_exploration_episodes": b.explore_episodes,
+        "physical_exploration_pushes": int(params.get("pushes", 0)),
+        "physical_trap_episodes": trap_attempts,
+        "mental_reward_trials": int(params.get("reward_trials", b.reward_trials)),
+        "experiences": int(params.get("experiences", 0)),
+        "chapter_trials": CHAPTER_TRIALS,
+        "chapter_experiences": CHAPTER_EXPERIENCES,
+        "physical_trials_ratio_to_chapter": physical_trials / chapter,
+        "physical_trap_trials_ratio_to_chapter": trap_attempts / chapter,
+        "trials_ratio_to_chapter": (int(params.get("reward_trials", 0)) + physical_trials) / chapter,
+        "learn_seconds": float(params.get("seconds", learn_seconds)),
+        "learn_memory_seconds": learn_seconds,
     }
