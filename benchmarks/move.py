@@ -83,8 +83,8 @@ def _init_worker(scenario, map_arrays):
 
 
 def _walk(task):
-    from gnosys_drake.learning.spatial_map import SpatialMap
     from gnosys_drake.skills.move import move
+    from gnosys_drake.skills.spatial_map import SpatialMap
 
     start, goal = task
     gd = _WORKER["gd"]
@@ -146,8 +146,9 @@ def _score(results, goals, oracle):
 
 
 def run(quick: bool = False) -> dict:
-    from gnosys_drake.learning.spatial_map import CHAPTER_STEPS, SpatialMap
+    from gnosys_drake.learning.spatial_map import CHAPTER_STEPS, learn_spatial_map
     from gnosys_drake.skills.move import KinematicBase, move
+    from gnosys_drake.skills.spatial_map import SpatialMap
     from gnosys_drake.world.free_space import BaseFreeSpace
 
     sc = acceptance_scenario()
@@ -159,7 +160,7 @@ def run(quick: bool = False) -> dict:
     workers = default_workers()
     out = {"seeds": {}, "physical_goals_per_seed": n_phys, "physical_workers": workers}
     for seed in seeds:
-        sm0, info = SpatialMap.learn(sc, CHAPTER_STEPS, rng=np.random.default_rng(seed))
+        sm0, info = learn_spatial_map(sc, CHAPTER_STEPS, rng=np.random.default_rng(seed))
         arrays = sm0.to_arrays()
         t = time.perf_counter()
         kin = [

@@ -121,7 +121,7 @@ class PushingSetup:
 def setup(memory, scenario=None) -> PushingSetup:
     from gnosys_drake.learning.phases import learning_scenario
     from gnosys_drake.learning.pushing import PushingMemory, make_get_the_ball, stand_beside_table
-    from gnosys_drake.learning.spatial_map import SpatialMap
+    from gnosys_drake.skills.spatial_map import SpatialMap
 
     scenario = scenario or learning_scenario()
     spatial = SpatialMap.from_arrays(memory.get("spatial_map").arrays, scenario)

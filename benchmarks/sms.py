@@ -122,12 +122,12 @@ def _value_vs_dijkstra(sm, repeats):
 
 
 def _spatial_map():
-    from gnosys_drake.learning.spatial_map import CHAPTER_STEPS, SpatialMap
+    from gnosys_drake.learning.spatial_map import CHAPTER_STEPS, learn_spatial_map
     from gnosys_drake.world.examples import scenario_path
     from gnosys_drake.world.scenario import load_scenario
 
     t = time.perf_counter()
-    sm, info = SpatialMap.learn(
+    sm, info = learn_spatial_map(
         load_scenario(scenario_path("playground.yaml")), CHAPTER_STEPS, rng=np.random.default_rng(1)
     )
     return sm, info["neurons"], time.perf_counter() - t

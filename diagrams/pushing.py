@@ -41,7 +41,8 @@ def load_memory(folder=None, quick=False):
         return learn_memory("small", seed=0)
     from gnosys_drake.learning.phases import learning_scenario
     from gnosys_drake.learning.pushing import PushingBudget, learn_pushing
-    from gnosys_drake.learning.spatial_map import SpatialMap, learn_spatial_map_phase
+    from gnosys_drake.learning.spatial_map import learn_spatial_map_phase
+    from gnosys_drake.skills.spatial_map import SpatialMap
 
     sc = learning_scenario()
     rng = np.random.default_rng(0)
@@ -62,7 +63,7 @@ def main(argv=None):
 
     ensure_offline_parsing()
     from gnosys_drake.benchmarks import push as bench
-    from gnosys_drake.learning.spatial_map import SpatialMap
+    from gnosys_drake.skills.spatial_map import SpatialMap
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")

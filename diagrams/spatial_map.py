@@ -25,7 +25,7 @@ __all__ = ["GOALS", "_Recorder", "topology", "value_fields", "main"]
 
 
 def main(argv=None):
-    from gnosys_drake.learning.spatial_map import CHAPTER_STEPS, SpatialMap
+    from gnosys_drake.learning.spatial_map import CHAPTER_STEPS, learn_spatial_map
     from gnosys_drake.skills.move import KinematicBase
     from gnosys_drake.world.scenario import load_scenario
 
@@ -38,7 +38,7 @@ def main(argv=None):
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     sc = load_scenario(ROOT / "scenarios" / "playground.yaml")
-    sm, info = SpatialMap.learn(sc, 6000 if a.quick else CHAPTER_STEPS, rng=np.random.default_rng(a.seed))
+    sm, info = learn_spatial_map(sc, 6000 if a.quick else CHAPTER_STEPS, rng=np.random.default_rng(a.seed))
     topology(sm, sc, out / "spatial_map_topology.png")
     if a.quick:
         world = KinematicBase(sm.free, sc.robot.pose)

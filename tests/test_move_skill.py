@@ -17,8 +17,9 @@ from scipy.sparse.csgraph import dijkstra
 
 from gnosys_drake.benchmarks.move import acceptance_scenario, run_physical
 from gnosys_drake.diagram import build_diagram
-from gnosys_drake.learning.spatial_map import CHAPTER_STEPS, SpatialMap
+from gnosys_drake.learning.spatial_map import CHAPTER_STEPS, learn_spatial_map
 from gnosys_drake.skills.move import KinematicBase, move
+from gnosys_drake.skills.spatial_map import SpatialMap
 from gnosys_drake.world.free_space import BaseFreeSpace, grid_graph  # grid: the oracle
 from gnosys_drake.world.scenario import Obstacle, RobotStart, load_scenario
 
@@ -28,7 +29,7 @@ SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "playground.yaml"
 @pytest.fixture(scope="module")
 def setting():
     sc = load_scenario(SCENARIO)
-    sm, _ = SpatialMap.learn(sc, CHAPTER_STEPS, rng=np.random.default_rng(0))
+    sm, _ = learn_spatial_map(sc, CHAPTER_STEPS, rng=np.random.default_rng(0))
     free = BaseFreeSpace(sc)
     A, cell = grid_graph(free)
     rng = np.random.default_rng(2026)

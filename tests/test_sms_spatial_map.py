@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 from scipy.sparse.csgraph import dijkstra
 
-from gnosys_drake.learning.spatial_map import CHAPTER_NEURONS, CHAPTER_STEPS, SpatialMap, rollout
+from gnosys_drake.learning.spatial_map import CHAPTER_NEURONS, CHAPTER_STEPS, learn_spatial_map
+from gnosys_drake.skills.spatial_map import rollout
 from gnosys_drake.world.free_space import BaseFreeSpace, grid_graph
 from gnosys_drake.world.scenario import load_scenario
 
@@ -16,7 +17,7 @@ SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "playground.yaml"
 @pytest.fixture(scope="module")
 def learnt():
     sc = load_scenario(SCENARIO)
-    sm, info = SpatialMap.learn(sc, CHAPTER_STEPS, rng=np.random.default_rng(1))
+    sm, info = learn_spatial_map(sc, CHAPTER_STEPS, rng=np.random.default_rng(1))
     return sc, sm, info
 
 
@@ -86,12 +87,12 @@ def test_goal_inside_the_table_is_unreachable(learnt):
 
 def test_same_seed_same_map():
     sc = load_scenario(SCENARIO)
-    a, _ = SpatialMap.learn(sc, 3000, rng=np.random.default_rng(5))
-    b, _ = SpatialMap.learn(sc, 3000, rng=np.random.default_rng(5))
+    a, _ = learn_spatial_map(sc, 3000, rng=np.random.default_rng(5))
+    b, _ = learn_spatial_map(sc, 3000, rng=np.random.default_rng(5))
     np.testing.assert_array_equal(a.map.sensory, b.map.sensory)
     np.testing.assert_array_equal(a.map.neighbors, b.map.neighbors)
     with pytest.raises(ValueError, match="seeded"):
-        SpatialMap.learn(sc, 10)
+        learn_spatial_map(sc, 10)
 
 
 def test_walks_go_round_seen_objects_and_through_only_where_nothing_else_goes(learnt):

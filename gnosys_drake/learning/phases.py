@@ -40,10 +40,11 @@ def learning_scenario() -> Scenario:
 
 def learn_memory(budget: str = "small", seed: int = 0, scenario: Scenario | None = None, progress=None) -> Memory:
     """Run every phase; ``progress(phase, done, total)`` reports as they go."""
+    from ..skills.spatial_map import SpatialMap
     from .play import play as learn_play
     from .pushing import BUDGETS as PUSH_BUDGETS
     from .pushing import learn_pushing
-    from .spatial_map import SpatialMap, learn_spatial_map_phase
+    from .spatial_map import learn_spatial_map_phase
 
     if budget not in BUDGET_NAMES:
         raise ValueError(f"budget must be one of {', '.join(BUDGET_NAMES)}, got {budget!r}")

@@ -17,7 +17,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..learning.pushing import END_MARGIN, PushingMemory, end_stands, hand_reach_limits, stand_beside_table
-from ..learning.spatial_map import SpatialMap
 from ..pmp.katana import HOME, katana_chain
 from ..pmp.kinematics import Tool
 from ..pmp.relaxation import RelaxResult
@@ -25,6 +24,7 @@ from ..pmp.relaxation import reach as pmp_reach
 from ..skills import draw as draw_skill
 from ..skills import push as push_skill
 from ..skills.reach import GRASP_WITHIN
+from ..skills.spatial_map import SpatialMap
 from ..world.free_space import BaseFreeSpace
 from ..world.scenario import ARM_MOUNT_XYZ, BASE_LENGTH, Scenario
 

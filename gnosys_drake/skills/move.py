@@ -52,9 +52,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from gnosys_drake.learning.spatial_map import MAX_MOVE, MAX_TURN, SpatialMap
 from gnosys_drake.sms.dynamics import bifurcation
 from gnosys_drake.world.ports import BASE_MAX_SPEED, BASE_MAX_TURN_RATE
+
+from .spatial_map import MAX_MOVE, MAX_TURN, SpatialMap
 
 CONTROL_PERIOD = 0.05  # s between commands
 CRUISE_SPEED = 0.40  # m/s (the base's limit is 0.5)

@@ -47,7 +47,7 @@ def goal_reward(sensory, active, goal, sigma_r: float) -> np.ndarray:
     Computed as a softmax of −‖s_i − G‖²/2σ_R² (shifted by its maximum), so a goal far from
     every neuron still gives a finite reward peaked on the nearest neuron instead of 0/0.
     Whether such a goal is reachable is for the caller to decide (see
-    ``learning.spatial_map``). Inactive neurons get 0, and so do neurons whose reward is
+    ``skills.spatial_map``). Inactive neurons get 0, and so do neurons whose reward is
     below 1e-18 of the peak (see the code).
     """
     if sigma_r <= 0:

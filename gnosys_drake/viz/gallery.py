@@ -364,7 +364,7 @@ def _end_gap(a, b, length_a: float, length_b: float) -> float:
 
 
 def _spatial(g: Gallery):
-    from ..learning.spatial_map import SpatialMap
+    from ..skills.spatial_map import SpatialMap
     from ..world.examples import scenario_path
     from ..world.scenario import load_scenario
 
@@ -374,7 +374,7 @@ def _spatial(g: Gallery):
 
 def _pushing(g: Gallery):
     from ..benchmarks import push as bench
-    from ..learning.spatial_map import SpatialMap
+    from ..skills.spatial_map import SpatialMap
 
     su = bench.setup(g.memory)
     return su, SpatialMap.from_arrays(g.memory.get("spatial_map").arrays, su.scenario)

@@ -218,7 +218,7 @@ def plan_beside_run(scenario, memory, report: dict, trace, path, title: str, dpi
 
 
 def _spatial_neurons(scenario, memory) -> np.ndarray:
-    from ..learning.spatial_map import SpatialMap
+    from ..skills.spatial_map import SpatialMap
 
     g = SpatialMap.from_arrays(memory.get("spatial_map").arrays, scenario).map
     return g.sensory[g.active]

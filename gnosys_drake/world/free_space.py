@@ -18,7 +18,7 @@ base's axes); a motion that also turns is checked at samples every centimetre an
 
 :meth:`BaseFreeSpace.with_boxes` adds boxes that are not in the scenario: the spatial map's
 record of places where the base was blocked and the objects it sees
-(``learning/spatial_map.py``); :meth:`BaseFreeSpace.only` keeps just some boxes (what they
+(``skills/spatial_map.py``); :meth:`BaseFreeSpace.only` keeps just some boxes (what they
 alone block).
 """
 
