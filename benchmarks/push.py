@@ -62,7 +62,7 @@ class MentalOutcome:
 
 
 class MentalPusher:
-    """Plays the world for :func:`~gnosys_drake.learning.pushing.push_to_an_end` in imagination:
+    """Plays the world for :func:`~gnosys_drake.skills.push_by_value.push_to_an_end` in imagination:
     a push moves the ball where the pushing SMS anticipates (so β stays 1); a ball whose path
     crosses a trap's hole falls in. Same interface as :class:`~gnosys_drake.skills.push.GroovePusher`
     for what the push episodes use."""
@@ -190,7 +190,7 @@ def random_starts(su: PushingSetup, n: int, seed: int) -> np.ndarray:
 
 
 def end_trials(su: PushingSetup, starts, pusher_factory, seed: int = 0) -> list[dict]:
-    from gnosys_drake.learning.pushing import push_to_an_end
+    from gnosys_drake.skills.push_by_value import push_to_an_end
 
     rng = np.random.default_rng(seed)
     out = []
@@ -290,7 +290,7 @@ def _grid(
 
 
 def trap_episode(su: PushingSetup, pusher, trap: float, ball: float, seed: int = 0, with_experiences: bool = True):
-    from gnosys_drake.learning.pushing import push_to_an_end
+    from gnosys_drake.skills.push_by_value import push_to_an_end
 
     pusher.place_ball(ball)
     reward = su.pushing.reward([trap]) if with_experiences else su.pushing.default_reward

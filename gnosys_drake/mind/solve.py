@@ -410,8 +410,8 @@ class Actor:
         self.joined_tools[f"{held}+{other}"] = (held, (other,))
 
     def _do_push(self, step) -> None:
-        from ..learning.pushing import push_to_an_end
         from ..skills.push import GroovePusher
+        from ..skills.push_by_value import push_to_an_end
 
         if "draw_to" in step.args:
             self._do_draw(step)
