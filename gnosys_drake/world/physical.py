@@ -5,8 +5,10 @@ SceneGraph; drivers that turn commands into the plant's PD desired states (the b
 velocity servo that cannot push through the table or the walls, the arm as PD position servos
 within the KATANA's limits, the fingers); perception from the plant's state.
 
-Grasping and magnetic coupling change the plant's constraints; :meth:`PhysicalWorld.supervise`
-does that between simulation steps (the runner in :mod:`gnosys_drake.diagram` calls it).
+Magnetic ends attract by a force system (:mod:`gnosys_drake.world.magnets`). Grasping, and the
+bond of magnetic ends that touch (and its break under load), change the plant's constraints;
+:meth:`PhysicalWorld.supervise` does that between simulation steps (the runner in
+:mod:`gnosys_drake.diagram` calls it).
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from pydrake.systems.primitives import (
 )
 
 from .hand import object_between_fingers
+from .magnets import BREAK_HOLD, REJOIN_AFTER, MagneticAttraction, bond_load, break_bond, form_bond
 from .plant import (
     ARM_JOINTS,
     FINGER_CLOSED,
@@ -37,11 +40,6 @@ from .plant import (
 )
 from .ports import BASE_MAX_SPEED, BASE_MAX_TURN_RATE, BodyPosesToObjectPoses, HeldObjectRegister, pose_to_vector
 from .scenario import Scenario
-
-# Magnetic ends join when they are this close and this well aligned (docs/decisions.md,
-# "Magnetic coupling": activating a weld far from its pose makes the pair jump).
-MAGNET_CAPTURE_DISTANCE = 0.006  # m
-MAGNET_CAPTURE_ANGLE = np.deg2rad(4.0)
 
 
 class PhysicalWorld:
@@ -94,6 +92,16 @@ class PhysicalWorld:
         grasp = builder.AddNamedSystem("grasp_command", PassThrough(1))
         builder.ExportInput(grasp.get_input_port(), "grasp")
 
+        # Magnets: their pull on the sticks, as forces into the plant.
+        self.magnets = None
+        if pp.magnet_pairs:
+            body_index = {name: int(body.index()) for name, body in pp.object_bodies.items()}
+            self.magnets = builder.AddNamedSystem(
+                "magnetic_attraction", MagneticAttraction(pp.magnet_pairs, pp.magnet_bonds, body_index)
+            )
+            builder.Connect(plant.get_body_poses_output_port(), self.magnets.get_input_port())
+            builder.Connect(self.magnets.get_output_port(), plant.get_applied_spatial_force_input_port())
+
         # Perception.
         pick_base = builder.AddNamedSystem("base_pose_sensor", MatrixGain(np.hstack([np.eye(3), np.zeros((3, 3))])))
         builder.Connect(plant.get_state_output_port(pp.base), pick_base.get_input_port())
@@ -114,7 +122,11 @@ class PhysicalWorld:
         builder.ExportOutput(plant.get_contact_results_output_port(), "contact_results")
         self.diagram = builder.Build()
         self.diagram.set_name("physical_world")
-        self.joined: set[tuple[str, str]] = set()
+        self.joined: set[tuple[str, str]] = set()  # the stick pairs bonded now
+        self.magnet_events: list[dict] = []  # joins and breaks since initialize(), with time and load
+        # The largest load a bond carried since initialize(), sampled, and held for BREAK_HOLD.
+        self.peak_bond_load = {"pull": 0.0, "shear": 0.0, "moment": 0.0, "held_pull": 0.0, "held_moment": 0.0}
+        self._recent_loads: list = []
         self.resets: list[str] = []  # the state writes since initialize() (reset_object, reset_robot)
 
     # ----------------------------------------------------------------------------------------
@@ -124,7 +136,16 @@ class PhysicalWorld:
         plant_context = self.diagram.GetMutableSubsystemContext(self.plant, world_context)
         deactivate_all_constraints(self.pp, plant_context)
         self.held_register.set_held(self.diagram.GetMutableSubsystemContext(self.held_register, world_context), -1)
+        if self.magnets is not None:
+            magnets_context = self.diagram.GetMutableSubsystemContext(self.magnets, world_context)
+            for k in range(len(self.pp.magnet_bonds)):
+                self.magnets.set_bonded_pair(magnets_context, k, -1)
+                self.magnets.set_broken_at(magnets_context, k, -np.inf)
+                self.magnets.set_overloaded_since(magnets_context, k, np.inf)
         self.joined = set()
+        self.magnet_events = []
+        self.peak_bond_load = dict.fromkeys(self.peak_bond_load, 0.0)
+        self._recent_loads = []
         self.resets = []
 
     # ----------------------------------------------------------------------------------------
@@ -148,7 +169,7 @@ class PhysicalWorld:
         self.resets.append(f"{why}: the robot put in a posture")
 
     def supervise(self, world_context) -> None:
-        """Apply the grasp command and join magnetic ends that have met."""
+        """Apply the grasp command; bond magnetic ends that touch and break overloaded bonds."""
         plant_context = self.diagram.GetMutableSubsystemContext(self.plant, world_context)
         held_context = self.diagram.GetMutableSubsystemContext(self.held_register, world_context)
         held = self.held_register.held(held_context)
@@ -165,22 +186,79 @@ class PhysicalWorld:
         elif not want and held >= 0:
             release_grasp(self.pp, plant_context)
             self.held_register.set_held(held_context, -1)
-        self._join_magnets(plant_context)
+        self._join_magnets(world_context, plant_context)
 
-    def _join_magnets(self, plant_context) -> None:
-        for pair in self.pp.magnet_pairs:
-            key = (pair.a, pair.b)
-            if key in self.joined:
+    def _join_magnets(self, world_context, plant_context) -> None:
+        """Bond magnetic ends that touch; break bonds overloaded for BREAK_HOLD."""
+        if self.magnets is None:
+            return
+        magnets_context = self.diagram.GetMutableSubsystemContext(self.magnets, world_context)
+        time = float(world_context.get_time())
+        pairs = self.pp.magnet_pairs
+        for k, (bond, held) in enumerate(zip(self.pp.magnet_bonds, self.magnets.bonded_pairs(magnets_context))):
+            if held >= 0:
+                load = self._bond_load(world_context, plant_context, bond, pairs[held])
+                self._note_load(load)
+                since = self.magnets.overloaded_since(magnets_context, k)
+                if not load.overloaded():
+                    self.magnets.set_overloaded_since(magnets_context, k, np.inf)
+                elif since == np.inf:
+                    self.magnets.set_overloaded_since(magnets_context, k, time)
+                elif time - since >= BREAK_HOLD - 1e-9:
+                    break_bond(self.plant, plant_context, bond)
+                    self.magnets.set_bonded_pair(magnets_context, k, -1)
+                    self.magnets.set_broken_at(magnets_context, k, time)
+                    self.magnets.set_overloaded_since(magnets_context, k, np.inf)
+                    self.joined.discard((bond.a, bond.b))
+                    self.magnet_events.append({"t": time, "event": "break", "pair": (bond.a, bond.b), **vars(load)})
                 continue
-            X_WA = self.pp.object_pose(plant_context, pair.a)
-            X_WB = self.pp.object_pose(plant_context, pair.b)
-            error = pair.X_AB.inverse() @ X_WA.inverse() @ X_WB
-            if (
-                np.linalg.norm(error.translation()) < MAGNET_CAPTURE_DISTANCE
-                and error.rotation().ToAngleAxis().angle() < MAGNET_CAPTURE_ANGLE
-            ):
-                self.plant.SetConstraintActiveStatus(plant_context, pair.constraint, True)
-                self.joined.add(key)
+            X_WA = self.pp.object_pose(plant_context, bond.a)
+            X_WB = self.pp.object_pose(plant_context, bond.b)
+            if time < self.magnets.broken_at(magnets_context, k) + REJOIN_AFTER:
+                continue
+            candidates = [(i, p) for i, p in enumerate(pairs) if (p.a, p.b) == (bond.a, bond.b)]
+            V_WA = self.pp.object_bodies[bond.a].EvalSpatialVelocityInWorld(plant_context)
+            V_WB = self.pp.object_bodies[bond.b].EvalSpatialVelocityInWorld(plant_context)
+            for i, pair in candidates:
+                if pair.touching(X_WA, X_WB, V_WA, V_WB):
+                    bodies = (self.pp.object_bodies[bond.a], self.pp.object_bodies[bond.b])
+                    form_bond(self.plant, plant_context, bond, pair, *bodies)
+                    self.magnets.set_bonded_pair(magnets_context, k, i)
+                    self.joined.add((bond.a, bond.b))
+                    gap, angle = pair.alignment(X_WA, X_WB)
+                    self.magnet_events.append(
+                        {"t": time, "event": "join", "pair": (bond.a, bond.b), "gap": gap, "angle": angle}
+                    )
+                    break
+
+    def _bond_load(self, world_context, plant_context, bond, pair):
+        """The bond's load, measured on the stick the hand does not hold (the hand's forces on
+        the held one are not known to the measurement); the other bonds' pull on it subtracted."""
+        held = self.held_register.held(self.diagram.GetMutableSubsystemContext(self.held_register, world_context))
+        on = bond.a if held >= 0 and self.scenario.objects[held].name == bond.b else bond.b
+        magnets_context = self.diagram.GetMutableSubsystemContext(self.magnets, world_context)
+        applied = self.magnets.get_output_port().Eval(magnets_context)
+        return bond_load(self.plant, plant_context, bond, pair, on=on, applied=applied)
+
+    def _note_load(self, load) -> None:
+        peak = self.peak_bond_load
+        for key in ("pull", "shear", "moment"):
+            peak[key] = max(peak[key], getattr(load, key))
+        self._recent_loads = (self._recent_loads + [load])[-int(round(BREAK_HOLD / 0.01)) - 1 :]
+        peak["held_pull"] = max(peak["held_pull"], min(x.pull for x in self._recent_loads))
+        peak["held_moment"] = max(peak["held_moment"], min(x.moment for x in self._recent_loads))
+
+    def bond_loads(self, world_context) -> dict:
+        """The load each bond carries now (world/magnets.py BondLoad), by stick pair."""
+        if self.magnets is None:
+            return {}
+        plant_context = self.plant_context(world_context)
+        held = self.magnets.bonded_pairs(self.diagram.GetMutableSubsystemContext(self.magnets, world_context))
+        return {
+            (b.a, b.b): self._bond_load(world_context, plant_context, b, self.pp.magnet_pairs[i])
+            for b, i in zip(self.pp.magnet_bonds, held)
+            if i >= 0
+        }
 
     def object_poses(self, plant_context) -> np.ndarray:
         poses = [pose_to_vector(self.pp.object_pose(plant_context, s.name)) for s in self.scenario.objects]

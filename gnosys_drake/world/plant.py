@@ -11,16 +11,16 @@ Model and frame names (the contract in DESIGN.md): model instances ``gnosys_base
 
 from __future__ import annotations
 
-import itertools
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
+from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import DistanceConstraintParams, MultibodyPlant
 from pydrake.multibody.tree import QuaternionFloatingJoint
 
 from ..models import add_package, package_url
+from .magnets import break_bond, declare_bonds, magnet_pairs
 from .scenario import ObjectSpec, Scenario
 from .sdf_models import enclosure_sdf, object_sdf, obstacle_sdf, table_sdf, trap_intervals_in_table_frame
 
@@ -48,18 +48,6 @@ GRASP_OBJECT_OFFSETS = np.array([[0.12, 0.0, 0.0], [0.05, 0.06, 0.0], [0.05, 0.0
 
 
 @dataclass
-class MagnetPair:
-    """One way two magnetic sticks can join: end ``end_a`` of ``a`` to end ``end_b`` of ``b``."""
-
-    a: str
-    b: str
-    end_a: int  # −1 or +1: which end (x = end·length/2 in the stick's frame)
-    end_b: int
-    X_AB: RigidTransform  # the pose of b in a's frame when joined
-    constraint: object = None  # MultibodyConstraintId
-
-
-@dataclass
 class PlaygroundPlant:
     """Handles into a finalized playground plant."""
 
@@ -72,7 +60,8 @@ class PlaygroundPlant:
     object_bodies: dict  # name -> RigidBody
     object_joints: dict  # name -> QuaternionFloatingJoint
     grasp_constraints: list = field(default_factory=list)
-    magnet_pairs: list = field(default_factory=list)
+    magnet_pairs: list = field(default_factory=list)  # world/magnets.py MagnetPair: every way two can join
+    magnet_bonds: list = field(default_factory=list)  # world/magnets.py Bond: one per pair of magnetic sticks
     obstacles: list = field(default_factory=list)  # ModelInstanceIndex of each static obstacle
 
     @property
@@ -151,29 +140,17 @@ def add_playground(plant: MultibodyPlant, scenario: Scenario, *, grasping: bool 
             pp.grasp_constraints.append(
                 plant.AddDistanceConstraint(gripper, [0.0, 0.0, 0.0], plant.world_body(), [0.0, 0.0, 1.0], 1.0)
             )
+        # Magnets: the attraction is a force (world/magnets.py); the bond a truss of compliant
+        # distance constraints per pair of magnetic sticks, switched on where their ends touch.
         magnetic = [s for s in scenario.objects if s.type == "stick" and s.magnetic]
-        for sa, sb in itertools.combinations(magnetic, 2):
-            for end_a, end_b in itertools.product((-1, 1), (-1, 1)):
-                pair = _magnet_pair(sa, sb, end_a, end_b)
-                pair.constraint = plant.AddWeldConstraint(
-                    bodies[sa.name], RigidTransform(), bodies[sb.name], pair.X_AB.inverse()
-                )
-                pp.magnet_pairs.append(pair)
+        pp.magnet_pairs = magnet_pairs(magnetic)
+        pp.magnet_bonds = declare_bonds(plant, bodies, magnetic)
     for name, instance in objects.items():
         X = initial_object_pose(scenario, scenario.object(name))
         joints[name].SetDefaultPose(X)
     plant.Finalize()
     _set_default_robot(pp)
     return pp
-
-
-def _magnet_pair(sa: ObjectSpec, sb: ObjectSpec, end_a: int, end_b: int) -> MagnetPair:
-    # b continues a beyond a's end `end_a`; b's end `end_b` touches it, so b points away.
-    # b's axis is a's axis if b's touching end is the one facing back (end_b = −end_a),
-    # reversed otherwise.
-    flip = RotationMatrix() if end_b == -end_a else RotationMatrix.MakeZRotation(np.pi)
-    offset = end_a * (sa.length / 2 + sb.length / 2)
-    return MagnetPair(sa.name, sb.name, end_a, end_b, RigidTransform(flip, [offset, 0.0, 0.0]))
 
 
 def _set_default_robot(pp: PlaygroundPlant) -> None:
@@ -217,8 +194,8 @@ def release_grasp(pp: PlaygroundPlant, context) -> None:
 
 def deactivate_all_constraints(pp: PlaygroundPlant, context) -> None:
     release_grasp(pp, context)
-    for pair in pp.magnet_pairs:
-        pp.plant.SetConstraintActiveStatus(context, pair.constraint, False)
+    for bond in pp.magnet_bonds:
+        break_bond(pp.plant, context, bond)
 
 
 def filter_flat_contacts(pp: PlaygroundPlant, scene_graph) -> None:

@@ -1,0 +1,372 @@
+"""Magnetic stick ends in the physical world: an attraction, a bond where the ends touch, a break.
+
+Three parts, all physics (the Mind never reads ``magnetic``; docs/decisions.md, "Magnets as
+forces"):
+
+- **Attraction.** Each magnetic end face carries four poles; a pole of one end pulls the
+  matching pole of another magnetic end (the one it meets when the two lie end to end) with
+
+      F(d) = F_MAX · (D0 / (D0 + d))² · taper(d),   taper = 1 for d ≤ R_FULL, falling linearly
+                                                    to 0 at RANGE,
+
+  split evenly over the four poles (d the pole-to-pole distance). Equal and opposite forces at
+  the poles, so ends near each other are drawn together *and* turned face to face.
+  :class:`MagneticAttraction` computes them as ``ExternallyAppliedSpatialForce`` for the plant's
+  ``applied_spatial_force`` input.
+- **Bond.** Where two ends touch (their face centres within JOIN_GAP, their axes within
+  JOIN_ANGLE of end to end, at rest against each other within JOIN_SPEED), the world's
+  supervisor switches on a truss of nine compliant distance constraints (SAP, implicit, so stiff
+  links are stable at the plant's 2 ms) between three points of each stick near the joint (an
+  octahedron round the axis), at their lengths of that moment. The pair then
+  moves as one tool; its attraction is off (the bond stands for the magnets in contact).
+- **Break.** The bond's load is read from its deformation: each link pulls with
+  BOND_STIFFNESS × (its length − its rest length), which gives the force and moment the bond
+  exerts on the second stick at its end face (:func:`bond_load`). When the axial pull exceeds
+  BREAK_PULL, or the bending moment BREAK_MOMENT, for BREAK_HOLD, the supervisor switches the
+  bond off and the sticks come apart (their attraction acts again).
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.math import SpatialForce
+from pydrake.multibody.plant import DistanceConstraintParams, ExternallyAppliedSpatialForce
+from pydrake.multibody.tree import BodyIndex
+from pydrake.systems.framework import LeafSystem
+
+from .scenario import ObjectSpec
+
+# Attraction (the force law above). 3 N at contact draws a 50 g stick lying on the table (its
+# friction is 0.5 × 0.05 kg × g = 0.25 N) from 4 cm away: F(3 cm) = 0.48 N, F(4 cm) = 0.33 N.
+MAGNET_PULL_MAX = 3.0  # N, F(0), all four poles together
+MAGNET_PULL_SCALE = 0.02  # m, D0: the force halves by 0.8 cm, quarters by 2 cm
+MAGNET_FULL_RANGE = 0.04  # m, R_FULL: beyond it the force tapers off ...
+MAGNET_RANGE = 0.05  # m, ... to nothing at RANGE
+POLE_OFFSET = 0.35  # poles at ± this share of the thickness from the axis, in y and z
+# Bond: where the ends touch and face each other.
+JOIN_GAP = 0.001  # m between the two end faces' centres
+JOIN_ANGLE = np.deg2rad(1.5)  # between the pair's relative orientation and end to end
+JOIN_SPEED = 0.02  # m/s: the faces at rest against each other (a bond formed mid-bounce is torn)
+BOND_STIFFNESS = 1e6  # N/m per link
+BOND_DAMPING = 400.0  # N s/m per link
+# Break: the bond lets go when its axial pull exceeds BREAK_PULL, or its bending moment
+# BREAK_MOMENT, for BREAK_HOLD (three supervisions): a load held that long pulls the faces apart,
+# where an impact's spike (a dropped tool hitting the table) lasts a step or two. A torn bond may
+# form again REJOIN_AFTER later, where its ends then touch at rest (at once, the torn faces would
+# re-bond in the very supervision that tore them, under the load that tore them).
+BREAK_PULL = 20.0  # N
+BREAK_MOMENT = 1.2  # N m
+BREAK_HOLD = 0.03  # s
+REJOIN_AFTER = 0.1  # s
+# The truss's points: on each stick a triangle round the axis, BOND_INSET in from its end face,
+# of radius BOND_RADIUS; the two triangles turned 60° from each other (an octahedron).
+BOND_INSET = 0.008  # m
+BOND_RADIUS = 0.007  # m
+
+
+@dataclass
+class MagnetPair:
+    """One way two magnetic sticks can join: end ``end_a`` of ``a`` to end ``end_b`` of ``b``."""
+
+    a: str
+    b: str
+    end_a: int  # −1 or +1: which end (x = end·length/2 in the stick's frame)
+    end_b: int
+    X_AB: RigidTransform  # the pose of b in a's frame when joined, faces touching
+    length_a: float
+    length_b: float
+    thickness: float
+
+    def face_a(self) -> np.ndarray:
+        """The centre of a's end face, in a's frame."""
+        return np.array([self.end_a * self.length_a / 2, 0.0, 0.0])
+
+    def face_b(self) -> np.ndarray:
+        return np.array([self.end_b * self.length_b / 2, 0.0, 0.0])
+
+    def poles(self) -> tuple[np.ndarray, np.ndarray]:
+        """(poles of a's end in a's frame, the matching poles of b's end in b's frame), 4 × 3
+        each: pole k of a lies on pole k of b when the pair is end to end."""
+        h = POLE_OFFSET * self.thickness
+        p_A = np.array([self.face_a() + [0.0, sy * h, sz * h] for sy in (-1, 1) for sz in (-1, 1)])
+        X_BA = self.X_AB.inverse()
+        return p_A, np.array([X_BA @ p for p in p_A])
+
+    def alignment(self, X_WA: RigidTransform, X_WB: RigidTransform) -> tuple[float, float]:
+        """(distance between the two end faces' centres, angle from end to end) at these poses."""
+        gap = float(np.linalg.norm(X_WA @ self.face_a() - X_WB @ self.face_b()))
+        R_error = (self.X_AB.rotation().inverse() @ X_WA.rotation().inverse() @ X_WB.rotation()).matrix()
+        angle = float(np.arccos(np.clip((np.trace(R_error) - 1.0) / 2.0, -1.0, 1.0)))
+        return gap, angle
+
+    def touching(self, X_WA: RigidTransform, X_WB: RigidTransform, V_WA=None, V_WB=None) -> bool:
+        """The end faces touch, face each other and (given the sticks' spatial velocities) rest
+        against each other: where a bond forms."""
+        gap, angle = self.alignment(X_WA, X_WB)
+        if not (gap < JOIN_GAP and angle < JOIN_ANGLE):
+            return False
+        if V_WA is None:
+            return True
+        v_a = V_WA.Shift(X_WA.rotation() @ self.face_a()).translational()
+        v_b = V_WB.Shift(X_WB.rotation() @ self.face_b()).translational()
+        return bool(np.linalg.norm(v_b - v_a) < JOIN_SPEED)
+
+
+@dataclass
+class Bond:
+    """The truss that holds two magnetic sticks together once their ends touch: one per pair of
+    magnetic sticks (two sticks touch at one pair of ends at a time), nine distance constraints
+    whose points and rest lengths are set in the plant's context at each join."""
+
+    a: str
+    b: str
+    constraints: list = field(default_factory=list)  # MultibodyConstraintId, 9
+
+
+def magnet_pairs(magnetic: list[ObjectSpec]) -> list[MagnetPair]:
+    """Every way two of the ``magnetic`` sticks can join (four end pairs per two sticks)."""
+    out = []
+    for sa, sb in itertools.combinations(magnetic, 2):
+        for end_a, end_b in itertools.product((-1, 1), (-1, 1)):
+            # b continues a beyond a's end `end_a`; b's end `end_b` touches it, so b points
+            # away: b's axis is a's if b's touching end faces back (end_b = −end_a), else reversed.
+            flip = RotationMatrix() if end_b == -end_a else RotationMatrix.MakeZRotation(np.pi)
+            offset = end_a * (sa.length / 2 + sb.length / 2)
+            X_AB = RigidTransform(flip, [offset, 0.0, 0.0])
+            thickness = min(sa.thickness, sb.thickness)
+            out.append(MagnetPair(sa.name, sb.name, end_a, end_b, X_AB, sa.length, sb.length, thickness))
+    return out
+
+
+def declare_bonds(plant, bodies: dict, magnetic: list[ObjectSpec]) -> list[Bond]:
+    """Before Finalize: one bond per pair of magnetic sticks, nine placeholder distance
+    constraints (retargeted at each join, :func:`form_bond`; inactive until then)."""
+    bonds = []
+    for sa, sb in itertools.combinations(magnetic, 2):
+        bond = Bond(sa.name, sb.name)
+        for _ in range(9):
+            a, b = bodies[sa.name], bodies[sb.name]
+            cid = plant.AddDistanceConstraint(a, [0.0, 0.0, 0.0], b, [0.1, 0.0, 0.0], 0.1, BOND_STIFFNESS, BOND_DAMPING)
+            bond.constraints.append(cid)
+        bonds.append(bond)
+    return bonds
+
+
+def _bond_points(pair: MagnetPair) -> tuple[np.ndarray, np.ndarray]:
+    """The truss's three points on a and three on b (each stick's frame), round the joint."""
+
+    def triangle(side: float, start: float) -> np.ndarray:
+        angles = start + np.deg2rad([0.0, 120.0, 240.0])
+        x = pair.face_a()[0] + side * pair.end_a * BOND_INSET
+        return np.array([[x, BOND_RADIUS * np.cos(t), BOND_RADIUS * np.sin(t)] for t in angles])
+
+    X_BA = pair.X_AB.inverse()
+    return triangle(-1.0, np.pi / 2), np.array([X_BA @ p for p in triangle(1.0, np.pi / 6)])
+
+
+def form_bond(plant, context, bond: Bond, pair: MagnetPair, body_a, body_b) -> None:
+    """Switch ``bond`` on for ``pair``, its links at the lengths of the pose the ends met in,
+    with the faces' overlap (the contact's penetration, up to a millimetre as the magnets press
+    them together) taken out along the axis: so the bond does not hold the faces pressed into
+    each other, and carries no load at rest (a preload of 6.6 N otherwise, measured)."""
+    X_WA, X_WB = body_a.EvalPoseInWorld(context), body_b.EvalPoseInWorld(context)
+    axis = X_WA.rotation() @ np.array([pair.end_a, 0.0, 0.0])  # out of a's end, toward b
+    overlap = -float((X_WB @ pair.face_b() - X_WA @ pair.face_a()) @ axis)
+    X_WB = RigidTransform(max(overlap, 0.0) * axis) @ X_WB
+    p_A, p_B = _bond_points(pair)
+    for cid, (p, q) in zip(bond.constraints, itertools.product(p_A, p_B)):
+        length = float(np.linalg.norm(X_WA @ p - X_WB @ q))
+        params = DistanceConstraintParams(body_a.index(), p, body_b.index(), q, length, BOND_STIFFNESS, BOND_DAMPING)
+        plant.SetDistanceConstraintParams(context, cid, params)
+        plant.SetConstraintActiveStatus(context, cid, True)
+
+
+def break_bond(plant, context, bond: Bond) -> None:
+    for cid in bond.constraints:
+        plant.SetConstraintActiveStatus(context, cid, False)
+
+
+@dataclass
+class BondLoad:
+    """What a bond carries, from its links' stretch: ``pull`` (N) the axial force separating
+    the faces (negative: pressing them together), ``shear`` (N) across the axis, ``moment``
+    (N m) bending the joint."""
+
+    pull: float
+    shear: float
+    moment: float
+
+    def overloaded(self) -> bool:
+        """Beyond what the magnets hold (BREAK_PULL, BREAK_MOMENT)."""
+        return self.pull > BREAK_PULL or self.moment > BREAK_MOMENT
+
+
+def bond_load(plant, context, bond: Bond, pair: MagnetPair, on: str | None = None, applied=()) -> BondLoad:
+    """The load ``bond`` (formed for ``pair``) carried in the plant's last step, from the motion
+    of one of its sticks (``on``, default b; the one the hand does not hold): Newton–Euler, the
+    force and moment it took to move that stick as it moved, less gravity, its contacts (from the
+    plant's contact results) and the ``applied`` forces (ExternallyAppliedSpatialForce and the
+    plant's generalized force input, if set), is what the bond exerted on it.
+
+    (The links' own law, stiffness × stretch + damping × rate, does not give it: at these
+    stiffnesses SAP treats them as near-rigid, and k × stretch read 2 kN while the tool swung.)"""
+    on = bond.b if on is None else on
+    body = plant.GetBodyByName(on)
+    X_WO = body.EvalPoseInWorld(context)
+    V_WO, A_WO = body.EvalSpatialVelocityInWorld(context), body.EvalSpatialAccelerationInWorld(context)
+    M_O = body.CalcSpatialInertiaInBodyFrame(context)
+    R = X_WO.rotation().matrix()
+    I_W = R @ M_O.CalcRotationalInertia().CopyToFullMatrix3() @ R.T  # about the body origin (its centre)
+    m, w = M_O.get_mass(), V_WO.rotational()
+    force = m * A_WO.translational() - m * plant.gravity_field().gravity_vector()
+    moment = I_W @ A_WO.rotational() + np.cross(w, I_W @ w)  # about the body origin
+    origin = X_WO.translation()
+
+    def external(f, at):  # take a force ``f`` applied at ``at`` (world) off
+        nonlocal force, moment
+        force = force - f
+        moment = moment - np.cross(at - origin, f)
+
+    results = plant.get_contact_results_output_port().Eval(context)
+    for i in range(results.num_point_pair_contacts()):
+        info = results.point_pair_contact_info(i)
+        if body.index() in (info.bodyA_index(), info.bodyB_index()):
+            sign = 1.0 if info.bodyB_index() == body.index() else -1.0  # contact_force is on B
+            external(sign * info.contact_force(), info.contact_point())
+    for i in range(results.num_hydroelastic_contacts()):
+        info = results.hydroelastic_contact_info(i)
+        surface = info.contact_surface()
+        ids = (surface.id_M(), surface.id_N())
+        bodies = [plant.GetBodyFromFrameId(_frame_of(plant, context, g)) for g in ids]
+        if any(b is not None and b.index() == body.index() for b in bodies):
+            F = info.F_Ac_W()  # on the body of geometry M, at the centroid
+            sign = 1.0 if bodies[0] is not None and bodies[0].index() == body.index() else -1.0
+            external(sign * F.translational(), surface.centroid())
+            moment = moment - sign * F.rotational()
+    for f in applied:
+        if f.body_index == body.index():
+            external(f.F_Bq_W.translational(), X_WO @ f.p_BoBq_B)
+            moment = moment - f.F_Bq_W.rotational()
+    port = plant.get_applied_generalized_force_input_port()
+    if port.HasValue(context):
+        joint_forces = port.Eval(context)
+        for j in plant.GetJointIndices():
+            joint = plant.get_joint(j)
+            if joint.child_body().index() == body.index() and joint.num_velocities() == 6:
+                tau = joint_forces[joint.velocity_start() : joint.velocity_start() + 6]
+                external(np.asarray(tau[3:]), origin)
+                moment = moment - np.asarray(tau[:3])
+    # What is left was the bond's, on this stick; as a load on b, about b's end face's centre.
+    joint_point = plant.GetBodyByName(bond.b).EvalPoseInWorld(context) @ pair.face_b()
+    moment_joint = moment + np.cross(origin - joint_point, force)
+    if on != bond.b:
+        force, moment_joint = -force, -moment_joint
+    X_WA = plant.GetBodyByName(bond.a).EvalPoseInWorld(context)
+    axis = X_WA.rotation() @ np.array([pair.end_a, 0.0, 0.0])  # out of a's end, toward b
+    pull = float(-force @ axis)  # the bond holds b back: b is being pulled away by as much
+    shear = float(np.linalg.norm(force + pull * axis))
+    bending = float(np.linalg.norm(moment_joint - (moment_joint @ axis) * axis))
+    return BondLoad(pull, shear, bending)
+
+
+def _frame_of(plant, context, geometry_id):
+    inspector = plant.get_geometry_query_input_port().Eval(context).inspector()
+    return inspector.GetFrameId(geometry_id)
+
+
+def attraction(d: float) -> float:
+    """F(d) (N), the pull between two magnetic ends whose poles are ``d`` (m) apart (all poles)."""
+    if d >= MAGNET_RANGE:
+        return 0.0
+    taper = 1.0 if d <= MAGNET_FULL_RANGE else (MAGNET_RANGE - d) / (MAGNET_RANGE - MAGNET_FULL_RANGE)
+    return MAGNET_PULL_MAX * (MAGNET_PULL_SCALE / (MAGNET_PULL_SCALE + d)) ** 2 * taper
+
+
+class MagneticAttraction(LeafSystem):
+    """The magnets' pull as forces on the sticks (the force law of the module's doc).
+
+    Input ``body_poses`` (the plant's); output ``magnet_forces`` (a list of
+    ``ExternallyAppliedSpatialForce`` for the plant's ``applied_spatial_force``). Discrete state
+    ``bonds``, per bond (stick pair) the index into ``pairs`` of the end pair it holds or −1,
+    ``broken_at``, per bond the time of its last break (−inf: never), and ``overloaded_since``,
+    per bond since when its load has been beyond the break's (+inf: it is not), written by the
+    world's supervisor: a bonded pair's ends do not attract (the bond holds them).
+    """
+
+    def __init__(self, pairs: list[MagnetPair], bonds: list[Bond], body_index: dict):
+        super().__init__()
+        self._bond_of = [next(k for k, b in enumerate(bonds) if (b.a, b.b) == (p.a, p.b)) for p in pairs]
+        self._bodies = [(BodyIndex(body_index[p.a]), BodyIndex(body_index[p.b])) for p in pairs]
+        self._poles = [p.poles() for p in pairs]
+        self.bonds_index = self.DeclareDiscreteState(-np.ones(len(bonds)))
+        self.broken_index = self.DeclareDiscreteState(np.full(len(bonds), -np.inf))
+        self.overloaded_index = self.DeclareDiscreteState(np.full(len(bonds), np.inf))
+        self.DeclareAbstractInputPort("body_poses", AbstractValue.Make([RigidTransform()]))
+        self.DeclareAbstractOutputPort(
+            "magnet_forces", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]), self._calc
+        )
+
+    def bonded_pairs(self, context) -> list[int]:
+        """Per bond, the index of the end pair it holds, or −1."""
+        return [int(round(v)) for v in context.get_discrete_state(self.bonds_index).get_value()]
+
+    def set_bonded_pair(self, context, k: int, pair_index: int) -> None:
+        state = context.get_mutable_discrete_state(self.bonds_index)
+        values = state.get_value().copy()
+        values[k] = float(pair_index)
+        state.set_value(values)
+
+    def broken_at(self, context, k: int) -> float:
+        return float(context.get_discrete_state(self.broken_index).get_value()[k])
+
+    def set_broken_at(self, context, k: int, time: float) -> None:
+        _set(context, self.broken_index, k, time)
+
+    def overloaded_since(self, context, k: int) -> float:
+        return float(context.get_discrete_state(self.overloaded_index).get_value()[k])
+
+    def set_overloaded_since(self, context, k: int, time: float) -> None:
+        _set(context, self.overloaded_index, k, time)
+
+    def _calc(self, context, output) -> None:
+        poses = self.get_input_port(0).Eval(context)
+        bonded = [i >= 0 for i in self.bonded_pairs(context)]
+        forces = []
+        for k, ((ia, ib), (p_A, p_B)) in enumerate(zip(self._bodies, self._poles)):
+            if bonded[self._bond_of[k]]:
+                continue
+            X_WA, X_WB = poses[int(ia)], poses[int(ib)]
+            # Cheap test first: both end faces' poles beyond range, no force.
+            a_W = np.array([X_WA @ p for p in p_A])
+            b_W = np.array([X_WB @ p for p in p_B])
+            spans = b_W - a_W
+            dists = np.linalg.norm(spans, axis=1)
+            if dists.min() >= MAGNET_RANGE:
+                continue
+            for p, q, span, d in zip(p_A, p_B, spans, dists):
+                if d < 1e-9:
+                    continue
+                f_W = attraction(float(d)) / len(p_A) * span / d  # on a, toward b's pole
+                forces.append(_force(ia, p, f_W))
+                forces.append(_force(ib, q, -f_W))
+        output.set_value(forces)
+
+
+def _set(context, index, k: int, value: float) -> None:
+    state = context.get_mutable_discrete_state(index)
+    values = state.get_value().copy()
+    values[k] = value
+    state.set_value(values)
+
+
+def _force(body_index, p_BoBq_B, f_W) -> ExternallyAppliedSpatialForce:
+    out = ExternallyAppliedSpatialForce()
+    out.body_index = body_index
+    out.p_BoBq_B = np.asarray(p_BoBq_B, float)
+    out.F_Bq_W = SpatialForce(np.zeros(3), np.asarray(f_W, float))
+    return out
