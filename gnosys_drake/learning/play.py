@@ -175,7 +175,7 @@ def play_trial(gd, held: str, other: str, grip_offset: float) -> PlayTrial:
     r = grasp_stick_across(gd, grip, lift=0.05)
     if r.held < 0 or room.objects[r.held].name != held:
         return PlayTrial(held, other, grip_offset, False, float("nan"), 0.0, float("nan"))
-    out = couple(gd, other)
+    out = couple(gd, other, above=None)
     return PlayTrial(held, other, grip_offset, out.joined, out.miss, out.other_rise, out.relative_change)
 
 

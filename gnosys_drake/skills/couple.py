@@ -6,10 +6,8 @@ skill
 1. carries X toward Y by walking the base (the arm keeps its posture, so X keeps the yaw and
    roll it was grasped with: a 5-joint arm cannot slide a stick sideways and keep it aligned),
    until X's end facing Y is a few millimetres short of Y's end facing X;
-2. puts X end to end with Y by two PMP reaches of the held stick's end, the hand field keeping
-   the stick on the line of Y: first to the line at Y's height, APPROACH_BACK short of the
-   meeting pose, then along the line onto it (ends that come together from above meet tilted:
-   docs/decisions.md, "Magnets as forces");
+2. puts X end to end with Y by two PMP reaches of the held stick's end (from 1.5 cm above, then
+   onto it), the hand field keeping the stick on the line of Y;
 3. watches: it lifts the hand and compares, by the perceived object poses only, whether Y went up
    with X at the same relative pose (a rigid join) or stayed where it lay.
 
@@ -29,7 +27,7 @@ from pydrake.math import RigidTransform, RotationMatrix
 from .reach import held_index, object_pose, reach, tcp_pose
 
 APPROACH_GAP = 0.0015  # m left between the two ends when the reach puts them together
-APPROACH_BACK = 0.06  # m: the first reach stops this far short of the final pose, along the line
+APPROACH_ABOVE = 0.015  # m: the first reach stops this far above the final pose
 OBSERVE_LIFT = 0.05  # m the hand lifts to see whether the other stick comes along
 DRIVE_SPEED = 0.2  # m/s, the base's speed while carrying the held stick
 # A rigid join, seen in poses: the other stick rose with the hand by at least this share of the
@@ -105,10 +103,11 @@ def drive_base_by(gd, delta_xy, speed: float = DRIVE_SPEED, tolerance: float = 0
     gd.advance(0.1)
 
 
-def bring_end_to_end(gd, other: str, back: float = APPROACH_BACK) -> tuple[int, int, float]:
+def bring_end_to_end(gd, other: str, above: float | None = APPROACH_ABOVE) -> tuple[int, int, float]:
     """Carry the held stick to ``other`` and put the facing ends together (steps 1 and 2 of the
-    module's doc): the first reach stops ``back`` (m) short along the line, at the final height
-    (0: straight onto it). Returns (held end, other end, the ends' perceived distance at the end)."""
+    module's doc); ``above`` None skips the reach to just above the final pose (the held end
+    then comes down onto the other's straight from the carrying height). Returns (held end,
+    other end, the ends' perceived distance at the end)."""
     scenario = gd.world.scenario
     names = scenario.object_names()
     ih, io = held_index(gd), names.index(other)
@@ -125,9 +124,8 @@ def bring_end_to_end(gd, other: str, back: float = APPROACH_BACK) -> tuple[int, 
     X_WH = object_pose(gd, ih)
     X_HT = X_WH.inverse() @ tcp_pose(gd)
     end_h = np.array([eh * held.length / 2, 0.0, 0.0])
-    short = X_WO.rotation() @ np.array([eo * back, 0.0, 0.0])  # away from O, along its line
-    for offset, corrections in ((short, 0), (np.zeros(3), 1)) if back else ((np.zeros(3), 1),):
-        X = RigidTransform(offset) @ goal
+    for lift, corrections in ((above, 0), (0.0, 1)) if above else ((0.0, 1),):
+        X = RigidTransform([0.0, 0.0, lift]) @ goal
         reach(
             gd,
             X @ end_h,
@@ -177,12 +175,12 @@ def level_held_stick(gd, hand_at, axis) -> None:
     )
 
 
-def couple(gd, other: str, back: float = APPROACH_BACK, level=None) -> CoupleOutcome:
+def couple(gd, other: str, above: float | None = APPROACH_ABOVE, level=None) -> CoupleOutcome:
     """Put the held stick's end to ``other``'s end on the table, lift, and watch (the skill).
     ``level`` (hand_at, axis): first :func:`level_held_stick`."""
     held = gd.world.scenario.objects[held_index(gd)].name
     if level is not None:
         level_held_stick(gd, *level)
-    eh, eo, miss = bring_end_to_end(gd, other, back)
+    eh, eo, miss = bring_end_to_end(gd, other, above)
     hand_rise, other_rise, change, joined, X_HO = observe_join(gd, other)
     return CoupleOutcome(held, other, eh, eo, miss, hand_rise, other_rise, change, joined, X_HO)

@@ -17,13 +17,14 @@ forces"):
   JOIN_ANGLE of end to end, at rest against each other within JOIN_SPEED), the world's
   supervisor switches on a truss of nine compliant distance constraints (SAP, implicit, so stiff
   links are stable at the plant's 2 ms) between three points of each stick near the joint (an
-  octahedron round the axis), at their lengths of that moment. The pair then
-  moves as one tool; its attraction is off (the bond stands for the magnets in contact).
-- **Break.** The bond's load is read from its deformation: each link pulls with
-  BOND_STIFFNESS × (its length − its rest length), which gives the force and moment the bond
-  exerts on the second stick at its end face (:func:`bond_load`). When the axial pull exceeds
-  BREAK_PULL, or the bending moment BREAK_MOMENT, for BREAK_HOLD, the supervisor switches the
-  bond off and the sticks come apart (their attraction acts again).
+  octahedron round the axis), at their lengths of that moment. The pair then moves as one tool;
+  its attraction is off (the bond stands for the magnets in contact).
+- **Break.** The bond's load is measured on the stick the hand does not hold, by Newton–Euler:
+  the force and moment that stick's motion in the plant's last step took, less gravity, its
+  contacts and the applied forces, is what the bond exerted on it (:func:`bond_load`; the axial
+  pull, the shear and the bending moment about the joint). When the pull exceeds BREAK_PULL, or
+  the bending BREAK_MOMENT, for BREAK_HOLD, the supervisor switches the bond off and the sticks
+  come apart (their attraction acts again).
 """
 
 from __future__ import annotations
@@ -52,14 +53,20 @@ POLE_OFFSET = 0.35  # poles at ± this share of the thickness from the axis, in 
 JOIN_GAP = 0.001  # m between the two end faces' centres
 JOIN_ANGLE = np.deg2rad(1.5)  # between the pair's relative orientation and end to end
 JOIN_SPEED = 0.02  # m/s: the faces at rest against each other (a bond formed mid-bounce is torn)
+# The links: stiff enough that the joined tool is as rigid as a weld to the robot (at 1e5 N/m a
+# link the couple's lift saw the other stick rise 2.9 cm for the hand's 4.9: judged not joined),
+# damped (time constant 0.4 ms).
 BOND_STIFFNESS = 1e6  # N/m per link
 BOND_DAMPING = 400.0  # N s/m per link
 # Break: the bond lets go when its axial pull exceeds BREAK_PULL, or its bending moment
 # BREAK_MOMENT, for BREAK_HOLD (three supervisions): a load held that long pulls the faces apart,
-# where an impact's spike (a dropped tool hitting the table) lasts a step or two. A torn bond may
+# where an impact's spike lasts a step or two. Betty's hook loads it with at most 15 N held (75 N
+# in single samples, as the arm swings the 0.60 m tool into the pushing posture); bending held
+# above 1.2 N m only in the couple's last centimetre down, which tears the bond formed on the way
+# (the other stick's far end on the table) and it re-forms at rest 0.11 s later (docs/decisions.md). A torn bond may
 # form again REJOIN_AFTER later, where its ends then touch at rest (at once, the torn faces would
 # re-bond in the very supervision that tore them, under the load that tore them).
-BREAK_PULL = 20.0  # N
+BREAK_PULL = 30.0  # N
 BREAK_MOMENT = 1.2  # N m
 BREAK_HOLD = 0.03  # s
 REJOIN_AFTER = 0.1  # s
@@ -193,9 +200,9 @@ def break_bond(plant, context, bond: Bond) -> None:
 
 @dataclass
 class BondLoad:
-    """What a bond carries, from its links' stretch: ``pull`` (N) the axial force separating
-    the faces (negative: pressing them together), ``shear`` (N) across the axis, ``moment``
-    (N m) bending the joint."""
+    """What a bond carries (:func:`bond_load`): ``pull`` (N) the axial force separating the
+    faces (negative: pressing them together), ``shear`` (N) across the axis, ``moment`` (N m)
+    bending the joint (about b's end face's centre)."""
 
     pull: float
     shear: float
