@@ -15,7 +15,7 @@ forces"):
   ``applied_spatial_force`` input.
 - **Bond.** Where two ends touch (their face centres within JOIN_GAP, their axes within
   JOIN_ANGLE of end to end, at rest against each other within JOIN_SPEED), the world's
-  supervisor switches on a truss of nine compliant distance constraints (SAP, implicit, so stiff
+  supervisor switches on a truss of six compliant distance constraints (SAP, implicit, so stiff
   links are stable at the plant's 2 ms) between three points of each stick near the joint (an
   octahedron round the axis), at their lengths of that moment. The pair then moves as one tool;
   its attraction is off (the bond stands for the magnets in contact).
@@ -30,6 +30,7 @@ forces"):
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -73,6 +74,7 @@ REJOIN_AFTER = 0.1  # s
 # The truss's points: on each stick a triangle round the axis, BOND_INSET in from its end face,
 # of radius BOND_RADIUS; the two triangles turned 60° from each other (an octahedron).
 BOND_INSET = 0.008  # m
+BOND_LINKS = 6
 BOND_RADIUS = 0.007  # m
 
 
@@ -127,7 +129,7 @@ class MagnetPair:
 @dataclass
 class Bond:
     """The truss that holds two magnetic sticks together once their ends touch: one per pair of
-    magnetic sticks (two sticks touch at one pair of ends at a time), nine distance constraints
+    magnetic sticks (two sticks touch at one pair of ends at a time), six distance constraints
     whose points and rest lengths are set in the plant's context at each join."""
 
     a: str
@@ -151,12 +153,12 @@ def magnet_pairs(magnetic: list[ObjectSpec]) -> list[MagnetPair]:
 
 
 def declare_bonds(plant, bodies: dict, magnetic: list[ObjectSpec]) -> list[Bond]:
-    """Before Finalize: one bond per pair of magnetic sticks, nine placeholder distance
+    """Before Finalize: one bond per pair of magnetic sticks, six placeholder distance
     constraints (retargeted at each join, :func:`form_bond`; inactive until then)."""
     bonds = []
     for sa, sb in itertools.combinations(magnetic, 2):
         bond = Bond(sa.name, sb.name)
-        for _ in range(9):
+        for _ in range(BOND_LINKS):
             a, b = bodies[sa.name], bodies[sb.name]
             cid = plant.AddDistanceConstraint(a, [0.0, 0.0, 0.0], b, [0.1, 0.0, 0.0], 0.1, BOND_STIFFNESS, BOND_DAMPING)
             bond.constraints.append(cid)
@@ -176,6 +178,16 @@ def _bond_points(pair: MagnetPair) -> tuple[np.ndarray, np.ndarray]:
     return triangle(-1.0, np.pi / 2), np.array([X_BA @ p for p in triangle(1.0, np.pi / 6)])
 
 
+def _links(pair: MagnetPair) -> list:
+    """The truss's six links (point on a, point on b): each of a's three points to the two of b's
+    nearest it when the pair is end to end (an octahedron, rigid with no link to spare; the
+    three longer links of all nine only made SAP's problem redundant)."""
+    p_A, p_B = _bond_points(pair)
+    pairs = list(itertools.product(p_A, p_B))
+    span = [float(np.linalg.norm(p - pair.X_AB @ q)) for p, q in pairs]
+    return [pairs[i] for i in np.argsort(span, kind="stable")[:BOND_LINKS]]
+
+
 def form_bond(plant, context, bond: Bond, pair: MagnetPair, body_a, body_b) -> None:
     """Switch ``bond`` on for ``pair``, its links at the lengths of the pose the ends met in,
     with the faces' overlap (the contact's penetration, up to a millimetre as the magnets press
@@ -186,7 +198,7 @@ def form_bond(plant, context, bond: Bond, pair: MagnetPair, body_a, body_b) -> N
     overlap = -float((X_WB @ pair.face_b() - X_WA @ pair.face_a()) @ axis)
     X_WB = RigidTransform(max(overlap, 0.0) * axis) @ X_WB
     p_A, p_B = _bond_points(pair)
-    for cid, (p, q) in zip(bond.constraints, itertools.product(p_A, p_B)):
+    for cid, (p, q) in zip(bond.constraints, _links(pair)):
         length = float(np.linalg.norm(X_WA @ p - X_WB @ q))
         params = DistanceConstraintParams(body_a.index(), p, body_b.index(), q, length, BOND_STIFFNESS, BOND_DAMPING)
         plant.SetDistanceConstraintParams(context, cid, params)
@@ -297,7 +309,9 @@ def attraction(d: float) -> float:
 class MagneticAttraction(LeafSystem):
     """The magnets' pull as forces on the sticks (the force law of the module's doc).
 
-    Input ``body_poses`` (the plant's); output ``magnet_forces`` (a list of
+    Input ``plant_state`` (the plant's positions and velocities: the sticks' poses are read off
+    their free joints' quaternions and positions, which costs far less per step than the
+    ``body_poses`` port's list of transforms); output ``magnet_forces`` (a list of
     ``ExternallyAppliedSpatialForce`` for the plant's ``applied_spatial_force``). Discrete state
     ``bonds``, per bond (stick pair) the index into ``pairs`` of the end pair it holds or −1,
     ``broken_at``, per bond the time of its last break (−inf: never), and ``overloaded_since``,
@@ -305,15 +319,22 @@ class MagneticAttraction(LeafSystem):
     world's supervisor: a bonded pair's ends do not attract (the bond holds them).
     """
 
-    def __init__(self, pairs: list[MagnetPair], bonds: list[Bond], body_index: dict):
+    def __init__(self, pairs: list[MagnetPair], bonds: list[Bond], body_index: dict, q_start: dict, state_size: int):
+        """``body_index`` and ``q_start`` (where its free joint's [qw qx qy qz x y z] start in the
+        plant's positions) per stick name; ``state_size`` the plant's state's size."""
         super().__init__()
         self._bond_of = [next(k for k, b in enumerate(bonds) if (b.a, b.b) == (p.a, p.b)) for p in pairs]
         self._bodies = [(BodyIndex(body_index[p.a]), BodyIndex(body_index[p.b])) for p in pairs]
+        self._q_start = {BodyIndex(body_index[n]): q_start[n] for n in q_start}
         self._poles = [p.poles() for p in pairs]
+        self._faces = [(p.face_a(), p.face_b()) for p in pairs]
+        # A pole lies within this of its face's centre: faces farther apart than RANGE plus
+        # twice this pull nothing (the cheap test that skips most pairs at most steps).
+        self._reach = [MAGNET_RANGE + 2.0 * float(np.linalg.norm(p.poles()[0][0] - p.face_a())) for p in pairs]
         self.bonds_index = self.DeclareDiscreteState(-np.ones(len(bonds)))
         self.broken_index = self.DeclareDiscreteState(np.full(len(bonds), -np.inf))
         self.overloaded_index = self.DeclareDiscreteState(np.full(len(bonds), np.inf))
-        self.DeclareAbstractInputPort("body_poses", AbstractValue.Make([RigidTransform()]))
+        self.DeclareVectorInputPort("plant_state", state_size)
         self.DeclareAbstractOutputPort(
             "magnet_forces", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]), self._calc
         )
@@ -341,27 +362,52 @@ class MagneticAttraction(LeafSystem):
         _set(context, self.overloaded_index, k, time)
 
     def _calc(self, context, output) -> None:
-        poses = self.get_input_port(0).Eval(context)
-        bonded = [i >= 0 for i in self.bonded_pairs(context)]
+        x = self.get_input_port(0).Eval(context)
+        bonded = context.get_discrete_state(self.bonds_index).get_value()
         forces = []
-        for k, ((ia, ib), (p_A, p_B)) in enumerate(zip(self._bodies, self._poles)):
-            if bonded[self._bond_of[k]]:
+        for k, ((ia, ib), (p_A, p_B), (c_A, c_B)) in enumerate(zip(self._bodies, self._poles, self._faces)):
+            if bonded[self._bond_of[k]] >= 0:
                 continue
-            X_WA, X_WB = poses[int(ia)], poses[int(ib)]
-            # Cheap test first: both end faces' poles beyond range, no force.
-            a_W = np.array([X_WA @ p for p in p_A])
-            b_W = np.array([X_WB @ p for p in p_B])
-            spans = b_W - a_W
+            qa = x[self._q_start[ia] : self._q_start[ia] + 7]
+            qb = x[self._q_start[ib] : self._q_start[ib] + 7]
+            # Cheap test first, in plain floats (the faces' centres lie on the sticks' x axes).
+            fa, fb = _on_x_axis(qa, c_A[0]), _on_x_axis(qb, c_B[0])
+            if math.dist(fa, fb) >= self._reach[k]:
+                continue
+            R_A, R_B = _rotation(qa[:4]), _rotation(qb[:4])
+            spans = (p_B @ R_B.T + qb[4:]) - (p_A @ R_A.T + qa[4:])
             dists = np.linalg.norm(spans, axis=1)
-            if dists.min() >= MAGNET_RANGE:
-                continue
             for p, q, span, d in zip(p_A, p_B, spans, dists):
-                if d < 1e-9:
+                if d < 1e-9 or d >= MAGNET_RANGE:
                     continue
                 f_W = attraction(float(d)) / len(p_A) * span / d  # on a, toward b's pole
                 forces.append(_force(ia, p, f_W))
                 forces.append(_force(ib, q, -f_W))
         output.set_value(forces)
+
+
+def _on_x_axis(q, along: float) -> tuple[float, float, float]:
+    """The world position of the point ``along`` the x axis of a body whose free joint's
+    positions are ``q`` = [qw qx qy qz x y z] (a unit quaternion, as Drake keeps it)."""
+    w, x, y, z, px, py, pz = (float(v) for v in q)
+    n = w * w + x * x + y * y + z * z
+    return (
+        px + along * (1 - 2 * (y * y + z * z) / n),
+        py + along * 2 * (x * y + w * z) / n,
+        pz + along * 2 * (x * z - w * y) / n,
+    )
+
+
+def _rotation(wxyz) -> np.ndarray:
+    """The rotation matrix of a quaternion [w x y z] (normalised first)."""
+    w, x, y, z = np.asarray(wxyz, float) / np.linalg.norm(wxyz)
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
 
 
 def _set(context, index, k: int, value: float) -> None:

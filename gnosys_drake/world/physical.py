@@ -96,10 +96,12 @@ class PhysicalWorld:
         self.magnets = None
         if pp.magnet_pairs:
             body_index = {name: int(body.index()) for name, body in pp.object_bodies.items()}
-            self.magnets = builder.AddNamedSystem(
-                "magnetic_attraction", MagneticAttraction(pp.magnet_pairs, pp.magnet_bonds, body_index)
+            q_start = {name: joint.position_start() for name, joint in pp.object_joints.items()}
+            attraction = MagneticAttraction(
+                pp.magnet_pairs, pp.magnet_bonds, body_index, q_start, plant.num_multibody_states()
             )
-            builder.Connect(plant.get_body_poses_output_port(), self.magnets.get_input_port())
+            self.magnets = builder.AddNamedSystem("magnetic_attraction", attraction)
+            builder.Connect(plant.get_state_output_port(), self.magnets.get_input_port())
             builder.Connect(self.magnets.get_output_port(), plant.get_applied_spatial_force_input_port())
 
         # Perception.
@@ -127,6 +129,7 @@ class PhysicalWorld:
         # The largest load a bond carried since initialize(), sampled, and held for BREAK_HOLD.
         self.peak_bond_load = {"pull": 0.0, "shear": 0.0, "moment": 0.0, "held_pull": 0.0, "held_moment": 0.0}
         self._recent_loads: list = []
+        self._supervised_at = -np.inf
         self.resets: list[str] = []  # the state writes since initialize() (reset_object, reset_robot)
 
     # ----------------------------------------------------------------------------------------
@@ -146,6 +149,7 @@ class PhysicalWorld:
         self.magnet_events = []
         self.peak_bond_load = dict.fromkeys(self.peak_bond_load, 0.0)
         self._recent_loads = []
+        self._supervised_at = -np.inf
         self.resets = []
 
     # ----------------------------------------------------------------------------------------
@@ -195,8 +199,14 @@ class PhysicalWorld:
         magnets_context = self.diagram.GetMutableSubsystemContext(self.magnets, world_context)
         time = float(world_context.get_time())
         pairs = self.pp.magnet_pairs
+        # The runner supervises before and after each advance: once per instant is enough (a
+        # bond's load costs a look at the plant's next step, ~1 ms).
+        again = time == self._supervised_at
+        self._supervised_at = time
         for k, (bond, held) in enumerate(zip(self.pp.magnet_bonds, self.magnets.bonded_pairs(magnets_context))):
             if held >= 0:
+                if again:
+                    continue
                 load = self._bond_load(world_context, plant_context, bond, pairs[held])
                 self._note_load(load)
                 since = self.magnets.overloaded_since(magnets_context, k)
