@@ -15,9 +15,9 @@ forces"):
   ``applied_spatial_force`` input.
 - **Bond.** Where two ends touch (their face centres within JOIN_GAP, their axes within
   JOIN_ANGLE of end to end, at rest against each other within JOIN_SPEED), the world's
-  supervisor switches on a truss of six compliant distance constraints (SAP, implicit, so stiff
-  links are stable at the plant's 2 ms) between three points of each stick near the joint (an
-  octahedron round the axis), at their lengths of that moment. The pair then moves as one tool;
+  supervisor switches on a truss of nine compliant distance constraints (SAP, implicit, so stiff
+  links are stable at the plant's 2 ms) between three points of each stick near the joint (two
+  triangles round the axis), at their lengths of that moment. The pair then moves as one tool;
   its attraction is off (the bond stands for the magnets in contact).
 - **Break.** The bond's load is measured on the stick the hand does not hold, by Newton–Euler:
   the force and moment that stick's motion in the plant's last step took, less gravity, its
@@ -72,9 +72,9 @@ BREAK_MOMENT = 1.2  # N m
 BREAK_HOLD = 0.03  # s
 REJOIN_AFTER = 0.1  # s
 # The truss's points: on each stick a triangle round the axis, BOND_INSET in from its end face,
-# of radius BOND_RADIUS; the two triangles turned 60° from each other (an octahedron).
+# of radius BOND_RADIUS; the two triangles turned 60° from each other.
 BOND_INSET = 0.008  # m
-BOND_LINKS = 6
+BOND_LINKS = 9
 BOND_RADIUS = 0.007  # m
 
 
@@ -129,7 +129,7 @@ class MagnetPair:
 @dataclass
 class Bond:
     """The truss that holds two magnetic sticks together once their ends touch: one per pair of
-    magnetic sticks (two sticks touch at one pair of ends at a time), six distance constraints
+    magnetic sticks (two sticks touch at one pair of ends at a time), nine distance constraints
     whose points and rest lengths are set in the plant's context at each join."""
 
     a: str
@@ -153,7 +153,7 @@ def magnet_pairs(magnetic: list[ObjectSpec]) -> list[MagnetPair]:
 
 
 def declare_bonds(plant, bodies: dict, magnetic: list[ObjectSpec]) -> list[Bond]:
-    """Before Finalize: one bond per pair of magnetic sticks, six placeholder distance
+    """Before Finalize: one bond per pair of magnetic sticks, nine placeholder distance
     constraints (retargeted at each join, :func:`form_bond`; inactive until then)."""
     bonds = []
     for sa, sb in itertools.combinations(magnetic, 2):
@@ -179,13 +179,11 @@ def _bond_points(pair: MagnetPair) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _links(pair: MagnetPair) -> list:
-    """The truss's six links (point on a, point on b): each of a's three points to the two of b's
-    nearest it when the pair is end to end (an octahedron, rigid with no link to spare; the
-    three longer links of all nine only made SAP's problem redundant)."""
+    """The truss's nine links (point on a, point on b): each of a's three points to each of b's.
+    (Six, an octahedron, are rigid too and cost SAP less, 0.34 against 0.52 s wall per simulated
+    second bonded; with them Betty's hook failed a grasp of the pushed ball once, 4.9 cm off.)"""
     p_A, p_B = _bond_points(pair)
-    pairs = list(itertools.product(p_A, p_B))
-    span = [float(np.linalg.norm(p - pair.X_AB @ q)) for p, q in pairs]
-    return [pairs[i] for i in np.argsort(span, kind="stable")[:BOND_LINKS]]
+    return list(itertools.product(p_A, p_B))
 
 
 def form_bond(plant, context, bond: Bond, pair: MagnetPair, body_a, body_b) -> None:
