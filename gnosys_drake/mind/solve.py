@@ -42,6 +42,10 @@ class PhysicalLog:
     failed_attempts: int = 0  # skills that failed in the world and sent the robot back to imagine
     failures: list = field(default_factory=list)  # what the world said each time, in plain words
     resets: list = field(default_factory=list)  # state writes during the task (world/physical.py)
+    # The deepest an object sank into the table, groove, floor or walls, sampled every 40 ms
+    # (world/penetration.py): m, and which object.
+    max_penetration: float = 0.0
+    max_penetration_object: str | None = None
 
 
 class ActionFailed(RuntimeError):
@@ -108,6 +112,7 @@ def solve(
     log.wall_seconds = time.perf_counter() - wall0
     log.sim_seconds = actor.gd.context.get_time()
     log.resets = list(actor.gd.world.resets)
+    log.max_penetration, _, log.max_penetration_object = actor.gd.world.max_penetration(actor.gd.world_context)
     if record and actor.gd.visualizers:
         actor.gd.visualizers[0].StopRecording()
         actor.gd.visualizers[0].PublishRecording()
@@ -177,6 +182,9 @@ def _report(outcome, reason, plan: Plan, mental, log: PhysicalLog, final, imagin
             # Writes of the world's state during the task (the regrips); 0 is the aim (issue 13).
             "resets": len(log.resets),
             "reset_what": list(log.resets),
+            # How deep any object went into a static surface (contact geometry's judge).
+            "max_penetration_mm": round(1000.0 * log.max_penetration, 3),
+            "max_penetration_object": log.max_penetration_object,
         },
         "final": final,
         **({"imagined_only": True} if imagined else {}),

@@ -24,6 +24,7 @@ from pydrake.systems.primitives import (
 )
 
 from .hand import object_between_fingers
+from .penetration import PenetrationMonitor, object_and_static_geometries
 from .plant import (
     ARM_JOINTS,
     FINGER_CLOSED,
@@ -111,6 +112,11 @@ class PhysicalWorld:
         traps = builder.AddNamedSystem("trap_sensor", ConstantVectorSource(np.array(scenario.trap_x(), float)))
         builder.ExportOutput(traps.get_output_port(), "traps")
         builder.ExportOutput(scene_graph.get_query_output_port(), "query_object")
+        # A judge, not perception: how deep objects sink into the static surfaces (reports, tests).
+        self.penetration = builder.AddNamedSystem(
+            "penetration_monitor", PenetrationMonitor(*object_and_static_geometries(pp, scene_graph))
+        )
+        builder.Connect(scene_graph.get_query_output_port(), self.penetration.get_input_port())
         builder.ExportOutput(plant.get_contact_results_output_port(), "contact_results")
         self.diagram = builder.Build()
         self.diagram.set_name("physical_world")
@@ -126,6 +132,7 @@ class PhysicalWorld:
         self.held_register.set_held(self.diagram.GetMutableSubsystemContext(self.held_register, world_context), -1)
         self.joined = set()
         self.resets = []
+        self.penetration.reset(self.diagram.GetMutableSubsystemContext(self.penetration, world_context))
 
     # ----------------------------------------------------------------------------------------
     # Writes of the simulated state. During a task the world should change by simulation only;
@@ -181,6 +188,14 @@ class PhysicalWorld:
             ):
                 self.plant.SetConstraintActiveStatus(plant_context, pair.constraint, True)
                 self.joined.add(key)
+
+    def max_penetration(self, world_context) -> tuple[float, float, str | None]:
+        """(depth m, simulated time s, object name or None) of the deepest penetration of an
+        object into a static surface sampled since initialize() (world/penetration.py)."""
+        depth, t, which = self.penetration.get_output_port().Eval(
+            self.diagram.GetSubsystemContext(self.penetration, world_context)
+        )
+        return float(depth), float(t), (self.scenario.objects[int(which)].name if which >= 0 else None)
 
     def object_poses(self, plant_context) -> np.ndarray:
         poses = [pose_to_vector(self.pp.object_pose(plant_context, s.name)) for s in self.scenario.objects]
