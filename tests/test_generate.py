@@ -170,3 +170,19 @@ def _ball():
     from gnosys_drake.world.scenario import ObjectSpec
 
     return ObjectSpec(name="green_ball", type="ball", place="groove", pose=(0.0, 0.0, 0.0))
+
+
+def test_the_generators_restated_skill_constants_are_the_skills_own():
+    """The generator decides outcomes from geometry alone (world/ knows nothing of the mind), so it
+    restates the few skill constants that geometry depends on; a skill that changes one must change
+    the generator's too, or its expected outcomes go wrong silently."""
+    from gnosys_drake.mind import imagination
+    from gnosys_drake.skills import draw, push
+    from gnosys_drake.world import generate
+
+    assert generate.PUSH_GRIP == push.GRIP_FROM_TIP
+    assert generate.PUSH_MIN_LENGTH == pytest.approx(push.GRIP_FROM_TIP + imagination.HAND_ROOM)
+    assert generate.DRAW_BEYOND == draw.APPROACH_BEYOND
+    assert generate.DRAW_TIP_HEIGHT == draw.TIP_HEIGHT
+    assert generate.DRAW_GRIP_FROM_END == draw.DRAW_GRIP_FROM_END
+    assert generate.STAND_CLEARANCE == imagination.STAND_GAP
