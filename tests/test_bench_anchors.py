@@ -54,3 +54,18 @@ def test_installed_anchor_passes_the_check():
     pytest.importorskip("minigng")
     (module,) = check_anchors(["sms"])
     assert module.ANCHORS == {"minigng": "minigng==0.1.1"}
+
+
+def test_worst_of_reports_the_worst_seed_under_each_name_and_seed_zero_elsewhere():
+    from gnosys_drake.benchmarks._memories import worst_of
+
+    per_seed = [
+        {"seed": 0, "solved_rate": 1.0, "error_cm": 0.4, "rate_or_none": None, "configs": 29},
+        {"seed": 1, "solved_rate": 0.875, "error_cm": 0.9, "rate_or_none": 0.5, "configs": 31},
+        {"seed": 2, "solved_rate": 1.0, "error_cm": 0.2, "rate_or_none": 0.8, "configs": 30},
+    ]
+    out = worst_of(per_seed, lower_is_better=("error_cm",), higher_is_better=("solved_rate", "rate_or_none"))
+    assert out["solved_rate"] == 0.875 and out["error_cm"] == 0.9
+    assert out["rate_or_none"] == 0.5  # a seed with nothing to count is left out, not taken as worst
+    assert out["configs"] == 29 and out["seed"] == 0  # names not compared are seed 0's
+    assert per_seed[0]["solved_rate"] == 1.0  # the seeds' own figures are left as they were
