@@ -421,7 +421,7 @@ class Actor:
         if self.held() != stick:
             raise ActionFailed(f"the hand does not hold the {stick}")
         self.pusher = GroovePusher(self.gd, stick, step.object, joined=joined)
-        self.pusher.take_stick(regrip=True)
+        self.pusher.take_stick(in_hand=True)
         # The plan may push toward the end that costs less walking rather than the value field's
         # own choice; then the physical push is driven toward that end, as it was imagined.
         traps_x = self.scenario.trap_x()

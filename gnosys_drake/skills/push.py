@@ -21,13 +21,22 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 
-from ..pmp.katana import HOME, katana_chain
+from ..pmp.katana import HOME, HOME_FOLDED, katana_chain
 from ..pmp.relaxation import reach as pmp_reach
 from ..world.ports import object_positions
-from .reach import object_pose
+from .reach import object_pose, reach, tcp_pose
 
 STICK_TILT = np.deg2rad(50.0)  # the held stick's slope down into the groove
 GRIP_FROM_TIP = 0.35  # the hand holds the stick this far from its tip
+# The pushing grip (docs/decisions.md, "Grips by manipulation"): the stick across the fingers,
+# along the TCP's z axis (the fingers close along y), its tip toward −z; the stick then lies in
+# the arm's vertical plane, the fingers closing across that plane, the approach pointing up and
+# forward 40° above the horizontal. A stick grasped across from above is turned into it by the
+# wrist roll and the lifts alone.
+PUSH_TIP_IN_TCP = (0.0, 0.0, -GRIP_FROM_TIP)
+TURN_ABOVE = 0.20  # m the hand lifts the grasped stick before turning it into the pushing grip
+TURN_STEPS = 5  # joint-space waypoints from the rolled grasp posture to the lifted pushing posture
+TURN_STEP_SECONDS = 0.5
 TIP_ABOVE_GROOVE = 0.032  # the tip's centre this far above the groove's floor: at the ball's height
 TIP_CLEARANCE = 0.010  # gap between the stick's side and the ball when the stick goes in
 LIFT = 0.07  # how high the tip is raised out of the groove between pushes
@@ -93,55 +102,61 @@ class GroovePusher:
         pp.set_base_pose(ctx, [base_x, self.stand_y, np.pi / 2])
         return pp.plant.GetFrameByName("katana_base", pp.arm).CalcPoseInWorld(ctx)
 
-    def _postures(self):
-        """The arm's joint angles with the tip in the groove, and lifted out of it (PMP reaches of
-        the hand; the pose does not depend on x, since the base carries the arm along)."""
+    def _postures(self, tip_in_tcp=None):
+        """The arm's joint angles with the tip in the groove, and lifted out of it: PMP reaches of
+        the hand with the wrist field that turns the hand→tip vector ``tip_in_tcp`` (TCP frame;
+        default the pushing grip's, GRIP_FROM_TIP along −z: the stick across the fingers) onto
+        the stick's slope (the pose does not depend on x, since the base carries the arm along)."""
+        v = np.asarray(PUSH_TIP_IN_TCP if tip_in_tcp is None else tip_in_tcp, float)
+        reach_len = float(np.linalg.norm(v))
         X_WA = self._arm_frame(0.0)
+        X_AW = X_WA.inverse()
         tip = np.array([0.0, self.scenario.table.center[1], self.tip_z])
-        hand_low = tip - GRIP_FROM_TIP * self.direction
+        hand_low = tip - reach_len * self.direction
         hand_high = hand_low + [0.0, 0.0, LIFT]
-        targets = np.array([X_WA.inverse() @ hand_low, X_WA.inverse() @ hand_high])
-        result = pmp_reach(self.chain, HOME, targets)
-        if not np.all(result.reached):
-            raise RuntimeError(f"the pushing grip is out of the arm's reach (residual {result.distance} m)")
+        targets = np.array([X_AW @ hand_low, X_AW @ hand_high])
+        direction = X_AW.rotation() @ self.direction
+        result = pmp_reach(self.chain, HOME, targets, orientation=(v / reach_len, direction), retry_from=(HOME_FOLDED,))
+        # The wrist field must hold too: the stick sloping into the groove, not only the hand there.
+        R = self.chain.state(result.q).R_tcp
+        slope_error = np.degrees(np.arccos(np.clip(R @ (v / reach_len) @ direction, -1.0, 1.0)))
+        if not np.all(result.reached) or np.max(slope_error) > 2.0:
+            raise RuntimeError(
+                f"the pushing grip is out of the arm's reach (hand {1000 * np.max(result.distance):.0f} mm short, "
+                f"stick's slope {np.max(slope_error):.1f}° off) with the tip {reach_len:.2f} m from the hand"
+            )
         return result.q[0], result.q[1]
 
     # -- taking the stick -------------------------------------------------------------------
 
-    def take_stick(self, regrip: bool = False) -> None:
+    def take_stick(self, in_hand: bool = False) -> None:
         """Get the stick into the pushing grip, the tip lifted above the groove at the ball.
 
-        ``regrip=False`` (the pushing phase's initial condition): the robot is put beside the
-        ball holding the stick in the grip. ``regrip=True`` (after the reach skill grasped the
-        stick from the table): the arm moves to the lifted posture and the base walks to the ball
-        physically; then the hand re-grips the stick in the pushing grip — the one step that is
-        not simulated contact manipulation (docs/decisions.md, "Pushing grip").
+        ``in_hand=False`` (the pushing phase's initial condition, an experimenter's reset between
+        learning episodes, counted): the robot is put beside the ball holding the stick in the
+        grip. ``in_hand=True`` (after the reach skill grasped the stick across from above): the
+        grip is reached by manipulation only (:meth:`turn_into_grip`), then the base walks to
+        the ball; nothing is written into the world's state.
         """
         gd = self.gd
         world, pp = gd.world, gd.world.pp
-        ctx = world.plant_context(gd.world_context)
         x = self.ball_x()
-        if regrip:
-            if gd.output("held_object")[0] != self.stick_index:
-                raise RuntimeError("take_stick(regrip=True) needs the stick in the hand")
-            gd.command(arm_position=self.q_high)
-            gd.advance(4 * SETTLE)
+        if in_hand:
+            self.turn_into_grip()
             # The pushing grip is made for the base at the pushing stand (stand_y, facing the
             # table): where the walk to the stick ended (2 cm off, say) the tip would meet the
             # ball off its centre line and push it a third as far as the pushing SMS expects.
             self._drive_to_stand(x, TRAVEL_SPEED)
-            gd.command(grasp=[0.0])
-            gd.world.supervise(gd.world_context)
-        else:
-            world.reset_robot(
-                gd.world_context, "the pushing phase's start", base=[x, self.stand_y, np.pi / 2], arm=self.q_high
-            )
-        X_WT = pp.tcp_frame.CalcPoseInWorld(ctx)
-        X_TS = self._grip_in_tcp()
-        X_WS = X_WT @ X_TS
-        why = "the pushing grip (regrip)" if regrip else "the pushing phase's start"
+            gd.command(arm_position=self.q_high, base_velocity=[0.0, 0.0, 0.0])
+            self.down_side = 0
+            gd.advance(SETTLE)
+            return
+        ctx = world.plant_context(gd.world_context)
+        why = "the pushing phase's start"
+        world.reset_robot(gd.world_context, why, base=[x, self.stand_y, np.pi / 2], arm=self.q_high)
+        X_WS = pp.tcp_frame.CalcPoseInWorld(ctx) @ self._grip_in_tcp()
         world.reset_object(gd.world_context, self.stick.name, X_WS, why)
-        for name, X_SJ in self.joined.items():  # a joined tool is re-gripped as one piece
+        for name, X_SJ in self.joined.items():  # a joined tool is put in the grip as one piece
             world.reset_object(gd.world_context, name, X_WS @ X_SJ, why)
         gd.command(arm_position=self.q_high, gripper=[1.0], grasp=[1.0], base_velocity=[0.0, 0.0, 0.0])
         gd.world.supervise(gd.world_context)
@@ -149,6 +164,55 @@ class GroovePusher:
             raise RuntimeError("the hand did not close on the stick")
         self.down_side = 0
         gd.advance(SETTLE)
+
+    def turn_into_grip(self) -> None:
+        """From a grasp across the stick from above (the stick along the TCP's z axis), turn it
+        into the pushing grip by moving the arm: lift it TURN_ABOVE, roll the wrist so the
+        stick lies in the arm's vertical plane, then pitch the hand through TURN_STEPS joint
+        waypoints into the lifted pushing posture (the tip swings down and forward, above the
+        table). The postures are made for where the hand really holds the tool: the hand→tip
+        vector is perceived (the held stick's pose relative to the TCP), the tip being the
+        tool's end on the TCP's −z side, the farthest from the hand among those."""
+        gd = self.gd
+        if gd.output("held_object")[0] != self.stick_index:
+            raise RuntimeError(f"the pushing grip needs the {self.stick.name} in the hand")
+        X_TS = tcp_pose(gd).inverse() @ object_pose(gd, self.stick_index)
+        axis = X_TS.rotation().matrix()[:, 0]
+        if abs(axis[2]) < np.cos(np.deg2rad(25.0)):
+            raise RuntimeError(
+                f"the {self.stick.name} is not held across the fingers (its axis "
+                f"{np.degrees(np.arccos(min(1.0, abs(axis[2])))):.0f}° from the TCP's z axis)"
+            )
+        ends = self._tool_ends()
+        tips = [(float(np.linalg.norm(X_TS @ [e, 0.0, 0.0])), e) for e in ends if (X_TS @ [e, 0.0, 0.0])[2] < 0.0]
+        if not tips:
+            raise RuntimeError(f"no end of the {self.stick.name} is on the TCP's −z side to push with")
+        _, self.tip_offset = max(tips)
+        tip_in_tcp = X_TS @ np.array([self.tip_offset, 0.0, 0.0])
+        self.q_low, self.q_high = self._postures(tip_in_tcp)
+        # Lift straight up, the wrist as it is (the stick level), to swing it clear of the table.
+        z_world = tcp_pose(gd).rotation().matrix()[:, 2]
+        up = tcp_pose(gd).translation() + [0.0, 0.0, TURN_ABOVE]
+        reach(gd, up, tool=None, orientation=((0.0, 0.0, 1.0), z_world), close_gripper=False, grasp=False)
+        q = np.array(gd.output("arm_position_measured"))
+        rolled = q.copy()
+        rolled[4] = self.q_high[4]
+        gd.command(arm_position=rolled)
+        gd.advance(2 * TURN_STEP_SECONDS)
+        for s in np.linspace(0.0, 1.0, TURN_STEPS + 1)[1:]:
+            gd.command(arm_position=(1.0 - s) * rolled + s * self.q_high)
+            gd.advance(TURN_STEP_SECONDS)
+        if gd.output("held_object")[0] != self.stick_index:
+            raise RuntimeError(f"the {self.stick.name} fell from the hand while turning into the pushing grip")
+
+    def _tool_ends(self) -> list[float]:
+        """The tool's ends along the held stick's x axis (its frame): a lone stick's ±length/2;
+        with joined sticks, their ends too."""
+        ends = [self.stick.length / 2, -self.stick.length / 2]
+        for name, X_SJ in self.joined.items():
+            half = self.scenario.object(name).length / 2
+            ends += [float((X_SJ @ np.array([e, 0.0, 0.0]))[0]) for e in (half, -half)]
+        return ends
 
     def _grip_in_tcp(self) -> RigidTransform:
         """The stick's pose in the TCP frame in the pushing grip (from the low posture's FK)."""
