@@ -48,9 +48,15 @@ class GnosysDiagram:
     meshcat: object = None
     visualizers: list = field(default_factory=list)
     simulator: Simulator = None
+    # The plant's state at the end of the last advance while a task runs (begin_task), or None.
+    _task_state: np.ndarray = None
 
     def reset(self):
-        """A fresh context at the scenario's initial state."""
+        """A fresh context at the scenario's initial state (refused while a task runs)."""
+        if self._task_state is not None:
+            from .world.physical import StateWriteDuringTask
+
+            raise StateWriteDuringTask("a fresh context during a task: the world changes only by simulation")
         self.simulator = Simulator(self.diagram)
         if self.world.kind == "physical":
             ApplySimulatorConfig(self.world.scenario.physics.simulator_config(), self.simulator)
@@ -58,6 +64,37 @@ class GnosysDiagram:
         self.world.initialize(self.world_context)
         self.simulator.Initialize()
         return context
+
+    def begin_task(self, what: str) -> None:
+        """From now on the physical world's state changes only by simulation: its pose writes
+        raise (PhysicalWorld.begin_task), and every advance checks that the plant's state at
+        its start is the one the previous advance ended with (a write by any other path)."""
+        if self.world.kind != "physical":
+            return
+        self.world.begin_task(what)
+        self._task_state = self._plant_state()
+
+    def end_task(self) -> None:
+        if self.world.kind == "physical":
+            self.world.end_task()
+        self._task_state = None
+
+    def _plant_state(self) -> np.ndarray:
+        plant = self.world.plant
+        return plant.GetPositionsAndVelocities(self.diagram.GetSubsystemContext(plant, self.context)).copy()
+
+    def _check_untouched(self) -> None:
+        if self._task_state is None:
+            return
+        now = self._plant_state()
+        if not np.array_equal(now, self._task_state):
+            from .world.physical import StateWriteDuringTask
+
+            moved = float(np.max(np.abs(now - self._task_state)))
+            raise StateWriteDuringTask(
+                f"the physical world's state was written between two advances during {self.world.task} "
+                f"(by up to {moved:.3g} in its positions/velocities): it changes only by simulation"
+            )
 
     @property
     def context(self):
@@ -80,6 +117,7 @@ class GnosysDiagram:
 
         ``until(self)`` may end the advance early when it returns True. Returns the time.
         """
+        self._check_untouched()
         sim = self.simulator
         end = sim.get_context().get_time() + duration
         while sim.get_context().get_time() < end - 1e-9:
@@ -88,6 +126,8 @@ class GnosysDiagram:
             if until is not None and until(self):
                 break
         self.world.supervise(self.world_context)
+        if self._task_state is not None:
+            self._task_state = self._plant_state()
         return sim.get_context().get_time()
 
     def output(self, name: str) -> np.ndarray:

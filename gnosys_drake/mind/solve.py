@@ -83,6 +83,8 @@ def solve(
     if meshcat is not None:
         show_imagined(scenario, plan, im, meshcat)
     actor = Actor(scenario, memory, im, rng, log, meshcat, trace)
+    # From here on the physical world changes only by simulation (a write raises).
+    actor.gd.begin_task(f"the solve of {scenario.name}")
     if record and actor.gd.visualizers:
         actor.gd.visualizers[0].StartRecording(False)
     outcome, reason = "failed", ""
@@ -105,6 +107,7 @@ def solve(
                 break
             mental["trials"] += actor.im.trials
             current = replanned
+    actor.gd.end_task()
     log.wall_seconds = time.perf_counter() - wall0
     log.sim_seconds = actor.gd.context.get_time()
     log.resets = list(actor.gd.world.resets)

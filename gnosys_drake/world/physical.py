@@ -44,6 +44,10 @@ MAGNET_CAPTURE_DISTANCE = 0.006  # m
 MAGNET_CAPTURE_ANGLE = np.deg2rad(4.0)
 
 
+class StateWriteDuringTask(RuntimeError):
+    """A write of the physical world's state (a pose, a posture, a fresh context) while a task runs."""
+
+
 class PhysicalWorld:
     """Builds the physical world's Diagram and keeps the handles its supervisor needs."""
 
@@ -116,6 +120,7 @@ class PhysicalWorld:
         self.diagram.set_name("physical_world")
         self.joined: set[tuple[str, str]] = set()
         self.resets: list[str] = []  # the state writes since initialize() (reset_object, reset_robot)
+        self.task: str | None = None  # the task running (a solve): no state writes then
 
     # ----------------------------------------------------------------------------------------
     # Between-step supervision: grasp and magnets
@@ -128,18 +133,34 @@ class PhysicalWorld:
         self.resets = []
 
     # ----------------------------------------------------------------------------------------
-    # Writes of the simulated state. During a task the world should change by simulation only;
-    # every write that a skill still makes (the regrips, docs/decisions.md "Pushing grip") or an
-    # experimenter makes between learning episodes goes through here and is counted, in words,
-    # until the next initialize() (a fresh context). The solve report's ``physical.resets``.
+    # Writes of the simulated state. During a task (a solve, from begin_task) the world changes by
+    # simulation only: a write raises StateWriteDuringTask. Between learning episodes an
+    # experimenter may still put things back; each such write goes through here and is counted,
+    # in words, until the next initialize() (a fresh context).
+
+    def begin_task(self, what: str) -> None:
+        """From now on (until :meth:`end_task`) the state changes only by simulation."""
+        self.task = what
+
+    def end_task(self) -> None:
+        self.task = None
+
+    def _refuse_during_task(self, write: str) -> None:
+        if self.task is not None:
+            raise StateWriteDuringTask(
+                f"{write} during {self.task}: once a task runs, the physical world changes only by simulation"
+            )
 
     def reset_object(self, world_context, name: str, X_WO, why: str) -> None:
-        """Put object ``name`` at ``X_WO`` at rest (a write, counted with ``why``)."""
+        """Put object ``name`` at ``X_WO`` at rest (a write, counted with ``why``; refused during a task)."""
+        self._refuse_during_task(f"putting the {name} at a pose ({why})")
         self.pp.set_object_pose(self.plant_context(world_context), name, X_WO)
         self.resets.append(f"{why}: the {name} put at a pose")
 
     def reset_robot(self, world_context, why: str, base=None, arm=None) -> None:
-        """Put the base at ``base`` (x, y, θ) and/or the arm at ``arm`` (a write, counted)."""
+        """Put the base at ``base`` (x, y, θ) and/or the arm at ``arm`` (a write, counted; refused
+        during a task)."""
+        self._refuse_during_task(f"putting the robot in a posture ({why})")
         ctx = self.plant_context(world_context)
         if base is not None:
             self.pp.set_base_pose(ctx, base)
