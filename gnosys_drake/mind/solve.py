@@ -317,13 +317,19 @@ class Actor:
             raise ActionFailed(f"could not walk to ({to[0]:.2f}, {to[1]:.2f}): {result.reason}")
 
     def _do_grasp(self, step) -> None:
-        from ..skills.reach import grasp_stick_across, reach
+        from ..skills.grip import grasp_stick
+        from ..skills.reach import reach
 
         name = step.object
         spec = self.scenario.object(name)
         p = self.positions()[name]
         if spec.type == "stick":
-            r = grasp_stick_across(self.gd, p)  # at its middle
+            # Across its axis at its perceived yaw (skills/grip.py), chosen so that the grip the
+            # stick is for next (pushing, alone or joined to another) follows by moving the arm.
+            for_push, toward = self._stick_use(step)
+            r, grasp = grasp_stick(self.gd, self.scenario.object_names().index(name), for_push, toward)
+            if grasp is None:
+                raise ActionFailed(f"no grasp across the {name} is within the arm's reach from where the robot stands")
             if self.held() != name:
                 raise ActionFailed(f"the hand did not close on the {name} ({r.status}, {r.error:.3f} m off)")
             return
@@ -335,6 +341,31 @@ class Actor:
         if self.held() != name:
             raise ActionFailed(f"the hand did not close on the {name} ({r.status}, {r.error:.3f} m off)")
         reach(self.gd, grip + [0.0, 0.0, LIFT], orientation=orient, close_gripper=False, grasp=False)
+
+    def _stick_use(self, grasp_step) -> tuple[bool, np.ndarray | None]:
+        """What the plan does next with the stick this step grasps: (pushed with it, the perceived
+        far end of the stick it is first joined to, or None)."""
+        steps = list(self.last_plan.steps) if self.last_plan else []
+        after = steps[steps.index(grasp_step) + 1 :] if grasp_step in steps else []
+        name, toward = grasp_step.object, None
+        for s in after:
+            if s.skill == "couple" and s.object == name and toward is None:
+                from ..skills.reach import object_pose
+
+                other = s.args["with"]
+                k = self.scenario.object_names().index(other)
+                X = object_pose(self.gd, k)
+                half = self.scenario.object(other).length / 2
+                ends = [X @ np.array([e, 0.0, 0.0]) for e in (half, -half)]
+                mine = self.positions()[name]
+                toward = max(ends, key=lambda e: float(np.linalg.norm((e - mine)[:2])))
+            if s.skill == "push" and "draw_to" not in s.args:
+                tool = s.args.get("with", "")
+                if tool == name or name in tool.split("+"):
+                    return True, toward
+            if s.skill == "grasp" and s.object == name:
+                break
+        return False, None
 
     def _do_reach(self, step) -> None:
         from ..skills.reach import reach

@@ -166,7 +166,7 @@ class Drawer:
         ctx = gd.world.plant_context(gd.world_context)
         X_WT = gd.world.pp.tcp_frame.CalcPoseInWorld(ctx)
         X_TS = RigidTransform([self.tool.length / 2 - DRAW_GRIP_FROM_END, 0.0, 0.0])
-        gd.world.reset_object(gd.world_context, self.tool.name, X_WT @ X_TS, "the drawing grip (regrip)")
+        gd.world.reset_object(gd.world_context, self.tool.name, X_WT @ X_TS, "the drawing grip (regrip)", regrip=True)
         gd.command(gripper=[1.0], grasp=[1.0])
         gd.world.supervise(gd.world_context)
         if held_index(gd) != self.tool_index:

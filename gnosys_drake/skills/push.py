@@ -56,6 +56,54 @@ REST_MIN, REST_MAX = 0.06, 1.2  # s: the shortest and the longest wait after a s
 PLACED_MIN = 0.04  # s: the shortest wait after the stick is placed
 
 
+def pushing_stand_y(scenario) -> float:
+    """Where the base stands to push: the chassis 2.5 cm from the table's −y edge, facing +y."""
+    table = scenario.table
+    return table.center[1] - table.width / 2 - 0.255 - 0.025
+
+
+def pushing_postures(gd, tip_in_tcp=None, stand_y: float | None = None):
+    """The arm's joint angles (low: the tip in the groove, TIP_ABOVE_GROOVE over its floor; high:
+    lifted LIFT out of it) for a stick whose tip is at ``tip_in_tcp`` from the hand (TCP frame;
+    default the pushing grip's, GRIP_FROM_TIP along −z: the stick across the fingers): PMP reaches
+    of the hand with the wrist field that turns that vector onto the stick's slope STICK_TILT in
+    the arm's plane. The pose does not depend on x, since the base carries the arm along.
+    Raises RuntimeError if the PMP does not reach them."""
+    scenario = gd.world.scenario
+    stand_y = pushing_stand_y(scenario) if stand_y is None else stand_y
+    v = np.asarray(PUSH_TIP_IN_TCP if tip_in_tcp is None else tip_in_tcp, float)
+    reach_len = float(np.linalg.norm(v))
+    pp = gd.world.pp
+    ctx = pp.plant.CreateDefaultContext()
+    pp.set_base_pose(ctx, [0.0, stand_y, np.pi / 2])
+    X_AW = pp.plant.GetFrameByName("katana_base", pp.arm).CalcPoseInWorld(ctx).inverse()
+    slope = np.array([0.0, np.cos(STICK_TILT), -np.sin(STICK_TILT)])  # hand → tip
+    tip = np.array([0.0, scenario.table.center[1], scenario.table.groove_floor_z + TIP_ABOVE_GROOVE])
+    hand_low = tip - reach_len * slope
+    targets = np.array([X_AW @ hand_low, X_AW @ (hand_low + [0.0, 0.0, LIFT])])
+    direction = X_AW.rotation() @ slope
+    chain = katana_chain()
+    result = pmp_reach(chain, HOME, targets, orientation=(v / reach_len, direction), retry_from=(HOME_FOLDED,))
+    # The wrist field must hold too: the stick sloping into the groove, not only the hand there.
+    R = chain.state(result.q).R_tcp
+    slope_error = np.degrees(np.arccos(np.clip(R @ (v / reach_len) @ direction, -1.0, 1.0)))
+    if not np.all(result.reached) or np.max(slope_error) > 2.0:
+        raise RuntimeError(
+            f"the pushing grip is out of the arm's reach (hand {1000 * np.max(result.distance):.0f} mm short, "
+            f"stick's slope {np.max(slope_error):.1f}° off) with the tip {reach_len:.2f} m from the hand"
+        )
+    return result.q[0], result.q[1]
+
+
+def pushing_postures_reachable(gd, tip_in_tcp) -> bool:
+    """Does the PMP reach the pushing postures for a tip at ``tip_in_tcp`` from the hand?"""
+    try:
+        pushing_postures(gd, tip_in_tcp)
+    except RuntimeError:
+        return False
+    return True
+
+
 @dataclass
 class PushOutcome:
     before: float  # ball's groove fraction when the stick is in place, before it slides
@@ -84,8 +132,7 @@ class GroovePusher:
         self.joined = {n: X_WS.inverse() @ object_pose(gd, self.scenario.object_names().index(n)) for n in joined}
         self.tip_offset = self._tip_offset()
         table = self.scenario.table
-        # Stand with the chassis 2.5 cm from the table's −y edge, facing +y.
-        self.stand_y = stand_y if stand_y is not None else table.center[1] - table.width / 2 - 0.255 - 0.025
+        self.stand_y = stand_y if stand_y is not None else pushing_stand_y(self.scenario)
         self.chain = katana_chain()
         self.groove_z = table.groove_floor_z
         self.tip_z = self.groove_z + TIP_ABOVE_GROOVE
@@ -96,36 +143,10 @@ class GroovePusher:
 
     # -- postures ---------------------------------------------------------------------------
 
-    def _arm_frame(self, base_x: float) -> RigidTransform:
-        pp = self.gd.world.pp
-        ctx = pp.plant.CreateDefaultContext()
-        pp.set_base_pose(ctx, [base_x, self.stand_y, np.pi / 2])
-        return pp.plant.GetFrameByName("katana_base", pp.arm).CalcPoseInWorld(ctx)
-
     def _postures(self, tip_in_tcp=None):
-        """The arm's joint angles with the tip in the groove, and lifted out of it: PMP reaches of
-        the hand with the wrist field that turns the hand→tip vector ``tip_in_tcp`` (TCP frame;
-        default the pushing grip's, GRIP_FROM_TIP along −z: the stick across the fingers) onto
-        the stick's slope (the pose does not depend on x, since the base carries the arm along)."""
-        v = np.asarray(PUSH_TIP_IN_TCP if tip_in_tcp is None else tip_in_tcp, float)
-        reach_len = float(np.linalg.norm(v))
-        X_WA = self._arm_frame(0.0)
-        X_AW = X_WA.inverse()
-        tip = np.array([0.0, self.scenario.table.center[1], self.tip_z])
-        hand_low = tip - reach_len * self.direction
-        hand_high = hand_low + [0.0, 0.0, LIFT]
-        targets = np.array([X_AW @ hand_low, X_AW @ hand_high])
-        direction = X_AW.rotation() @ self.direction
-        result = pmp_reach(self.chain, HOME, targets, orientation=(v / reach_len, direction), retry_from=(HOME_FOLDED,))
-        # The wrist field must hold too: the stick sloping into the groove, not only the hand there.
-        R = self.chain.state(result.q).R_tcp
-        slope_error = np.degrees(np.arccos(np.clip(R @ (v / reach_len) @ direction, -1.0, 1.0)))
-        if not np.all(result.reached) or np.max(slope_error) > 2.0:
-            raise RuntimeError(
-                f"the pushing grip is out of the arm's reach (hand {1000 * np.max(result.distance):.0f} mm short, "
-                f"stick's slope {np.max(slope_error):.1f}° off) with the tip {reach_len:.2f} m from the hand"
-            )
-        return result.q[0], result.q[1]
+        """The arm's joint angles with the tip in the groove, and lifted out of it
+        (:func:`pushing_postures` at this pusher's stand)."""
+        return pushing_postures(self.gd, tip_in_tcp, self.stand_y)
 
     # -- taking the stick -------------------------------------------------------------------
 
@@ -166,22 +187,22 @@ class GroovePusher:
         gd.advance(SETTLE)
 
     def turn_into_grip(self) -> None:
-        """From a grasp across the stick from above (the stick along the TCP's z axis), turn it
-        into the pushing grip by moving the arm: lift it TURN_ABOVE, roll the wrist so the
-        stick lies in the arm's vertical plane, then pitch the hand through TURN_STEPS joint
-        waypoints into the lifted pushing posture (the tip swings down and forward, above the
-        table). The postures are made for where the hand really holds the tool: the hand→tip
-        vector is perceived (the held stick's pose relative to the TCP), the tip being the
-        tool's end on the TCP's −z side, the farthest from the hand among those."""
+        """From a grasp of the stick from the table (skills/grip.py: its axis in the TCP's x–z
+        plane, across the fingers), turn it into the pushing grip by moving the arm: lift it
+        TURN_ABOVE, roll the wrist so the stick lies in the arm's vertical plane, then pitch the
+        hand through TURN_STEPS joint waypoints into the lifted pushing posture (the tip swings
+        down and forward, above the table). The postures are made for where the hand really
+        holds the tool: the hand→tip vector is perceived (the held stick's pose relative to the
+        TCP), the tip being the tool's end on the TCP's −z side, the farthest from the hand."""
         gd = self.gd
         if gd.output("held_object")[0] != self.stick_index:
             raise RuntimeError(f"the pushing grip needs the {self.stick.name} in the hand")
         X_TS = tcp_pose(gd).inverse() @ object_pose(gd, self.stick_index)
         axis = X_TS.rotation().matrix()[:, 0]
-        if abs(axis[2]) < np.cos(np.deg2rad(25.0)):
+        if abs(axis[1]) > np.sin(np.deg2rad(25.0)):
             raise RuntimeError(
                 f"the {self.stick.name} is not held across the fingers (its axis "
-                f"{np.degrees(np.arccos(min(1.0, abs(axis[2])))):.0f}° from the TCP's z axis)"
+                f"{np.degrees(np.arcsin(min(1.0, abs(axis[1])))):.0f}° off the plane they close across)"
             )
         ends = self._tool_ends()
         tips = [(float(np.linalg.norm(X_TS @ [e, 0.0, 0.0])), e) for e in ends if (X_TS @ [e, 0.0, 0.0])[2] < 0.0]

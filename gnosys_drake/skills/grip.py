@@ -1,0 +1,149 @@
+"""Grasp planning for a stick lying on the table at any yaw, from its perceived pose.
+
+The KATANA's fingers close along the TCP's y axis (the finger joints turn about the TCP's z), so a
+held stick's axis must lie in the TCP's x–z plane; the approach axis x stays in the arm's
+vertical plane (pan, then three lifts), and the wrist roll turns y and z about x. For a stick
+lying horizontally that leaves two families of grasps the arm can make away from its own base
+(docs/decisions.md, "Grips by manipulation"):
+
+- *across*: the stick along the TCP's z axis, perpendicular to the arm's plane, the approach
+  pitched down in that plane (the wrist field ``z → ±u``). The stick must be tangential to the
+  arm where it is gripped: the grip point is the foot of the perpendicular from the pan axis to
+  the stick's line (for a stick lying along the arm's reach no such point is on the stick);
+- *along*: the stick in the arm's plane (pointing at the pan axis), the fingers closing
+  horizontally across it, the approach at an angle to it (the wrist field ``y → ±n``, n the
+  stick's horizontal normal).
+
+(A vertical approach would take any yaw, but the KATANA points straight down only within about
+0.25 m of its pan axis at table height: its wrist is 0.30 m behind the TCP.)
+
+:func:`plan_stick_grasp` imagines each candidate with the PMP (from the measured arm) and keeps
+the first whose grasp the arm reaches with the fingers across the stick; with ``for_push`` also
+the pushing postures for the tip that grasp would give (skills/push.py). Nothing here reads the
+scenario's poses: only the ``object_poses`` port, the measured arm and the base pose.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..pmp.katana import HOME_FOLDED, katana_chain
+from ..pmp.relaxation import reach as pmp_reach
+from .reach import GRASP_WITHIN, ReachResult, arm_base_pose, object_pose, reach
+
+END_MARGIN = 0.06  # m: the grip point keeps this far from a stick's end (the fingers are 2 cm wide)
+ACROSS_TOLERANCE = np.deg2rad(8.0)  # the fingers' closing line within this of perpendicular to the stick
+GRASP_ABOVE = 0.05  # m the hand comes down from
+GRASP_LIFT = 0.08  # m the hand lifts a grasped stick
+
+
+@dataclass
+class StickGrasp:
+    """A planned grasp: ``at`` (world, the stick's axis where the hand closes), ``orientation``
+    (the wrist field for the reach skill), ``along`` (the grip point along the stick's x axis from
+    its centre), ``family`` ("across" or "along"), ``q`` the PMP's imagined grasp posture, and
+    ``tip_in_tcp`` the hand→tip vector of the stick's end on the TCP's −z side (None if none)."""
+
+    at: np.ndarray
+    orientation: tuple
+    along: float
+    family: str
+    q: np.ndarray
+    tip_in_tcp: np.ndarray | None
+
+
+def stick_axis(gd, index: int) -> tuple[np.ndarray, np.ndarray]:
+    """The perceived stick's centre and its horizontal unit axis (world)."""
+    X = object_pose(gd, index)
+    u = X.rotation().matrix()[:, 0].copy()
+    u[2] = 0.0
+    return X.translation().copy(), u / np.linalg.norm(u)
+
+
+def candidate_grasps(gd, index: int) -> list[tuple[float, str, tuple]]:
+    """(grip point along the stick, family, wrist field) to try, best first: across at the
+    tangential point (both senses of z), along at the middle (both senses of y), across at the
+    middle (the 5-joint arm's compromise where the stick is neither)."""
+    spec = gd.world.scenario.objects[index]
+    c, u = stick_axis(gd, index)
+    pan = arm_base_pose(gd.output("base_pose")).translation()
+    n = np.array([-u[1], u[0], 0.0])
+    half = spec.length / 2 - END_MARGIN
+    out = []
+    s_foot = float(np.dot((pan - c)[:2], u[:2]))
+    if abs(s_foot) <= half:
+        out += [(s_foot, "across", ((0.0, 0.0, 1.0), tuple(sign * u))) for sign in (1.0, -1.0)]
+    # Along: at the middle, and where either end is the pushing grip's GRIP_FROM_TIP away.
+    from .push import GRIP_FROM_TIP
+
+    offsets = [0.0] + [e * float(np.clip(GRIP_FROM_TIP - spec.length / 2, 0.0, half)) for e in (1.0, -1.0)]
+    for s in dict.fromkeys(offsets):
+        out += [(s, "along", ((0.0, 1.0, 0.0), tuple(sign * n))) for sign in (1.0, -1.0)]
+    if abs(s_foot) > half:
+        s = float(np.clip(s_foot, -half, half))
+        out += [(s, "across", ((0.0, 0.0, 1.0), tuple(sign * u))) for sign in (1.0, -1.0)]
+    return out
+
+
+def plan_stick_grasp(gd, index: int, for_push: bool = False, toward=None) -> StickGrasp | None:
+    """The first candidate grasp (:func:`candidate_grasps`) that the PMP reaches from the measured
+    arm within GRASP_WITHIN, its fingers' closing line across the stick (ACROSS_TOLERANCE); with
+    ``for_push``, also one whose tip (the end on the TCP's −z side, at least the pushing grip's
+    GRIP_FROM_TIP from the hand) gives pushing postures the PMP reaches. ``toward`` (world): the
+    tool will be made longer that way (a stick to be joined to this one's end): the tip is then
+    the point ``toward``, which must be on the TCP's −z side. None if there is no such grasp."""
+    from .push import GRIP_FROM_TIP, pushing_postures_reachable
+
+    spec = gd.world.scenario.objects[index]
+    c, u = stick_axis(gd, index)
+    X_WA = arm_base_pose(gd.output("base_pose"))
+    X_AW = X_WA.inverse()
+    chain = katana_chain()
+    q0 = np.asarray(gd.output("arm_position_measured"), float)
+    axis_z = object_pose(gd, index).translation()[2]
+    cands = candidate_grasps(gd, index)
+    targets = np.array([X_AW @ (c + s * u + [0.0, 0.0, 0.002]) for s, _, _ in cands])
+    fields = np.array([np.concatenate([a, X_AW.rotation() @ np.asarray(d)]) for _, _, (a, d) in cands])
+    result = pmp_reach(chain, q0, targets, orientation=fields, retry_from=(HOME_FOLDED,))
+    R_AT = chain.state(result.q).R_tcp
+    for k, (s, family, field) in enumerate(cands):
+        if result.distance[k] > GRASP_WITHIN:
+            continue
+        R_WT = X_WA.rotation().matrix() @ R_AT[k]
+        closing = R_WT[:, 1]
+        if abs(np.dot(closing, u)) > np.sin(ACROSS_TOLERANCE):
+            continue
+        # The stick's ends in the imagined grasp's TCP frame (the TCP on its axis); the tip is the
+        # one on −z, if it is far enough from the hand for the pushing grip.
+        tip = None
+        if toward is not None:
+            v = R_WT.T @ (np.asarray(toward, float) - (c + s * u))
+            tip = v if v[2] < 0.0 else None
+        else:
+            for e in (spec.length / 2, -spec.length / 2):
+                v = R_WT.T @ ((e - s) * u)
+                if v[2] < 0.0 and np.linalg.norm(v) >= GRIP_FROM_TIP - 0.01 and (tip is None or v[2] < tip[2]):
+                    tip = v
+        if for_push and (tip is None or not pushing_postures_reachable(gd, tip)):
+            continue
+        at = c + s * u
+        at[2] = axis_z
+        return StickGrasp(at, field, s, family, result.q[k], tip)
+    return None
+
+
+def grasp_stick(gd, index: int, for_push: bool = False, toward=None) -> tuple[ReachResult | None, StickGrasp | None]:
+    """Plan (:func:`plan_stick_grasp`) and make the grasp: the hand comes GRASP_ABOVE over the
+    grip point with the planned wrist field, goes down to 2 mm above the stick's axis and closes;
+    if it then holds something it lifts GRASP_LIFT. (None, None) if no grasp is planned."""
+    plan = plan_stick_grasp(gd, index, for_push, toward)
+    if plan is None:
+        return None, None
+    hold = {"tool": None, "orientation": plan.orientation, "close_gripper": False, "grasp": False}
+    reach(gd, plan.at + [0.0, 0.0, GRASP_ABOVE], **hold)
+    r = reach(gd, plan.at + [0.0, 0.0, 0.002], tool=None, orientation=plan.orientation)
+    if r.held >= 0:
+        reach(gd, plan.at + [0.0, 0.0, GRASP_LIFT], **hold)
+    return r, plan
