@@ -50,7 +50,6 @@ class GnosysDiagram:
     simulator: Simulator = None
     # The plant's state at the end of the last advance while a task runs (begin_task), or None.
     _task_state: np.ndarray = None
-    _task_writes: int = 0  # the world's counted task writes the guard has accepted
 
     def reset(self):
         """A fresh context at the scenario's initial state (refused while a task runs)."""
@@ -74,7 +73,6 @@ class GnosysDiagram:
             return
         self.world.begin_task(what)
         self._task_state = self._plant_state()
-        self._task_writes = self.world.task_writes
 
     def end_task(self) -> None:
         if self.world.kind == "physical":
@@ -89,10 +87,6 @@ class GnosysDiagram:
         if self._task_state is None:
             return
         now = self._plant_state()
-        if self.world.task_writes != self._task_writes:  # a named, counted write (the drawing regrip)
-            self._task_writes = self.world.task_writes
-            self._task_state = now
-            return
         if not np.array_equal(now, self._task_state):
             from .world.physical import StateWriteDuringTask
 

@@ -268,7 +268,11 @@ class Imagination:
         beyond_low = np.array([beyond[0], beyond[1], top + draw_skill.TIP_HEIGHT])
         beyond_high = np.array([beyond[0], beyond[1], top + draw_skill.LIFT])
         targets = np.vstack([beyond_high, beyond_low, press, path])
-        tool_tip = Tool.stick(tool_length, grasp_from_tip=tool_length - draw_skill.DRAW_GRIP_FROM_END).tip_in_tcp
+        tool_tip = Tool.stick(
+            tool_length,
+            grasp_from_tip=tool_length - draw_skill.DRAW_GRIP_FROM_END,
+            axis_tcp=draw_skill.DRAW_AXIS_IN_TCP,
+        ).tip_in_tcp
         tips = np.zeros((len(targets), 3))
         tips[: K + 2] = tool_tip
         axis, direction = (np.asarray(v, float) for v in draw_skill.GRASP_ACROSS)

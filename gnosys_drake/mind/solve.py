@@ -177,7 +177,7 @@ def _report(outcome, reason, plan: Plan, mental, log: PhysicalLog, final, imagin
             "wall_seconds": round(log.wall_seconds, 3),
             "failed_attempts": log.failed_attempts,
             "failures": list(log.failures),
-            # Writes of the world's state during the task (the regrips); 0 is the aim (issue 13).
+            # Writes of the world's state during the task: 0, the guard refuses them (issue 13).
             "resets": len(log.resets),
             "reset_what": list(log.resets),
         },
@@ -326,8 +326,15 @@ class Actor:
         if spec.type == "stick":
             # Across its axis at its perceived yaw (skills/grip.py), chosen so that the grip the
             # stick is for next (pushing, alone or joined to another) follows by moving the arm.
-            for_push, toward = self._stick_use(step)
-            r, grasp = grasp_stick(self.gd, self.scenario.object_names().index(name), for_push, toward)
+            use, toward = self._stick_use(step)
+            index = self.scenario.object_names().index(name)
+            if use == "draw":
+                from ..skills.draw import DRAW_GRIP_FROM_END
+                from ..skills.grip import grasp_for_drawing
+
+                r, grasp = grasp_for_drawing(self.gd, index, DRAW_GRIP_FROM_END)
+            else:
+                r, grasp = grasp_stick(self.gd, index, use == "push", toward)
             if grasp is None:
                 raise ActionFailed(f"no grasp across the {name} is within the arm's reach from where the robot stands")
             if self.held() != name:
@@ -342,9 +349,9 @@ class Actor:
             raise ActionFailed(f"the hand did not close on the {name} ({r.status}, {r.error:.3f} m off)")
         reach(self.gd, grip + [0.0, 0.0, LIFT], orientation=orient, close_gripper=False, grasp=False)
 
-    def _stick_use(self, grasp_step) -> tuple[bool, np.ndarray | None]:
-        """What the plan does next with the stick this step grasps: (pushed with it, the perceived
-        far end of the stick it is first joined to, or None)."""
+    def _stick_use(self, grasp_step) -> tuple[str | None, np.ndarray | None]:
+        """What the plan does next with the stick this step grasps: ("push", "draw" or None, the
+        perceived far end of the stick it is first joined to, or None)."""
         steps = list(self.last_plan.steps) if self.last_plan else []
         after = steps[steps.index(grasp_step) + 1 :] if grasp_step in steps else []
         name, toward = grasp_step.object, None
@@ -359,13 +366,12 @@ class Actor:
                 ends = [X @ np.array([e, 0.0, 0.0]) for e in (half, -half)]
                 mine = self.positions()[name]
                 toward = max(ends, key=lambda e: float(np.linalg.norm((e - mine)[:2])))
-            if s.skill == "push" and "draw_to" not in s.args:
-                tool = s.args.get("with", "")
-                if tool == name or name in tool.split("+"):
-                    return True, toward
+            tool = s.args.get("with", "") if s.skill == "push" else ""
+            if tool == name or name in tool.split("+"):
+                return ("draw" if "draw_to" in s.args else "push"), toward
             if s.skill == "grasp" and s.object == name:
                 break
-        return False, None
+        return None, None
 
     def _do_reach(self, step) -> None:
         from ..skills.reach import reach

@@ -1,8 +1,9 @@
 """Drawing a stick in with another (the two-stick paradigm), in the physical world.
 
 The hand holds a short stick; a longer one lies on the table beyond the hand's reach. Holding the
-short stick in a *drawing grip* (along the hand's approach axis, 5 cm from its end: the very tool
-the executive imagined with, ``Imagination.imagine_draw``), the robot
+short stick in a *drawing grip* (across the fingers in the arm's plane, its tip below and ahead
+of the hand, 5 cm from its back end: the very tool the executive imagined with,
+``Imagination.imagine_draw``), the robot
 
 1. puts the stick's tip beyond the far stick (on its far side from the robot), just above the
    table, and lowers it onto the table;
@@ -19,10 +20,10 @@ the executive imagined with, ``Imagination.imagine_draw``), the robot
 5. lays the drawing stick down out of the way (its tip on the table beside the drawn stick's
    end, where its fall clears the other objects), ready to be let go.
 
-The drawing grip is put by a regrip, like the pushing grip (docs/decisions.md, "Pushing grip"
-and "Drawing in"): the hand grasped the stick across from above, and a 5-joint arm cannot turn a
-stick lying across its reach into one pointing away along its approach axis without a second
-hand. Everything after the regrip is contact simulation.
+The drawing grip is reached by manipulation, like the pushing grip (docs/decisions.md, "Grips by
+manipulation"): the hand grasps the stick across from above DRAW_GRIP_FROM_END from one end,
+lifts it, rolls the wrist so the stick lies in the arm's plane and pitches it forward and down.
+Everything is contact simulation; nothing is written into the world's state.
 
 The skill knows only the held stick, the stick to draw and where to, so a chain short → medium
 → long would be one draw per link; the executive plans one link only, because on the chapter's
@@ -35,10 +36,10 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.math import RigidTransform
 
-from ..pmp.katana import HOME, katana_chain
+from ..pmp.katana import HOME, HOME_FOLDED, katana_chain
 from ..pmp.relaxation import reach as pmp_reach
+from .grip import held_across, turn_held_stick
 from .reach import (
     ACROSS_FROM_ABOVE,
     GRASP_WITHIN,
@@ -51,6 +52,12 @@ from .reach import (
 )
 
 DRAW_GRIP_FROM_END = 0.05  # the hand holds the drawing stick this far from its back end
+# The drawing grip (docs/decisions.md, "Grips by manipulation"): the stick across the fingers
+# (along the TCP's z axis), its tip toward −z, DRAW_GRIP_FROM_END from its back end: the tool the
+# executive imagines with is the tip at DRAW_AXIS_IN_TCP · (length − DRAW_GRIP_FROM_END).
+DRAW_AXIS_IN_TCP = (0.0, 0.0, -1.0)
+DRAW_READY_SLOPE = math.radians(60.0)  # the stick's slope when the grip is taken
+DRAW_READY_TIP = (0.58, 0.06)  # the tip then (m ahead of the arm's base, m above the table)
 STEP = 0.03  # m the tip is drawn per reach
 TIP_HEIGHT = 0.008  # the tip's centre this far above the table top while it draws
 APPROACH_BEYOND = 0.035  # the tip comes down this far beyond the far face
@@ -140,37 +147,40 @@ class Drawer:
     # -- the grip ---------------------------------------------------------------------------
 
     def take_drawing_grip(self) -> None:
-        """Regrip the held stick along the hand's approach axis, DRAW_GRIP_FROM_END from its back
-        end. First the hand is raised ahead of the arm, the approach axis pointing forward and a
-        little down, so the stick in its new grip is clear of the table."""
+        """Turn the held stick into the drawing grip by moving the arm (no pose writes): the
+        stick across the fingers in the arm's vertical plane, its tip (the end on the TCP's −z
+        side, the farther from the hand) forward and DRAW_READY_SLOPE down, the hand raised
+        ahead of the arm (skills/grip.py ``turn_held_stick``). The grasp that makes this the
+        executive's imagined tool grips the stick DRAW_GRIP_FROM_END from one end
+        (:func:`drawing_grasp_along`)."""
         gd = self.gd
-        if held_index(gd) != self.tool_index:
-            raise RuntimeError(f"the draw skill needs the {self.tool.name} in the hand")
+        X_TS = held_across(gd, self.tool_index)
+        half = self.tool.length / 2
+        ends = [X_TS @ np.array([e, 0.0, 0.0]) for e in (half, -half)]
+        tips = [v for v in ends if v[2] < 0.0]
+        if not tips:
+            raise RuntimeError(f"no end of the {self.tool.name} is on the TCP's −z side to draw with")
+        tip_in_tcp = max(tips, key=np.linalg.norm)
+        reach_len = float(np.linalg.norm(tip_in_tcp))
         X_WA = arm_base_pose(gd.output("base_pose"))
-        forward = X_WA.rotation().matrix()[:, 0]
-        up = X_WA.translation() + 0.20 * forward
-        up[2] = self.top + 0.22
-        ahead = forward - [0.0, 0.0, 0.3]
-        reach(
-            gd,
-            up,
-            tool=None,
-            orientation=((1.0, 0.0, 0.0), ahead / np.linalg.norm(ahead)),
-            close_gripper=False,
-            grasp=False,
+        X_AW = X_WA.inverse()
+        slope = np.array([math.cos(DRAW_READY_SLOPE), 0.0, -math.sin(DRAW_READY_SLOPE)])  # arm frame
+        tip = np.array([DRAW_READY_TIP[0], 0.0, (X_AW @ [0.0, 0.0, self.top + DRAW_READY_TIP[1]])[2]])
+        result = pmp_reach(
+            self.chain,
+            np.asarray(gd.output("arm_position_measured"), float),
+            np.atleast_2d(tip - reach_len * slope),
+            orientation=(tip_in_tcp / reach_len, slope),
+            retry_from=(HOME, HOME_FOLDED),
         )
-        # The regrip (docs/decisions.md, "Drawing in"): let go, put the stick in the drawing grip
-        # relative to the hand, close again; the world ties it where it now is.
-        gd.command(grasp=[0.0])
-        gd.world.supervise(gd.world_context)
-        ctx = gd.world.plant_context(gd.world_context)
-        X_WT = gd.world.pp.tcp_frame.CalcPoseInWorld(ctx)
-        X_TS = RigidTransform([self.tool.length / 2 - DRAW_GRIP_FROM_END, 0.0, 0.0])
-        gd.world.reset_object(gd.world_context, self.tool.name, X_WT @ X_TS, "the drawing grip (regrip)", regrip=True)
-        gd.command(gripper=[1.0], grasp=[1.0])
-        gd.world.supervise(gd.world_context)
+        if not result.reached[0]:
+            raise RuntimeError(
+                f"the drawing grip is out of the arm's reach ({1000 * result.distance[0]:.0f} mm short) with the "
+                f"{self.tool.name}'s tip {reach_len:.2f} m from the hand"
+            )
+        turn_held_stick(gd, result.q[0])
         if held_index(gd) != self.tool_index:
-            raise RuntimeError(f"the hand did not close on the {self.tool.name} in the drawing grip")
+            raise RuntimeError(f"the {self.tool.name} fell from the hand while turning into the drawing grip")
         gd.advance(0.2)
 
     # -- drawing ----------------------------------------------------------------------------

@@ -37,6 +37,11 @@ END_MARGIN = 0.06  # m: the grip point keeps this far from a stick's end (the fi
 ACROSS_TOLERANCE = np.deg2rad(8.0)  # the fingers' closing line within this of perpendicular to the stick
 GRASP_ABOVE = 0.05  # m the hand comes down from
 GRASP_LIFT = 0.08  # m the hand lifts a grasped stick
+TURN_ABOVE = 0.20  # m the hand lifts a grasped stick before turning it into another grip
+TURN_STEPS = 5  # joint-space waypoints from the rolled grasp posture to the grip's posture
+TURN_STEP_SECONDS = 0.5
+RELAY_ROLL = np.pi / 2  # rad the wrist turns a stick gripped along the arm's plane before laying it down
+RELAY_ABOVE = 0.012  # m: the stick's lower end this far above the table top when the hand lets go
 
 
 @dataclass
@@ -87,13 +92,14 @@ def candidate_grasps(gd, index: int) -> list[tuple[float, str, tuple]]:
     return out
 
 
-def plan_stick_grasp(gd, index: int, for_push: bool = False, toward=None) -> StickGrasp | None:
+def plan_stick_grasp(gd, index: int, for_push: bool = False, toward=None, only=None) -> StickGrasp | None:
     """The first candidate grasp (:func:`candidate_grasps`) that the PMP reaches from the measured
     arm within GRASP_WITHIN, its fingers' closing line across the stick (ACROSS_TOLERANCE); with
     ``for_push``, also one whose tip (the end on the TCP's −z side, at least the pushing grip's
     GRIP_FROM_TIP from the hand) gives pushing postures the PMP reaches. ``toward`` (world): the
     tool will be made longer that way (a stick to be joined to this one's end): the tip is then
-    the point ``toward``, which must be on the TCP's −z side. None if there is no such grasp."""
+    the point ``toward``, which must be on the TCP's −z side. ``only``: the candidates to try
+    instead of :func:`candidate_grasps`. None if there is no such grasp."""
     from .push import GRIP_FROM_TIP, pushing_postures_reachable
 
     spec = gd.world.scenario.objects[index]
@@ -103,7 +109,7 @@ def plan_stick_grasp(gd, index: int, for_push: bool = False, toward=None) -> Sti
     chain = katana_chain()
     q0 = np.asarray(gd.output("arm_position_measured"), float)
     axis_z = object_pose(gd, index).translation()[2]
-    cands = candidate_grasps(gd, index)
+    cands = candidate_grasps(gd, index) if only is None else list(only)
     targets = np.array([X_AW @ (c + s * u + [0.0, 0.0, 0.002]) for s, _, _ in cands])
     fields = np.array([np.concatenate([a, X_AW.rotation() @ np.asarray(d)]) for _, _, (a, d) in cands])
     result = pmp_reach(chain, q0, targets, orientation=fields, retry_from=(HOME_FOLDED,))
@@ -112,6 +118,9 @@ def plan_stick_grasp(gd, index: int, for_push: bool = False, toward=None) -> Sti
         if result.distance[k] > GRASP_WITHIN:
             continue
         R_WT = X_WA.rotation().matrix() @ R_AT[k]
+        # The wrist field must hold (a field 180° off is an equilibrium of the PMP too).
+        if np.dot(R_WT @ np.asarray(field[0]), field[1]) < np.cos(ACROSS_TOLERANCE):
+            continue
         closing = R_WT[:, 1]
         if abs(np.dot(closing, u)) > np.sin(ACROSS_TOLERANCE):
             continue
@@ -134,11 +143,13 @@ def plan_stick_grasp(gd, index: int, for_push: bool = False, toward=None) -> Sti
     return None
 
 
-def grasp_stick(gd, index: int, for_push: bool = False, toward=None) -> tuple[ReachResult | None, StickGrasp | None]:
+def grasp_stick(
+    gd, index: int, for_push: bool = False, toward=None, only=None
+) -> tuple[ReachResult | None, StickGrasp | None]:
     """Plan (:func:`plan_stick_grasp`) and make the grasp: the hand comes GRASP_ABOVE over the
     grip point with the planned wrist field, goes down to 2 mm above the stick's axis and closes;
     if it then holds something it lifts GRASP_LIFT. (None, None) if no grasp is planned."""
-    plan = plan_stick_grasp(gd, index, for_push, toward)
+    plan = plan_stick_grasp(gd, index, for_push, toward, only)
     if plan is None:
         return None, None
     hold = {"tool": None, "orientation": plan.orientation, "close_gripper": False, "grasp": False}
@@ -147,3 +158,125 @@ def grasp_stick(gd, index: int, for_push: bool = False, toward=None) -> tuple[Re
     if r.held >= 0:
         reach(gd, plan.at + [0.0, 0.0, GRASP_LIFT], **hold)
     return r, plan
+
+
+def relay_across(gd, index: int) -> bool:
+    """Put a stick that lies along the arm's plane down again turned across it, by manipulation
+    (option (c) of docs/decisions.md, "Grips by manipulation"): grasp it along (the fingers
+    closing horizontally), lift it, roll the wrist RELAY_ROLL (the stick turns toward the arm's
+    tangent), lower it until its lower end is RELAY_ABOVE over the table, let go and lift the
+    hand. A stick gripped along cannot be turned into the pushing grip: its far end is on the
+    TCP's +z side and the wrist roll stops short of the half turn that would bring it to −z.
+    Returns whether the stick was grasped and let go (its new pose is perceived afterwards)."""
+    from .reach import release, tcp_pose
+
+    r, plan = grasp_stick(gd, index)
+    if plan is None or r.held != index:
+        if r is not None and r.held >= 0:
+            release(gd)
+        return False
+    top = gd.world.scenario.table.height
+    spec = gd.world.scenario.objects[index]
+    q = np.array(gd.output("arm_position_measured"))
+    lower, upper = katana_chain().lower[4], katana_chain().upper[4]
+    rolled = q.copy()
+    rolled[4] = q[4] + RELAY_ROLL if q[4] + RELAY_ROLL <= upper else q[4] - RELAY_ROLL
+    rolled[4] = float(np.clip(rolled[4], lower, upper))
+    gd.command(arm_position=rolled)
+    gd.advance(1.0)
+    # Lay it flat: the held stick's far end and the hand both just above the table, on the
+    # line the roll turned it to (the composite PMP's tip and hand fields set the stick's line).
+    X = object_pose(gd, index)
+    hand = tcp_pose(gd).translation()
+    far = max(
+        (X @ np.array([e * spec.length / 2, 0.0, 0.0]) for e in (1.0, -1.0)), key=lambda e: np.linalg.norm(e - hand)
+    )
+    level = top + spec.thickness / 2 + RELAY_ABOVE
+    hand_to = np.array([hand[0], hand[1], level])
+    tip_to = np.array([far[0], far[1], level])
+    reach(gd, tip_to, hand_target=hand_to, close_gripper=False, grasp=False)
+    release(gd)
+    gd.advance(0.5)
+    reach(gd, tcp_pose(gd).translation() + [0.0, 0.0, 0.10], tool=None, close_gripper=False, grasp=False)
+    gd.advance(0.3)
+    return True
+
+
+def held_across(gd, index: int):
+    """X_TS, the held stick ``index`` in the TCP frame (perceived), checked to lie across the
+    fingers (its axis within 25° of the TCP's x–z plane); RuntimeError otherwise."""
+    from .reach import held_index, tcp_pose
+
+    name = gd.world.scenario.objects[index].name
+    if held_index(gd) != index:
+        raise RuntimeError(f"the {name} is not in the hand")
+    X_TS = tcp_pose(gd).inverse() @ object_pose(gd, index)
+    axis = X_TS.rotation().matrix()[:, 0]
+    if abs(axis[1]) > np.sin(np.deg2rad(25.0)):
+        raise RuntimeError(
+            f"the {name} is not held across the fingers (its axis "
+            f"{np.degrees(np.arcsin(min(1.0, abs(axis[1])))):.0f}° off the plane they close across)"
+        )
+    return X_TS
+
+
+def turn_held_stick(gd, q_grip) -> None:
+    """Turn a stick held across the fingers into the grip of the arm posture ``q_grip`` by moving
+    the arm only: lift the hand TURN_ABOVE (the wrist as it is, the stick level) to swing it
+    clear of the table, roll the wrist to ``q_grip``'s roll (the stick then lies in the arm's
+    vertical plane), then pitch through TURN_STEPS joint waypoints into ``q_grip``."""
+    from .reach import tcp_pose
+
+    z_world = tcp_pose(gd).rotation().matrix()[:, 2]
+    up = tcp_pose(gd).translation() + [0.0, 0.0, TURN_ABOVE]
+    reach(gd, up, tool=None, orientation=((0.0, 0.0, 1.0), z_world), close_gripper=False, grasp=False)
+    q = np.array(gd.output("arm_position_measured"))
+    rolled = q.copy()
+    rolled[4] = q_grip[4]
+    gd.command(arm_position=rolled)
+    gd.advance(2 * TURN_STEP_SECONDS)
+    for s in np.linspace(0.0, 1.0, TURN_STEPS + 1)[1:]:
+        gd.command(arm_position=(1.0 - s) * rolled + s * np.asarray(q_grip, float))
+        gd.advance(TURN_STEP_SECONDS)
+
+
+def grasp_for_drawing(gd, index: int, from_end: float) -> tuple[ReachResult | None, StickGrasp | None]:
+    """Grasp a stick across from above ``from_end`` from one of its ends, with its other end on
+    the TCP's −z side (the drawing grip's tool, skills/draw.py). The grip point must be where
+    the stick is tangential to the arm: for a stick lying roughly along the table's edge (world
+    x) the base first walks along x until it is (and back once the stick is lifted), so the
+    fingers close across the stick. Returns as :func:`grasp_stick`."""
+    spec = gd.world.scenario.objects[index]
+    c, u = stick_axis(gd, index)
+    pan = arm_base_pose(gd.output("base_pose")).translation()
+    s_foot = float(np.dot((pan - c)[:2], u[:2]))
+    g = spec.length / 2 - from_end
+    for s in sorted((g, -g), key=lambda v: abs(v - s_foot)):
+        # z along +u for a grip on the +u side: the tip (the −u end) is then on the TCP's −z side.
+        field = ((0.0, 0.0, 1.0), tuple(np.sign(s) * u))
+        shift = (s - s_foot) / u[0] if abs(u[0]) > np.cos(np.deg2rad(30.0)) else 0.0
+        start_x = float(gd.output("base_pose")[0])
+        if shift:
+            walk_along_x(gd, start_x + shift)
+        r, plan = grasp_stick(gd, index, only=[(s, "across", field)])
+        if shift:
+            walk_along_x(gd, start_x)
+        if plan is not None:
+            return r, plan
+    return None, None
+
+
+WALK_SPEED = 0.2  # m/s, the base's speed for the small walks along x that place the arm
+
+
+def walk_along_x(gd, x: float) -> None:
+    """Drive the base along the world's x to ``x`` (a P servo on the perceived base pose, no
+    sideways or turning command), within 3 mm."""
+    for _ in range(int(10.0 / 0.02)):
+        error = x - float(gd.output("base_pose")[0])
+        if abs(error) < 0.003:
+            break
+        gd.command(base_velocity=[float(np.clip(8.0 * error, -WALK_SPEED, WALK_SPEED)), 0.0, 0.0])
+        gd.advance(0.02)
+    gd.command(base_velocity=[0.0, 0.0, 0.0])
+    gd.advance(0.1)

@@ -24,7 +24,8 @@ from pydrake.math import RigidTransform, RotationMatrix
 from ..pmp.katana import HOME, HOME_FOLDED, katana_chain
 from ..pmp.relaxation import reach as pmp_reach
 from ..world.ports import object_positions
-from .reach import object_pose, reach, tcp_pose
+from .grip import held_across, turn_held_stick
+from .reach import object_pose
 
 STICK_TILT = np.deg2rad(50.0)  # the held stick's slope down into the groove
 GRIP_FROM_TIP = 0.35  # the hand holds the stick this far from its tip
@@ -34,9 +35,6 @@ GRIP_FROM_TIP = 0.35  # the hand holds the stick this far from its tip
 # forward 40° above the horizontal. A stick grasped across from above is turned into it by the
 # wrist roll and the lifts alone.
 PUSH_TIP_IN_TCP = (0.0, 0.0, -GRIP_FROM_TIP)
-TURN_ABOVE = 0.20  # m the hand lifts the grasped stick before turning it into the pushing grip
-TURN_STEPS = 5  # joint-space waypoints from the rolled grasp posture to the lifted pushing posture
-TURN_STEP_SECONDS = 0.5
 TIP_ABOVE_GROOVE = 0.032  # the tip's centre this far above the groove's floor: at the ball's height
 TIP_CLEARANCE = 0.010  # gap between the stick's side and the ball when the stick goes in
 LIFT = 0.07  # how high the tip is raised out of the groove between pushes
@@ -197,13 +195,7 @@ class GroovePusher:
         gd = self.gd
         if gd.output("held_object")[0] != self.stick_index:
             raise RuntimeError(f"the pushing grip needs the {self.stick.name} in the hand")
-        X_TS = tcp_pose(gd).inverse() @ object_pose(gd, self.stick_index)
-        axis = X_TS.rotation().matrix()[:, 0]
-        if abs(axis[1]) > np.sin(np.deg2rad(25.0)):
-            raise RuntimeError(
-                f"the {self.stick.name} is not held across the fingers (its axis "
-                f"{np.degrees(np.arcsin(min(1.0, abs(axis[1])))):.0f}° off the plane they close across)"
-            )
+        X_TS = held_across(gd, self.stick_index)
         ends = self._tool_ends()
         tips = [(float(np.linalg.norm(X_TS @ [e, 0.0, 0.0])), e) for e in ends if (X_TS @ [e, 0.0, 0.0])[2] < 0.0]
         if not tips:
@@ -211,18 +203,7 @@ class GroovePusher:
         _, self.tip_offset = max(tips)
         tip_in_tcp = X_TS @ np.array([self.tip_offset, 0.0, 0.0])
         self.q_low, self.q_high = self._postures(tip_in_tcp)
-        # Lift straight up, the wrist as it is (the stick level), to swing it clear of the table.
-        z_world = tcp_pose(gd).rotation().matrix()[:, 2]
-        up = tcp_pose(gd).translation() + [0.0, 0.0, TURN_ABOVE]
-        reach(gd, up, tool=None, orientation=((0.0, 0.0, 1.0), z_world), close_gripper=False, grasp=False)
-        q = np.array(gd.output("arm_position_measured"))
-        rolled = q.copy()
-        rolled[4] = self.q_high[4]
-        gd.command(arm_position=rolled)
-        gd.advance(2 * TURN_STEP_SECONDS)
-        for s in np.linspace(0.0, 1.0, TURN_STEPS + 1)[1:]:
-            gd.command(arm_position=(1.0 - s) * rolled + s * self.q_high)
-            gd.advance(TURN_STEP_SECONDS)
+        turn_held_stick(gd, self.q_high)
         if gd.output("held_object")[0] != self.stick_index:
             raise RuntimeError(f"the {self.stick.name} fell from the hand while turning into the pushing grip")
 

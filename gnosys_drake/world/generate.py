@@ -65,7 +65,7 @@ PUSH_GRIP = 0.35  # m: the pushing grip holds the stick this far from its tip (t
 PUSH_MIN_LENGTH = PUSH_GRIP + 0.05  # m: a stick shorter leaves no room for the hand
 DRAW_BEYOND = 0.035  # m past the long stick's far face where the drawing tip goes down
 DRAW_TIP_HEIGHT = 0.008  # m above the table top the drawing tip moves
-DRAW_GRIP_FROM_END = 0.05  # m from its back end the hand holds a drawing stick, along the approach axis
+DRAW_GRIP_FROM_END = 0.05  # m from its back end the hand holds a drawing stick (across the fingers)
 DRAW_MAX_TURN = 0.25  # rad: a long stick turned further from the groove's direction is not drawn in broadside
 STAND_OFF_HEADING = math.radians(55.0)  # the most a floor target lies to one side of the chassis' heading
 PLACE_LIFT = 0.02  # m above its resting height the hand lowers a carried object before letting go
@@ -264,7 +264,8 @@ class Truth:
         if side * (far_y - gy) < t.groove_width / 2 + 0.005:
             raise Redraw(f"the {long_.name} lies so near the groove that the tip would go into it")
         height = t.height + DRAW_TIP_HEIGHT
-        outer = self.band(height, offset=(short.length - DRAW_GRIP_FROM_END, 0.0, 0.0))[1]
+        # The drawing grip's tool (skills/draw.py): the stick across the fingers, tip toward −z.
+        outer = self.band(height, offset=(0.0, 0.0, -(short.length - DRAW_GRIP_FROM_END)))[1]
         rho = self.table_rho(scenario, x, far_y)
         return self.classify(rho, outer, f"the {long_.name}'s far face, for the {short.name}'s tip")
 

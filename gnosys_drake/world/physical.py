@@ -121,9 +121,6 @@ class PhysicalWorld:
         self.joined: set[tuple[str, str]] = set()
         self.resets: list[str] = []  # the state writes since initialize() (reset_object, reset_robot)
         self.task: str | None = None  # the task running (a solve): no state writes then
-        # Writes a task still makes, named and counted (only the drawing grip's regrip, see
-        # skills/draw.py); the diagram's advance guard accepts the state they leave.
-        self.task_writes = 0
 
     # ----------------------------------------------------------------------------------------
     # Between-step supervision: grasp and magnets
@@ -154,14 +151,9 @@ class PhysicalWorld:
                 f"{write} during {self.task}: once a task runs, the physical world changes only by simulation"
             )
 
-    def reset_object(self, world_context, name: str, X_WO, why: str, regrip: bool = False) -> None:
-        """Put object ``name`` at ``X_WO`` at rest (a write, counted with ``why``). Refused during a
-        task, unless ``regrip`` (the drawing grip, the one write still made by a skill: it is
-        counted in the solve report's ``physical.resets``)."""
-        if regrip and self.task is not None:
-            self.task_writes += 1
-        else:
-            self._refuse_during_task(f"putting the {name} at a pose ({why})")
+    def reset_object(self, world_context, name: str, X_WO, why: str) -> None:
+        """Put object ``name`` at ``X_WO`` at rest (a write, counted with ``why``; refused during a task)."""
+        self._refuse_during_task(f"putting the {name} at a pose ({why})")
         self.pp.set_object_pose(self.plant_context(world_context), name, X_WO)
         self.resets.append(f"{why}: the {name} put at a pose")
 
