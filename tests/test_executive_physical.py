@@ -20,10 +20,9 @@ def test_push_move_reach_physically(repo_root, learnt_memory):
     assert final["objects"]["green_ball"][2] > s.table.height + 0.03, "lifted above the table"
     assert report["physical"]["actions"] == len(report["plan"])
     assert report["physical"]["failed_attempts"] == 0, "the robot has experienced this trap: no failed attempt"
-    # Every write of the world's state is counted: here the one regrip into the pushing grip
-    # (docs/decisions.md, "Pushing grip"; issue 13 replaces it by manipulation).
-    assert report["physical"]["resets"] == 1, report["physical"]["reset_what"]
-    assert "pushing grip (regrip)" in report["physical"]["reset_what"][0]
+    # The pushing grip is reached by manipulation (docs/decisions.md, "Grips by manipulation"):
+    # nothing is written into the world's state during the solve (the guard would raise).
+    assert report["physical"]["resets"] == 0, report["physical"]["reset_what"]
 
 
 def test_playground_reach_physically(repo_root, learnt_memory):
@@ -49,7 +48,7 @@ def test_the_trap_cases_physically(repo_root, learnt_memory, name):
     assert report["final"]["objects"]["green_ball"][2] > s.table.height + 0.03
     assert report["physical"]["failed_attempts"] == 0, report["physical"]["failures"]
     assert report["physical"]["contradictions"] == 0
-    assert report["physical"]["resets"] == 1, report["physical"]["reset_what"]  # the pushing grip's regrip
+    assert report["physical"]["resets"] == 0, report["physical"]["reset_what"]  # the grip by manipulation
 
 
 def test_stacking_physically(repo_root, learnt_memory):

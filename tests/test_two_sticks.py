@@ -1,6 +1,6 @@
 """The two-stick paradigm in the physical world (issue 6): the short stick in reach draws the long
-one in (skills/draw.py: contact and friction by Drake's SAP solver, nothing teleported but the
-documented drawing grip), then the long stick pushes the ball to where the hand gets it."""
+one in (skills/draw.py: contact and friction by Drake's SAP solver, the drawing grip reached by
+manipulation, nothing teleported), then the long stick pushes the ball to where the hand gets it."""
 
 import math
 from dataclasses import replace
@@ -11,8 +11,17 @@ import pytest
 from gnosys_drake.diagram import build_diagram
 from gnosys_drake.mind.mind import Mind
 from gnosys_drake.mind.solve import solve
-from gnosys_drake.skills.draw import GRASP_ACROSS, Drawer, _segment_distance, _wrap
-from gnosys_drake.skills.reach import object_pose, reach, release, tcp_pose
+from gnosys_drake.pmp.kinematics import Tool
+from gnosys_drake.skills.draw import (
+    DRAW_AXIS_IN_TCP,
+    DRAW_GRIP_FROM_END,
+    GRASP_ACROSS,
+    Drawer,
+    _segment_distance,
+    _wrap,
+)
+from gnosys_drake.skills.grip import grasp_for_drawing
+from gnosys_drake.skills.reach import held_tool, object_pose, reach, release, tcp_pose
 from gnosys_drake.world.scenario import _check_robot, load_scenario
 
 
@@ -40,12 +49,20 @@ def test_the_short_stick_draws_the_long_one_within_reach(repo_root, long_pose):
     gd = build_diagram(s, "physical", mind=Mind())
     names = s.object_names()
     i_short, i_long = names.index("short_stick"), names.index("long_stick")
-    _grasp_across(gd, i_short)
+    # As the Actor grasps a drawing tool: across, 5 cm from an end (skills/grip.py).
+    r, grasp = grasp_for_drawing(gd, i_short, DRAW_GRIP_FROM_END)
+    assert grasp is not None and r.held == i_short, "grasped across, near its end"
     drawer = Drawer(gd, "short_stick", "long_stick")
     before = object_pose(gd, i_long).translation()
     assert not drawer.hand_reaches(before), "the long stick starts beyond the hand's reach"
 
+    gd.begin_task("the draw")  # the grip and the draw write nothing into the world's state
     drawer.take_drawing_grip()
+    # The grip the hand made is the tool the executive imagined the draw with.
+    imagined = Tool.stick(0.30, grasp_from_tip=0.30 - DRAW_GRIP_FROM_END, axis_tcp=DRAW_AXIS_IN_TCP).tip_in_tcp
+    made = held_tool(gd).tip_in_tcp
+    print(f"drawing tool tip in the TCP: imagined {np.round(imagined, 3)}, made {np.round(made, 3)}")
+    assert np.linalg.norm(made - imagined) < 0.015
     result = drawer.draw([0.0, -0.48, s.table.height])
     after = object_pose(gd, i_long).translation()
     print(
@@ -72,6 +89,7 @@ def test_the_short_stick_draws_the_long_one_within_reach(repo_root, long_pose):
 
     gap = _segment_distance(*seg(X_short, 0.30), *seg(X_long, 0.70))
     assert gap > 0.03, f"the short stick fell {gap:.3f} m from the long one"
+    gd.end_task()
 
     # The hand now grasps the long stick across its middle, from above, where it lies.
     reach(gd, tcp_pose(gd).translation() + [0.0, 0.0, 0.08], close_gripper=False, grasp=False)
@@ -104,3 +122,4 @@ def test_two_sticks_solved_physically(repo_root, two_sticks_report):
     assert report["physical"]["actions"] == len(report["plan"]) and report["physical"]["failed_attempts"] == 0
     long_start = np.array(s.object("long_stick").pose[:2])
     assert np.linalg.norm(np.array(final["objects"]["long_stick"][:2]) - long_start) > 0.2, "the long stick was used"
+    assert report["physical"]["resets"] == 0, report["physical"]["reset_what"]  # the grips by manipulation

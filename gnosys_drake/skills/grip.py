@@ -40,8 +40,6 @@ GRASP_LIFT = 0.08  # m the hand lifts a grasped stick
 TURN_ABOVE = 0.20  # m the hand lifts a grasped stick before turning it into another grip
 TURN_STEPS = 5  # joint-space waypoints from the rolled grasp posture to the grip's posture
 TURN_STEP_SECONDS = 0.5
-RELAY_ROLL = np.pi / 2  # rad the wrist turns a stick gripped along the arm's plane before laying it down
-RELAY_ABOVE = 0.012  # m: the stick's lower end this far above the table top when the hand lets go
 
 
 @dataclass
@@ -158,48 +156,6 @@ def grasp_stick(
     if r.held >= 0:
         reach(gd, plan.at + [0.0, 0.0, GRASP_LIFT], **hold)
     return r, plan
-
-
-def relay_across(gd, index: int) -> bool:
-    """Put a stick that lies along the arm's plane down again turned across it, by manipulation
-    (option (c) of docs/decisions.md, "Grips by manipulation"): grasp it along (the fingers
-    closing horizontally), lift it, roll the wrist RELAY_ROLL (the stick turns toward the arm's
-    tangent), lower it until its lower end is RELAY_ABOVE over the table, let go and lift the
-    hand. A stick gripped along cannot be turned into the pushing grip: its far end is on the
-    TCP's +z side and the wrist roll stops short of the half turn that would bring it to −z.
-    Returns whether the stick was grasped and let go (its new pose is perceived afterwards)."""
-    from .reach import release, tcp_pose
-
-    r, plan = grasp_stick(gd, index)
-    if plan is None or r.held != index:
-        if r is not None and r.held >= 0:
-            release(gd)
-        return False
-    top = gd.world.scenario.table.height
-    spec = gd.world.scenario.objects[index]
-    q = np.array(gd.output("arm_position_measured"))
-    lower, upper = katana_chain().lower[4], katana_chain().upper[4]
-    rolled = q.copy()
-    rolled[4] = q[4] + RELAY_ROLL if q[4] + RELAY_ROLL <= upper else q[4] - RELAY_ROLL
-    rolled[4] = float(np.clip(rolled[4], lower, upper))
-    gd.command(arm_position=rolled)
-    gd.advance(1.0)
-    # Lay it flat: the held stick's far end and the hand both just above the table, on the
-    # line the roll turned it to (the composite PMP's tip and hand fields set the stick's line).
-    X = object_pose(gd, index)
-    hand = tcp_pose(gd).translation()
-    far = max(
-        (X @ np.array([e * spec.length / 2, 0.0, 0.0]) for e in (1.0, -1.0)), key=lambda e: np.linalg.norm(e - hand)
-    )
-    level = top + spec.thickness / 2 + RELAY_ABOVE
-    hand_to = np.array([hand[0], hand[1], level])
-    tip_to = np.array([far[0], far[1], level])
-    reach(gd, tip_to, hand_target=hand_to, close_gripper=False, grasp=False)
-    release(gd)
-    gd.advance(0.5)
-    reach(gd, tcp_pose(gd).translation() + [0.0, 0.0, 0.10], tool=None, close_gripper=False, grasp=False)
-    gd.advance(0.3)
-    return True
 
 
 def held_across(gd, index: int):
