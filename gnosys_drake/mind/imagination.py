@@ -28,6 +28,7 @@ from ..skills.reach import GRASP_WITHIN
 from ..world.free_space import BaseFreeSpace
 from ..world.scenario import ARM_MOUNT_XYZ, BASE_LENGTH, Scenario
 
+DRAW_PAST_REACH = 0.20  # m a stick is drawn on past where the hand first reaches it (imagine_draw)
 HAND_ROOM = draw_skill.DRAW_GRIP_FROM_END  # m of stick a grip needs behind the hand
 # The hand field's weight in the pushing-posture relaxation: 100 times the tip's, so the hand keeps
 # the learnt grip's place (to 1 %) and the tip's case-(b) residual is what the tool lacks.
@@ -234,7 +235,7 @@ class Imagination:
         its far face, lifted and down on the table); to which places along the line toward the
         arm can the tip press it on (its far face, at the drawing height), one after the other;
         and at which of them does the hand reach the stick's middle with the grasp's wrist field.
-        The stick is drawn to the last such place (the tip draws it as far as it can)."""
+        The stick is drawn DRAW_PAST_REACH beyond the first such place, or to the last."""
         table = self.scenario.table
         top = table.height
         x, y, th = stand_pose
@@ -289,7 +290,11 @@ class Imagination:
         ok = np.flatnonzero(hand[:run] <= GRASP_WITHIN)
         if len(ok) == 0:
             return ImaginedDraw(None, behind, float(hand[run - 1]), crossing)
-        return ImaginedDraw(path[ok[-1]], behind, float(hand[ok[-1]]), crossing)
+        # Drawn DRAW_PAST_REACH beyond the first place the hand reaches it (or as far as the tip
+        # can): held across, the drawing tip presses on right up to the table's edge, where the
+        # stick would be too near the arm for the grasp across it and the pushing grip.
+        k = ok[ok <= ok[0] + int(round(DRAW_PAST_REACH / DRAW_STEP))][-1]
+        return ImaginedDraw(path[k], behind, float(hand[k]), crossing)
 
     # -- the spatial map --------------------------------------------------------------------
 
