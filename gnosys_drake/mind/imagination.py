@@ -194,7 +194,10 @@ class Imagination:
             tilt = push_skill.STICK_TILT
             slope = np.array([0.0, math.cos(tilt), -math.sin(tilt)])  # hand → tip, facing +y
             hands = tips - push_skill.GRIP_FROM_TIP * slope
-            q_low = self.relax_from(stand, hands[:1]).q[0]
+            # The grip the hand makes (skills/push.py PUSH_TIP_IN_TCP: the stick across the
+            # fingers, its tip toward the TCP's −z), turned onto the slope.
+            grip_axis = np.asarray(push_skill.PUSH_TIP_IN_TCP, float)
+            q_low = self.relax_from(stand, hands[:1], orientation=(grip_axis / np.linalg.norm(grip_axis), slope)).q[0]
             # The slope in the arm's frame is the world's turned by −θ = −π/2: (y, −x, z).
             axis_tcp = self.chain.rotation(q_low).T @ np.array([slope[1], -slope[0], slope[2]])
             posture = PushingPosture(stand, tips, hands, slope, axis_tcp)

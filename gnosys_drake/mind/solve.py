@@ -328,6 +328,11 @@ class Actor:
             # stick is for next (pushing, alone or joined to another) follows by moving the arm.
             use, toward = self._stick_use(step)
             index = self.scenario.object_names().index(name)
+            if self.held() is None:
+                # From the ready posture (the PMP's usual start), not from wherever the arm was
+                # left after letting go of another tool: the grasp is imagined and made from it.
+                self.gd.command(arm_position=np.array(HOME_POSTURE, float), gripper=[0.0])
+                self.gd.advance(ARM_FOLD_SECONDS)
             if use == "draw":
                 from ..skills.draw import DRAW_GRIP_FROM_END
                 from ..skills.grip import grasp_for_drawing
@@ -397,7 +402,7 @@ class Actor:
         from ..skills.reach import reach, release
 
         if self.pusher is not None and self.held() == self.joined_tools.get(step.object, (step.object,))[0]:
-            self.pusher.lift()
+            self.pusher.put_down()  # lying flat on the table in front, as it was grasped
             self.pusher = None
         release(self.gd)
         self.gd.advance(0.3)
@@ -432,6 +437,10 @@ class Actor:
         axis = np.array([np.cos(spec.pose[2]), np.sin(spec.pose[2]), 0.0])
         along = (object_pose(self.gd, names.index(held)).inverse() @ tcp_pose(self.gd).translation())[0]
         hand_at = np.asarray(grip, float) + along * axis + [0.0, 0.0, 0.05]
+        # The fingers stay across the stick with the TCP's z as the grasp set it (skills/grip.py
+        # chooses its sense so that the joined tool's tip will be on the −z side).
+        if np.dot(tcp_pose(self.gd).rotation().matrix()[:2, 2], axis[:2]) < 0.0:
+            axis = -axis
         out = couple(self.gd, other, level=(hand_at, axis))
         if not out.joined:
             said = (

@@ -7,7 +7,8 @@ At q = 0 the arm lies along +x and the TCP is at (0.6318, 0, 0.2015); the tests 
 equal to the MultibodyPlant of ``models/sdf/katana.sdf``.
 
 The TCP frame's x axis is the hand's approach direction (from the wrist toward the fingertips);
-its y axis is normal to the plane in which the fingers close.
+the fingers close along its y axis (their joints turn about its z), so a held stick lies in the
+TCP's x–z plane.
 """
 
 from __future__ import annotations

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..pmp.katana import HOME_FOLDED, katana_chain
+from ..pmp.katana import HOME, HOME_FOLDED, katana_chain
 from ..pmp.relaxation import reach as pmp_reach
 from .reach import GRASP_WITHIN, ReachResult, arm_base_pose, object_pose, reach
 
@@ -40,6 +40,7 @@ GRASP_LIFT = 0.08  # m the hand lifts a grasped stick
 TURN_ABOVE = 0.20  # m the hand lifts a grasped stick before turning it into another grip
 TURN_STEPS = 5  # joint-space waypoints from the rolled grasp posture to the grip's posture
 TURN_STEP_SECONDS = 0.5
+UNTWIST_RAISE = 0.15  # m the hand rises before rolling a stick back level (untwist_held_stick)
 
 
 @dataclass
@@ -67,8 +68,9 @@ def stick_axis(gd, index: int) -> tuple[np.ndarray, np.ndarray]:
 
 def candidate_grasps(gd, index: int) -> list[tuple[float, str, tuple]]:
     """(grip point along the stick, family, wrist field) to try, best first: across at the
-    tangential point (both senses of z), along at the middle (both senses of y), across at the
-    middle (the 5-joint arm's compromise where the stick is neither)."""
+    tangential point (both senses of z), along at the middle and where an end is GRIP_FROM_TIP
+    away (both senses of y), and, when the tangential point is off the stick, across at the
+    stick's point nearest to it."""
     spec = gd.world.scenario.objects[index]
     c, u = stick_axis(gd, index)
     pan = arm_base_pose(gd.output("base_pose")).translation()
@@ -110,7 +112,7 @@ def plan_stick_grasp(gd, index: int, for_push: bool = False, toward=None, only=N
     cands = candidate_grasps(gd, index) if only is None else list(only)
     targets = np.array([X_AW @ (c + s * u + [0.0, 0.0, 0.002]) for s, _, _ in cands])
     fields = np.array([np.concatenate([a, X_AW.rotation() @ np.asarray(d)]) for _, _, (a, d) in cands])
-    result = pmp_reach(chain, q0, targets, orientation=fields, retry_from=(HOME_FOLDED,))
+    result = pmp_reach(chain, q0, targets, orientation=fields, retry_from=(HOME, HOME_FOLDED))
     R_AT = chain.state(result.q).R_tcp
     for k, (s, family, field) in enumerate(cands):
         if result.distance[k] > GRASP_WITHIN:
@@ -176,63 +178,56 @@ def held_across(gd, index: int):
     return X_TS
 
 
-def turn_held_stick(gd, q_grip) -> None:
+def turn_held_stick(gd, q_grip) -> tuple[np.ndarray, np.ndarray]:
     """Turn a stick held across the fingers into the grip of the arm posture ``q_grip`` by moving
     the arm only: lift the hand TURN_ABOVE (the wrist as it is, the stick level) to swing it
     clear of the table, roll the wrist to ``q_grip``'s roll (the stick then lies in the arm's
-    vertical plane), then pitch through TURN_STEPS joint waypoints into ``q_grip``."""
+    vertical plane), then pitch through TURN_STEPS joint waypoints into ``q_grip``. Returns the
+    lifted and the rolled postures (:func:`untwist_held_stick` goes back through them)."""
     from .reach import tcp_pose
 
     z_world = tcp_pose(gd).rotation().matrix()[:, 2]
     up = tcp_pose(gd).translation() + [0.0, 0.0, TURN_ABOVE]
     reach(gd, up, tool=None, orientation=((0.0, 0.0, 1.0), z_world), close_gripper=False, grasp=False)
-    q = np.array(gd.output("arm_position_measured"))
-    rolled = q.copy()
+    lifted = np.array(gd.output("arm_position_measured"))
+    rolled = lifted.copy()
     rolled[4] = q_grip[4]
     gd.command(arm_position=rolled)
     gd.advance(2 * TURN_STEP_SECONDS)
     for s in np.linspace(0.0, 1.0, TURN_STEPS + 1)[1:]:
         gd.command(arm_position=(1.0 - s) * rolled + s * np.asarray(q_grip, float))
         gd.advance(TURN_STEP_SECONDS)
+    return lifted, rolled
 
 
-def grasp_for_drawing(gd, index: int, from_end: float) -> tuple[ReachResult | None, StickGrasp | None]:
-    """Grasp a stick across from above ``from_end`` from one of its ends, with its other end on
-    the TCP's −z side (the drawing grip's tool, skills/draw.py). The grip point must be where
-    the stick is tangential to the arm: for a stick lying roughly along the table's edge (world
-    x) the base first walks along x until it is (and back once the stick is lifted), so the
-    fingers close across the stick. Returns as :func:`grasp_stick`."""
-    spec = gd.world.scenario.objects[index]
-    c, u = stick_axis(gd, index)
-    pan = arm_base_pose(gd.output("base_pose")).translation()
-    s_foot = float(np.dot((pan - c)[:2], u[:2]))
-    g = spec.length / 2 - from_end
-    for s in sorted((g, -g), key=lambda v: abs(v - s_foot)):
-        # z along +u for a grip on the +u side: the tip (the −u end) is then on the TCP's −z side.
-        field = ((0.0, 0.0, 1.0), tuple(np.sign(s) * u))
-        shift = (s - s_foot) / u[0] if abs(u[0]) > np.cos(np.deg2rad(30.0)) else 0.0
-        start_x = float(gd.output("base_pose")[0])
-        if shift:
-            walk_along_x(gd, start_x + shift)
-        r, plan = grasp_stick(gd, index, only=[(s, "across", field)])
-        if shift:
-            walk_along_x(gd, start_x)
-        if plan is not None:
-            return r, plan
-    return None, None
+def untwist_held_stick(gd, lifted, rolled, down_to: float) -> None:
+    """The way back of :func:`turn_held_stick`: from the grip's posture pitch back to ``rolled``,
+    roll back to ``lifted`` (the stick level, across the arm's plane, as it was grasped), then
+    lower the hand until the stick's axis is at ``down_to`` (world z): put down where it can be
+    let go lying flat, instead of falling from the grip onto the arm or off the table."""
+    from .reach import tcp_pose
 
-
-WALK_SPEED = 0.2  # m/s, the base's speed for the small walks along x that place the arm
-
-
-def walk_along_x(gd, x: float) -> None:
-    """Drive the base along the world's x to ``x`` (a P servo on the perceived base pose, no
-    sideways or turning command), within 3 mm."""
-    for _ in range(int(10.0 / 0.02)):
-        error = x - float(gd.output("base_pose")[0])
-        if abs(error) < 0.003:
-            break
-        gd.command(base_velocity=[float(np.clip(8.0 * error, -WALK_SPEED, WALK_SPEED)), 0.0, 0.0])
-        gd.advance(0.02)
-    gd.command(base_velocity=[0.0, 0.0, 0.0])
-    gd.advance(0.1)
+    q = np.array(gd.output("arm_position_measured"))
+    for s in np.linspace(0.0, 1.0, TURN_STEPS + 1)[1:]:
+        gd.command(arm_position=(1.0 - s) * q + s * np.asarray(rolled, float))
+        gd.advance(TURN_STEP_SECONDS)
+    # Raised first: in the rolled posture the stick hangs steeply and its lower end is on the table.
+    hand = tcp_pose(gd)
+    z_world = tuple(hand.rotation().matrix()[:, 2])
+    reach(
+        gd,
+        hand.translation() + [0.0, 0.0, UNTWIST_RAISE],
+        tool=None,
+        orientation=((0.0, 0.0, 1.0), z_world),
+        close_gripper=False,
+        grasp=False,
+    )
+    q = np.array(gd.output("arm_position_measured"))
+    q[4] = lifted[4]
+    gd.command(arm_position=q)
+    gd.advance(2 * TURN_STEP_SECONDS)
+    hand = tcp_pose(gd)
+    z_world = tuple(hand.rotation().matrix()[:, 2])
+    at = hand.translation().copy()
+    at[2] = down_to
+    reach(gd, at, tool=None, orientation=((0.0, 0.0, 1.0), z_world), close_gripper=False, grasp=False)

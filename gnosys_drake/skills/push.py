@@ -24,7 +24,7 @@ from pydrake.math import RigidTransform, RotationMatrix
 from ..pmp.katana import HOME, HOME_FOLDED, katana_chain
 from ..pmp.relaxation import reach as pmp_reach
 from ..world.ports import object_positions
-from .grip import held_across, turn_held_stick
+from .grip import held_across, turn_held_stick, untwist_held_stick
 from .reach import object_pose
 
 STICK_TILT = np.deg2rad(50.0)  # the held stick's slope down into the groove
@@ -203,7 +203,7 @@ class GroovePusher:
         _, self.tip_offset = max(tips)
         tip_in_tcp = X_TS @ np.array([self.tip_offset, 0.0, 0.0])
         self.q_low, self.q_high = self._postures(tip_in_tcp)
-        turn_held_stick(gd, self.q_high)
+        self._turn = turn_held_stick(gd, self.q_high)
         if gd.output("held_object")[0] != self.stick_index:
             raise RuntimeError(f"the {self.stick.name} fell from the hand while turning into the pushing grip")
 
@@ -285,6 +285,18 @@ class GroovePusher:
             gd.command(base_velocity=[v[0], v[1], w])
             gd.advance(0.02)
         gd.command(base_velocity=[0.0, 0.0, 0.0])
+
+    def put_down(self) -> None:
+        """Before letting go: lift the tip out of the groove and turn the stick back the way
+        :meth:`turn_into_grip` turned it, level across the arm's plane, down to 5 mm above the
+        table (let go in the pushing grip it would fall back onto the arm). Only after a grip
+        taken by manipulation; otherwise just :meth:`lift`."""
+        self.lift()
+        turn = getattr(self, "_turn", None)
+        if turn is None:
+            return
+        top = self.scenario.table.height
+        untwist_held_stick(self.gd, *turn, down_to=top + self.stick.thickness / 2 + 0.005)
 
     def lift(self) -> None:
         if self.down_side:

@@ -242,7 +242,8 @@ def reach(
 
 ACROSS_FROM_ABOVE = ((0.0, 0.0, 1.0), (1.0, 0.0, 0.0))
 """The wrist field of a grip across a stick lying along the world's x, from above: the TCP's
-z axis (the line the fingers close along) along x, the approach coming down to it."""
+z axis (the held stick's line; the fingers close along the TCP's y) along x, the approach
+coming down to it. For any yaw, skills/grip.py plans the grasp."""
 
 
 def grasp_stick_across(gd, at, lift: float = 0.08, above: float = 0.05) -> ReachResult:
