@@ -231,3 +231,45 @@ def untwist_held_stick(gd, lifted, rolled, down_to: float) -> None:
     at = hand.translation().copy()
     at[2] = down_to
     reach(gd, at, tool=None, orientation=((0.0, 0.0, 1.0), z_world), close_gripper=False, grasp=False)
+
+
+def grasp_for_drawing(gd, index: int, from_end: float) -> tuple[ReachResult | None, StickGrasp | None]:
+    """Grasp a stick across from above ``from_end`` from one of its ends, with its other end on
+    the TCP's −z side (the drawing grip's tool, skills/draw.py). The grip point must be where
+    the stick is tangential to the arm: for a stick lying roughly along the table's edge (world
+    x) the base first walks along x until it is (and back once the stick is lifted), so the
+    fingers close across the stick. Returns as :func:`grasp_stick`."""
+    spec = gd.world.scenario.objects[index]
+    c, u = stick_axis(gd, index)
+    pan = arm_base_pose(gd.output("base_pose")).translation()
+    s_foot = float(np.dot((pan - c)[:2], u[:2]))
+    g = spec.length / 2 - from_end
+    for s in sorted((g, -g), key=lambda v: abs(v - s_foot)):
+        # z along +u for a grip on the +u side: the tip (the −u end) is then on the TCP's −z side.
+        field = ((0.0, 0.0, 1.0), tuple(np.sign(s) * u))
+        shift = (s - s_foot) / u[0] if abs(u[0]) > np.cos(np.deg2rad(30.0)) else 0.0
+        start_x = float(gd.output("base_pose")[0])
+        if shift:
+            walk_along_x(gd, start_x + shift)
+        r, plan = grasp_stick(gd, index, only=[(s, "across", field)])
+        if shift:
+            walk_along_x(gd, start_x)
+        if plan is not None:
+            return r, plan
+    return None, None
+
+
+WALK_SPEED = 0.2  # m/s, the base's speed for the small walks along x that place the arm
+
+
+def walk_along_x(gd, x: float) -> None:
+    """Drive the base along the world's x to ``x`` (a P servo on the perceived base pose, no
+    sideways or turning command), within 3 mm."""
+    for _ in range(int(10.0 / 0.02)):
+        error = x - float(gd.output("base_pose")[0])
+        if abs(error) < 0.003:
+            break
+        gd.command(base_velocity=[float(np.clip(8.0 * error, -WALK_SPEED, WALK_SPEED)), 0.0, 0.0])
+        gd.advance(0.02)
+    gd.command(base_velocity=[0.0, 0.0, 0.0])
+    gd.advance(0.1)
