@@ -108,11 +108,18 @@ def test_a_long_stick_out_of_reach_is_not_called_too_short(learnt_memory):
 
 def test_a_stick_is_not_drawn_over_the_groove(learnt_memory):
     """The long stick just beyond the groove from where the robot holds the short one: drawn
-    toward the robot it would fall into the groove, so no plan draws it, and the reason says so."""
+    toward the robot it would fall into the groove, so no plan draws it, and the reason says so.
+    Held in the drawing grip made by manipulation (across the fingers, its tip below the hand:
+    docs/decisions.md, "Grips by manipulation") the short stick's tip does not even get behind
+    it there, and the reason says that first."""
     layout = _layout([("short_stick", 0.30, (0.0, -0.45, 0.0)), ("long_stick", 0.70, (0.0, 0.05, 0.0))], NEAR)
     report = solve(layout, learnt_memory, imagine_only=True)
     assert report["outcome"] == "impossible", report["plan"]
-    assert "the groove lies between it and where the robot holds the short stick" in report["reason"]
+    reason = report["reason"]
+    assert (
+        "the groove lies between it and where the robot holds the short stick" in reason
+        or re.search(r"the short stick's tip ends \d+\.\d+ m short of getting behind it", reason)
+    ), reason
 
 
 def test_drawing_ends_where_the_pmp_says_the_hand_reaches_the_stick(repo_root, learnt_memory):

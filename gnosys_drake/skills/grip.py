@@ -67,10 +67,10 @@ def stick_axis(gd, index: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def candidate_grasps(gd, index: int) -> list[tuple[float, str, tuple]]:
-    """(grip point along the stick, family, wrist field) to try, best first: across at the
-    tangential point (both senses of z), along at the middle and where an end is GRIP_FROM_TIP
-    away (both senses of y), and, when the tangential point is off the stick, across at the
-    stick's point nearest to it."""
+    """(grip point along the stick, family, wrist field) to try, best first: across where an
+    end is GRIP_FROM_TIP away, across at the tangential point (both senses of z), along at the
+    middle and where an end is GRIP_FROM_TIP away (both senses of y), and, when the tangential
+    point is off the stick, across at the stick's point nearest to it."""
     spec = gd.world.scenario.objects[index]
     c, u = stick_axis(gd, index)
     pan = arm_base_pose(gd.output("base_pose")).translation()
@@ -78,11 +78,18 @@ def candidate_grasps(gd, index: int) -> list[tuple[float, str, tuple]]:
     half = spec.length / 2 - END_MARGIN
     out = []
     s_foot = float(np.dot((pan - c)[:2], u[:2]))
+    # First where an end is the learnt pushing grip's GRIP_FROM_TIP from the hand (a 0.70 m
+    # stick's middle), if the stick is near enough tangential there for the fingers to close
+    # across it (plan_stick_grasp checks); the pushing SMS learnt its pushes with that grip.
+    from .push import GRIP_FROM_TIP
+
+    learnt = float(np.clip(spec.length / 2 - GRIP_FROM_TIP, 0.0, half))
+    for s in sorted({learnt, -learnt}, key=lambda v: abs(v - s_foot)):
+        if abs(s - s_foot) > 1e-6:
+            out += [(s, "across", ((0.0, 0.0, 1.0), tuple(sign * u))) for sign in (1.0, -1.0)]
     if abs(s_foot) <= half:
         out += [(s_foot, "across", ((0.0, 0.0, 1.0), tuple(sign * u))) for sign in (1.0, -1.0)]
     # Along: at the middle, and where either end is the pushing grip's GRIP_FROM_TIP away.
-    from .push import GRIP_FROM_TIP
-
     offsets = [0.0] + [e * float(np.clip(GRIP_FROM_TIP - spec.length / 2, 0.0, half)) for e in (1.0, -1.0)]
     for s in dict.fromkeys(offsets):
         out += [(s, "along", ((0.0, 1.0, 0.0), tuple(sign * n))) for sign in (1.0, -1.0)]
@@ -207,6 +214,17 @@ def untwist_held_stick(gd, lifted, rolled, down_to: float) -> None:
     let go lying flat, instead of falling from the grip onto the arm or off the table."""
     from .reach import tcp_pose
 
+    # First straight up, the stick as it is: its tip was beside the pushed ball in the groove,
+    # and the way back to the rolled posture would sweep it through the ball.
+    hand = tcp_pose(gd)
+    reach(
+        gd,
+        hand.translation() + [0.0, 0.0, UNTWIST_RAISE],
+        tool=None,
+        orientation=((0.0, 0.0, 1.0), tuple(hand.rotation().matrix()[:, 2])),
+        close_gripper=False,
+        grasp=False,
+    )
     q = np.array(gd.output("arm_position_measured"))
     for s in np.linspace(0.0, 1.0, TURN_STEPS + 1)[1:]:
         gd.command(arm_position=(1.0 - s) * q + s * np.asarray(rolled, float))
