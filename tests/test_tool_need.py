@@ -116,9 +116,8 @@ def test_a_stick_is_not_drawn_over_the_groove(learnt_memory):
     report = solve(layout, learnt_memory, imagine_only=True)
     assert report["outcome"] == "impossible", report["plan"]
     reason = report["reason"]
-    assert (
-        "the groove lies between it and where the robot holds the short stick" in reason
-        or re.search(r"the short stick's tip ends \d+\.\d+ m short of getting behind it", reason)
+    assert "the groove lies between it and where the robot holds the short stick" in reason or re.search(
+        r"the short stick's tip ends \d+\.\d+ m short of getting behind it", reason
     ), reason
 
 
