@@ -28,6 +28,7 @@ from ..skills.spatial_map import SpatialMap
 from ..world.free_space import BaseFreeSpace
 from ..world.scenario import ARM_MOUNT_XYZ, BASE_LENGTH, Scenario
 
+DRAW_PAST_REACH = 0.20  # m a stick is drawn on past where the hand first reaches it (imagine_draw)
 HAND_ROOM = draw_skill.DRAW_GRIP_FROM_END  # m of stick a grip needs behind the hand
 # The hand field's weight in the pushing-posture relaxation: 100 times the tip's, so the hand keeps
 # the learnt grip's place (to 1 %) and the tip's case-(b) residual is what the tool lacks.
@@ -193,7 +194,10 @@ class Imagination:
             tilt = push_skill.STICK_TILT
             slope = np.array([0.0, math.cos(tilt), -math.sin(tilt)])  # hand → tip, facing +y
             hands = tips - push_skill.GRIP_FROM_TIP * slope
-            q_low = self.relax_from(stand, hands[:1]).q[0]
+            # The grip the hand makes (skills/push.py PUSH_TIP_IN_TCP: the stick across the
+            # fingers, its tip toward the TCP's −z), turned onto the slope.
+            grip_axis = np.asarray(push_skill.PUSH_TIP_IN_TCP, float)
+            q_low = self.relax_from(stand, hands[:1], orientation=(grip_axis / np.linalg.norm(grip_axis), slope)).q[0]
             # The slope in the arm's frame is the world's turned by −θ = −π/2: (y, −x, z).
             axis_tcp = self.chain.rotation(q_low).T @ np.array([slope[1], -slope[0], slope[2]])
             posture = PushingPosture(stand, tips, hands, slope, axis_tcp)
@@ -234,7 +238,7 @@ class Imagination:
         its far face, lifted and down on the table); to which places along the line toward the
         arm can the tip press it on (its far face, at the drawing height), one after the other;
         and at which of them does the hand reach the stick's middle with the grasp's wrist field.
-        The stick is drawn to the last such place (the tip draws it as far as it can)."""
+        The stick is drawn DRAW_PAST_REACH beyond the first such place, or to the last."""
         table = self.scenario.table
         top = table.height
         x, y, th = stand_pose
@@ -268,7 +272,11 @@ class Imagination:
         beyond_low = np.array([beyond[0], beyond[1], top + draw_skill.TIP_HEIGHT])
         beyond_high = np.array([beyond[0], beyond[1], top + draw_skill.LIFT])
         targets = np.vstack([beyond_high, beyond_low, press, path])
-        tool_tip = Tool.stick(tool_length, grasp_from_tip=tool_length - draw_skill.DRAW_GRIP_FROM_END).tip_in_tcp
+        tool_tip = Tool.stick(
+            tool_length,
+            grasp_from_tip=tool_length - draw_skill.DRAW_GRIP_FROM_END,
+            axis_tcp=draw_skill.DRAW_AXIS_IN_TCP,
+        ).tip_in_tcp
         tips = np.zeros((len(targets), 3))
         tips[: K + 2] = tool_tip
         axis, direction = (np.asarray(v, float) for v in draw_skill.GRASP_ACROSS)
@@ -285,7 +293,11 @@ class Imagination:
         ok = np.flatnonzero(hand[:run] <= GRASP_WITHIN)
         if len(ok) == 0:
             return ImaginedDraw(None, behind, float(hand[run - 1]), crossing)
-        return ImaginedDraw(path[ok[-1]], behind, float(hand[ok[-1]]), crossing)
+        # Drawn DRAW_PAST_REACH beyond the first place the hand reaches it (or as far as the tip
+        # can): held across, the drawing tip presses on right up to the table's edge, where the
+        # stick would be too near the arm for the grasp across it and the pushing grip.
+        k = ok[ok <= ok[0] + int(round(DRAW_PAST_REACH / DRAW_STEP))][-1]
+        return ImaginedDraw(path[k], behind, float(hand[k]), crossing)
 
     # -- the spatial map --------------------------------------------------------------------
 

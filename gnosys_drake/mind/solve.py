@@ -87,6 +87,8 @@ def solve(
     if meshcat is not None:
         show_imagined(scenario, plan, im, meshcat)
     actor = Actor(scenario, memory, im, rng, log, meshcat, trace)
+    # From here on the physical world changes only by simulation (a write raises).
+    actor.gd.begin_task(f"the solve of {scenario.name}")
     if record and actor.gd.visualizers:
         actor.gd.visualizers[0].StartRecording(False)
     outcome, reason = "failed", ""
@@ -109,6 +111,7 @@ def solve(
                 break
             mental["trials"] += actor.im.trials
             current = replanned
+    actor.gd.end_task()
     log.wall_seconds = time.perf_counter() - wall0
     log.sim_seconds = actor.gd.context.get_time()
     log.resets = list(actor.gd.world.resets)
@@ -179,7 +182,7 @@ def _report(outcome, reason, plan: Plan, mental, log: PhysicalLog, final, imagin
             "wall_seconds": round(log.wall_seconds, 3),
             "failed_attempts": log.failed_attempts,
             "failures": list(log.failures),
-            # Writes of the world's state during the task (the regrips); 0 is the aim (issue 13).
+            # Writes of the world's state during the task: 0, the guard refuses them (issue 13).
             "resets": len(log.resets),
             "reset_what": list(log.resets),
             # How deep any object went into a static surface (contact geometry's judge).
@@ -322,13 +325,31 @@ class Actor:
             raise ActionFailed(f"could not walk to ({to[0]:.2f}, {to[1]:.2f}): {result.reason}")
 
     def _do_grasp(self, step) -> None:
-        from ..skills.reach import grasp_stick_across, reach
+        from ..skills.grip import grasp_stick
+        from ..skills.reach import reach
 
         name = step.object
         spec = self.scenario.object(name)
         p = self.positions()[name]
         if spec.type == "stick":
-            r = grasp_stick_across(self.gd, p)  # at its middle
+            # Across its axis at its perceived yaw (skills/grip.py), chosen so that the grip the
+            # stick is for next (pushing, alone or joined to another) follows by moving the arm.
+            use, toward = self._stick_use(step)
+            index = self.scenario.object_names().index(name)
+            if self.held() is None:
+                # From the ready posture (the PMP's usual start), not from wherever the arm was
+                # left after letting go of another tool: the grasp is imagined and made from it.
+                self.gd.command(arm_position=np.array(HOME_POSTURE, float), gripper=[0.0])
+                self.gd.advance(ARM_FOLD_SECONDS)
+            if use == "draw":
+                from ..skills.draw import DRAW_GRIP_FROM_END
+                from ..skills.grip import grasp_for_drawing
+
+                r, grasp = grasp_for_drawing(self.gd, index, DRAW_GRIP_FROM_END)
+            else:
+                r, grasp = grasp_stick(self.gd, index, use == "push", toward)
+            if grasp is None:
+                raise ActionFailed(f"no grasp across the {name} is within the arm's reach from where the robot stands")
             if self.held() != name:
                 raise ActionFailed(f"the hand did not close on the {name} ({r.status}, {r.error:.3f} m off)")
             return
@@ -340,6 +361,30 @@ class Actor:
         if self.held() != name:
             raise ActionFailed(f"the hand did not close on the {name} ({r.status}, {r.error:.3f} m off)")
         reach(self.gd, grip + [0.0, 0.0, LIFT], orientation=orient, close_gripper=False, grasp=False)
+
+    def _stick_use(self, grasp_step) -> tuple[str | None, np.ndarray | None]:
+        """What the plan does next with the stick this step grasps: ("push", "draw" or None, the
+        perceived far end of the stick it is first joined to, or None)."""
+        steps = list(self.last_plan.steps) if self.last_plan else []
+        after = steps[steps.index(grasp_step) + 1 :] if grasp_step in steps else []
+        name, toward = grasp_step.object, None
+        for s in after:
+            if s.skill == "couple" and s.object == name and toward is None:
+                from ..skills.reach import object_pose
+
+                other = s.args["with"]
+                k = self.scenario.object_names().index(other)
+                X = object_pose(self.gd, k)
+                half = self.scenario.object(other).length / 2
+                ends = [X @ np.array([e, 0.0, 0.0]) for e in (half, -half)]
+                mine = self.positions()[name]
+                toward = max(ends, key=lambda e: float(np.linalg.norm((e - mine)[:2])))
+            tool = s.args.get("with", "") if s.skill == "push" else ""
+            if tool == name or name in tool.split("+"):
+                return ("draw" if "draw_to" in s.args else "push"), toward
+            if s.skill == "grasp" and s.object == name:
+                break
+        return None, None
 
     def _do_reach(self, step) -> None:
         from ..skills.reach import reach
@@ -365,7 +410,7 @@ class Actor:
         from ..skills.reach import reach, release
 
         if self.pusher is not None and self.held() == self.joined_tools.get(step.object, (step.object,))[0]:
-            self.pusher.lift()
+            self.pusher.put_down()  # lying flat on the table in front, as it was grasped
             self.pusher = None
         release(self.gd)
         self.gd.advance(0.3)
@@ -400,6 +445,10 @@ class Actor:
         axis = np.array([np.cos(spec.pose[2]), np.sin(spec.pose[2]), 0.0])
         along = (object_pose(self.gd, names.index(held)).inverse() @ tcp_pose(self.gd).translation())[0]
         hand_at = np.asarray(grip, float) + along * axis + [0.0, 0.0, 0.05]
+        # The fingers stay across the stick with the TCP's z as the grasp set it (skills/grip.py
+        # chooses its sense so that the joined tool's tip will be on the −z side).
+        if np.dot(tcp_pose(self.gd).rotation().matrix()[:2, 2], axis[:2]) < 0.0:
+            axis = -axis
         out = couple(self.gd, other, level=(hand_at, axis))
         if not out.joined:
             said = (
@@ -429,7 +478,7 @@ class Actor:
         if self.held() != stick:
             raise ActionFailed(f"the hand does not hold the {stick}")
         self.pusher = GroovePusher(self.gd, stick, step.object, joined=joined)
-        self.pusher.take_stick(regrip=True)
+        self.pusher.take_stick(in_hand=True)
         # The plan may push toward the end that costs less walking rather than the value field's
         # own choice; then the physical push is driven toward that end, as it was imagined.
         traps_x = self.scenario.trap_x()

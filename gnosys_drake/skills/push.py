@@ -21,13 +21,20 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 
-from ..pmp.katana import HOME, katana_chain
+from ..pmp.katana import HOME, HOME_FOLDED, katana_chain
 from ..pmp.relaxation import reach as pmp_reach
 from ..world.ports import object_positions
+from .grip import held_across, turn_held_stick, untwist_held_stick
 from .reach import object_pose
 
 STICK_TILT = np.deg2rad(50.0)  # the held stick's slope down into the groove
 GRIP_FROM_TIP = 0.35  # the hand holds the stick this far from its tip
+# The pushing grip (docs/decisions.md, "Grips by manipulation"): the stick across the fingers,
+# along the TCP's z axis (the fingers close along y), its tip toward −z; the stick then lies in
+# the arm's vertical plane, the fingers closing across that plane, the approach pointing up and
+# forward 40° above the horizontal. A stick grasped across from above is turned into it by the
+# wrist roll and the lifts alone.
+PUSH_TIP_IN_TCP = (0.0, 0.0, -GRIP_FROM_TIP)
 TIP_ABOVE_GROOVE = 0.032  # the tip's centre this far above the groove's floor: at the ball's height
 TIP_CLEARANCE = 0.010  # gap between the stick's side and the ball when the stick goes in
 LIFT = 0.07  # how high the tip is raised out of the groove between pushes
@@ -45,6 +52,54 @@ REST_MIN, REST_MAX = 0.06, 1.2  # s: the shortest and the longest wait after a s
 # brought back along the groove) beside the ball sometimes bumps it: the push's "before" is read
 # once the ball is at rest again, or a bump would count as the push's own move.
 PLACED_MIN = 0.04  # s: the shortest wait after the stick is placed
+
+
+def pushing_stand_y(scenario) -> float:
+    """Where the base stands to push: the chassis 2.5 cm from the table's −y edge, facing +y."""
+    table = scenario.table
+    return table.center[1] - table.width / 2 - 0.255 - 0.025
+
+
+def pushing_postures(gd, tip_in_tcp=None, stand_y: float | None = None):
+    """The arm's joint angles (low: the tip in the groove, TIP_ABOVE_GROOVE over its floor; high:
+    lifted LIFT out of it) for a stick whose tip is at ``tip_in_tcp`` from the hand (TCP frame;
+    default the pushing grip's, GRIP_FROM_TIP along −z: the stick across the fingers): PMP reaches
+    of the hand with the wrist field that turns that vector onto the stick's slope STICK_TILT in
+    the arm's plane. The pose does not depend on x, since the base carries the arm along.
+    Raises RuntimeError if the PMP does not reach them."""
+    scenario = gd.world.scenario
+    stand_y = pushing_stand_y(scenario) if stand_y is None else stand_y
+    v = np.asarray(PUSH_TIP_IN_TCP if tip_in_tcp is None else tip_in_tcp, float)
+    reach_len = float(np.linalg.norm(v))
+    pp = gd.world.pp
+    ctx = pp.plant.CreateDefaultContext()
+    pp.set_base_pose(ctx, [0.0, stand_y, np.pi / 2])
+    X_AW = pp.plant.GetFrameByName("katana_base", pp.arm).CalcPoseInWorld(ctx).inverse()
+    slope = np.array([0.0, np.cos(STICK_TILT), -np.sin(STICK_TILT)])  # hand → tip
+    tip = np.array([0.0, scenario.table.center[1], scenario.table.groove_floor_z + TIP_ABOVE_GROOVE])
+    hand_low = tip - reach_len * slope
+    targets = np.array([X_AW @ hand_low, X_AW @ (hand_low + [0.0, 0.0, LIFT])])
+    direction = X_AW.rotation() @ slope
+    chain = katana_chain()
+    result = pmp_reach(chain, HOME, targets, orientation=(v / reach_len, direction), retry_from=(HOME_FOLDED,))
+    # The wrist field must hold too: the stick sloping into the groove, not only the hand there.
+    R = chain.state(result.q).R_tcp
+    slope_error = np.degrees(np.arccos(np.clip(R @ (v / reach_len) @ direction, -1.0, 1.0)))
+    if not np.all(result.reached) or np.max(slope_error) > 2.0:
+        raise RuntimeError(
+            f"the pushing grip is out of the arm's reach (hand {1000 * np.max(result.distance):.0f} mm short, "
+            f"stick's slope {np.max(slope_error):.1f}° off) with the tip {reach_len:.2f} m from the hand"
+        )
+    return result.q[0], result.q[1]
+
+
+def pushing_postures_reachable(gd, tip_in_tcp) -> bool:
+    """Does the PMP reach the pushing postures for a tip at ``tip_in_tcp`` from the hand?"""
+    try:
+        pushing_postures(gd, tip_in_tcp)
+    except RuntimeError:
+        return False
+    return True
 
 
 @dataclass
@@ -75,8 +130,7 @@ class GroovePusher:
         self.joined = {n: X_WS.inverse() @ object_pose(gd, self.scenario.object_names().index(n)) for n in joined}
         self.tip_offset = self._tip_offset()
         table = self.scenario.table
-        # Stand with the chassis 2.5 cm from the table's −y edge, facing +y.
-        self.stand_y = stand_y if stand_y is not None else table.center[1] - table.width / 2 - 0.255 - 0.025
+        self.stand_y = stand_y if stand_y is not None else pushing_stand_y(self.scenario)
         self.chain = katana_chain()
         self.groove_z = table.groove_floor_z
         self.tip_z = self.groove_z + TIP_ABOVE_GROOVE
@@ -87,61 +141,41 @@ class GroovePusher:
 
     # -- postures ---------------------------------------------------------------------------
 
-    def _arm_frame(self, base_x: float) -> RigidTransform:
-        pp = self.gd.world.pp
-        ctx = pp.plant.CreateDefaultContext()
-        pp.set_base_pose(ctx, [base_x, self.stand_y, np.pi / 2])
-        return pp.plant.GetFrameByName("katana_base", pp.arm).CalcPoseInWorld(ctx)
-
-    def _postures(self):
-        """The arm's joint angles with the tip in the groove, and lifted out of it (PMP reaches of
-        the hand; the pose does not depend on x, since the base carries the arm along)."""
-        X_WA = self._arm_frame(0.0)
-        tip = np.array([0.0, self.scenario.table.center[1], self.tip_z])
-        hand_low = tip - GRIP_FROM_TIP * self.direction
-        hand_high = hand_low + [0.0, 0.0, LIFT]
-        targets = np.array([X_WA.inverse() @ hand_low, X_WA.inverse() @ hand_high])
-        result = pmp_reach(self.chain, HOME, targets)
-        if not np.all(result.reached):
-            raise RuntimeError(f"the pushing grip is out of the arm's reach (residual {result.distance} m)")
-        return result.q[0], result.q[1]
+    def _postures(self, tip_in_tcp=None):
+        """The arm's joint angles with the tip in the groove, and lifted out of it
+        (:func:`pushing_postures` at this pusher's stand)."""
+        return pushing_postures(self.gd, tip_in_tcp, self.stand_y)
 
     # -- taking the stick -------------------------------------------------------------------
 
-    def take_stick(self, regrip: bool = False) -> None:
+    def take_stick(self, in_hand: bool = False) -> None:
         """Get the stick into the pushing grip, the tip lifted above the groove at the ball.
 
-        ``regrip=False`` (the pushing phase's initial condition): the robot is put beside the
-        ball holding the stick in the grip. ``regrip=True`` (after the reach skill grasped the
-        stick from the table): the arm moves to the lifted posture and the base walks to the ball
-        physically; then the hand re-grips the stick in the pushing grip — the one step that is
-        not simulated contact manipulation (docs/decisions.md, "Pushing grip").
+        ``in_hand=False`` (the pushing phase's initial condition, an experimenter's reset between
+        learning episodes, counted): the robot is put beside the ball holding the stick in the
+        grip. ``in_hand=True`` (after the reach skill grasped the stick across from above): the
+        grip is reached by manipulation only (:meth:`turn_into_grip`), then the base walks to
+        the ball; nothing is written into the world's state.
         """
         gd = self.gd
         world, pp = gd.world, gd.world.pp
-        ctx = world.plant_context(gd.world_context)
         x = self.ball_x()
-        if regrip:
-            if gd.output("held_object")[0] != self.stick_index:
-                raise RuntimeError("take_stick(regrip=True) needs the stick in the hand")
-            gd.command(arm_position=self.q_high)
-            gd.advance(4 * SETTLE)
+        if in_hand:
+            self.turn_into_grip()
             # The pushing grip is made for the base at the pushing stand (stand_y, facing the
             # table): where the walk to the stick ended (2 cm off, say) the tip would meet the
             # ball off its centre line and push it a third as far as the pushing SMS expects.
             self._drive_to_stand(x, TRAVEL_SPEED)
-            gd.command(grasp=[0.0])
-            gd.world.supervise(gd.world_context)
-        else:
-            world.reset_robot(
-                gd.world_context, "the pushing phase's start", base=[x, self.stand_y, np.pi / 2], arm=self.q_high
-            )
-        X_WT = pp.tcp_frame.CalcPoseInWorld(ctx)
-        X_TS = self._grip_in_tcp()
-        X_WS = X_WT @ X_TS
-        why = "the pushing grip (regrip)" if regrip else "the pushing phase's start"
+            gd.command(arm_position=self.q_high, base_velocity=[0.0, 0.0, 0.0])
+            self.down_side = 0
+            gd.advance(SETTLE)
+            return
+        ctx = world.plant_context(gd.world_context)
+        why = "the pushing phase's start"
+        world.reset_robot(gd.world_context, why, base=[x, self.stand_y, np.pi / 2], arm=self.q_high)
+        X_WS = pp.tcp_frame.CalcPoseInWorld(ctx) @ self._grip_in_tcp()
         world.reset_object(gd.world_context, self.stick.name, X_WS, why)
-        for name, X_SJ in self.joined.items():  # a joined tool is re-gripped as one piece
+        for name, X_SJ in self.joined.items():  # a joined tool is put in the grip as one piece
             world.reset_object(gd.world_context, name, X_WS @ X_SJ, why)
         gd.command(arm_position=self.q_high, gripper=[1.0], grasp=[1.0], base_velocity=[0.0, 0.0, 0.0])
         gd.world.supervise(gd.world_context)
@@ -149,6 +183,38 @@ class GroovePusher:
             raise RuntimeError("the hand did not close on the stick")
         self.down_side = 0
         gd.advance(SETTLE)
+
+    def turn_into_grip(self) -> None:
+        """From a grasp of the stick from the table (skills/grip.py: its axis in the TCP's x–z
+        plane, across the fingers), turn it into the pushing grip by moving the arm: lift it
+        TURN_ABOVE, roll the wrist so the stick lies in the arm's vertical plane, then pitch the
+        hand through TURN_STEPS joint waypoints into the lifted pushing posture (the tip swings
+        down and forward, above the table). The postures are made for where the hand really
+        holds the tool: the hand→tip vector is perceived (the held stick's pose relative to the
+        TCP), the tip being the tool's end on the TCP's −z side, the farthest from the hand."""
+        gd = self.gd
+        if gd.output("held_object")[0] != self.stick_index:
+            raise RuntimeError(f"the pushing grip needs the {self.stick.name} in the hand")
+        X_TS = held_across(gd, self.stick_index)
+        ends = self._tool_ends()
+        tips = [(float(np.linalg.norm(X_TS @ [e, 0.0, 0.0])), e) for e in ends if (X_TS @ [e, 0.0, 0.0])[2] < 0.0]
+        if not tips:
+            raise RuntimeError(f"no end of the {self.stick.name} is on the TCP's −z side to push with")
+        _, self.tip_offset = max(tips)
+        tip_in_tcp = X_TS @ np.array([self.tip_offset, 0.0, 0.0])
+        self.q_low, self.q_high = self._postures(tip_in_tcp)
+        self._turn = turn_held_stick(gd, self.q_high)
+        if gd.output("held_object")[0] != self.stick_index:
+            raise RuntimeError(f"the {self.stick.name} fell from the hand while turning into the pushing grip")
+
+    def _tool_ends(self) -> list[float]:
+        """The tool's ends along the held stick's x axis (its frame): a lone stick's ±length/2;
+        with joined sticks, their ends too."""
+        ends = [self.stick.length / 2, -self.stick.length / 2]
+        for name, X_SJ in self.joined.items():
+            half = self.scenario.object(name).length / 2
+            ends += [float((X_SJ @ np.array([e, 0.0, 0.0]))[0]) for e in (half, -half)]
+        return ends
 
     def _grip_in_tcp(self) -> RigidTransform:
         """The stick's pose in the TCP frame in the pushing grip (from the low posture's FK)."""
@@ -219,6 +285,18 @@ class GroovePusher:
             gd.command(base_velocity=[v[0], v[1], w])
             gd.advance(0.02)
         gd.command(base_velocity=[0.0, 0.0, 0.0])
+
+    def put_down(self) -> None:
+        """Before letting go: lift the tip out of the groove and turn the stick back the way
+        :meth:`turn_into_grip` turned it, level across the arm's plane, down to 5 mm above the
+        table (let go in the pushing grip it would fall back onto the arm). Only after a grip
+        taken by manipulation; otherwise just :meth:`lift`."""
+        self.lift()
+        turn = getattr(self, "_turn", None)
+        if turn is None:
+            return
+        top = self.scenario.table.height
+        untwist_held_stick(self.gd, *turn, down_to=top + self.stick.thickness / 2 + 0.005)
 
     def lift(self) -> None:
         if self.down_side:

@@ -1,0 +1,293 @@
+"""Grasp planning for a stick lying on the table at any yaw, from its perceived pose.
+
+The KATANA's fingers close along the TCP's y axis (the finger joints turn about the TCP's z), so a
+held stick's axis must lie in the TCP's x–z plane; the approach axis x stays in the arm's
+vertical plane (pan, then three lifts), and the wrist roll turns y and z about x. For a stick
+lying horizontally that leaves two families of grasps the arm can make away from its own base
+(docs/decisions.md, "Grips by manipulation"):
+
+- *across*: the stick along the TCP's z axis, perpendicular to the arm's plane, the approach
+  pitched down in that plane (the wrist field ``z → ±u``). The stick must be tangential to the
+  arm where it is gripped: the grip point is the foot of the perpendicular from the pan axis to
+  the stick's line (for a stick lying along the arm's reach no such point is on the stick);
+- *along*: the stick in the arm's plane (pointing at the pan axis), the fingers closing
+  horizontally across it, the approach at an angle to it (the wrist field ``y → ±n``, n the
+  stick's horizontal normal).
+
+(A vertical approach would take any yaw, but the KATANA points straight down only within about
+0.25 m of its pan axis at table height: its wrist is 0.30 m behind the TCP.)
+
+:func:`plan_stick_grasp` imagines each candidate with the PMP (from the measured arm) and keeps
+the first whose grasp the arm reaches with the fingers across the stick; with ``for_push`` also
+the pushing postures for the tip that grasp would give (skills/push.py). Nothing here reads the
+scenario's poses: only the ``object_poses`` port, the measured arm and the base pose.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..pmp.katana import HOME, HOME_FOLDED, katana_chain
+from ..pmp.relaxation import reach as pmp_reach
+from .reach import GRASP_WITHIN, ReachResult, arm_base_pose, object_pose, reach
+
+END_MARGIN = 0.06  # m: the grip point keeps this far from a stick's end (the fingers are 2 cm wide)
+ACROSS_TOLERANCE = np.deg2rad(8.0)  # the fingers' closing line within this of perpendicular to the stick
+GRASP_ABOVE = 0.05  # m the hand comes down from
+GRASP_LIFT = 0.08  # m the hand lifts a grasped stick
+TURN_ABOVE = 0.20  # m the hand lifts a grasped stick before turning it into another grip
+TURN_STEPS = 5  # joint-space waypoints from the rolled grasp posture to the grip's posture
+TURN_STEP_SECONDS = 0.5
+UNTWIST_RAISE = 0.15  # m the hand rises before rolling a stick back level (untwist_held_stick)
+
+
+@dataclass
+class StickGrasp:
+    """A planned grasp: ``at`` (world, the stick's axis where the hand closes), ``orientation``
+    (the wrist field for the reach skill), ``along`` (the grip point along the stick's x axis from
+    its centre), ``family`` ("across" or "along"), ``q`` the PMP's imagined grasp posture, and
+    ``tip_in_tcp`` the hand→tip vector of the stick's end on the TCP's −z side (None if none)."""
+
+    at: np.ndarray
+    orientation: tuple
+    along: float
+    family: str
+    q: np.ndarray
+    tip_in_tcp: np.ndarray | None
+
+
+def stick_axis(gd, index: int) -> tuple[np.ndarray, np.ndarray]:
+    """The perceived stick's centre and its horizontal unit axis (world)."""
+    X = object_pose(gd, index)
+    u = X.rotation().matrix()[:, 0].copy()
+    u[2] = 0.0
+    return X.translation().copy(), u / np.linalg.norm(u)
+
+
+def candidate_grasps(gd, index: int) -> list[tuple[float, str, tuple]]:
+    """(grip point along the stick, family, wrist field) to try, best first: across where an
+    end is GRIP_FROM_TIP away, across at the tangential point (both senses of z), along at the
+    middle and where an end is GRIP_FROM_TIP away (both senses of y), and, when the tangential
+    point is off the stick, across at the stick's point nearest to it."""
+    spec = gd.world.scenario.objects[index]
+    c, u = stick_axis(gd, index)
+    pan = arm_base_pose(gd.output("base_pose")).translation()
+    n = np.array([-u[1], u[0], 0.0])
+    half = spec.length / 2 - END_MARGIN
+    out = []
+    s_foot = float(np.dot((pan - c)[:2], u[:2]))
+    # First where an end is the learnt pushing grip's GRIP_FROM_TIP from the hand (a 0.70 m
+    # stick's middle), if the stick is near enough tangential there for the fingers to close
+    # across it (plan_stick_grasp checks); the pushing SMS learnt its pushes with that grip.
+    from .push import GRIP_FROM_TIP
+
+    learnt = float(np.clip(spec.length / 2 - GRIP_FROM_TIP, 0.0, half))
+    for s in sorted({learnt, -learnt}, key=lambda v: abs(v - s_foot)):
+        if abs(s - s_foot) > 1e-6:
+            out += [(s, "across", ((0.0, 0.0, 1.0), tuple(sign * u))) for sign in (1.0, -1.0)]
+    if abs(s_foot) <= half:
+        out += [(s_foot, "across", ((0.0, 0.0, 1.0), tuple(sign * u))) for sign in (1.0, -1.0)]
+    # Along: at the middle, and where either end is the pushing grip's GRIP_FROM_TIP away.
+    offsets = [0.0] + [e * float(np.clip(GRIP_FROM_TIP - spec.length / 2, 0.0, half)) for e in (1.0, -1.0)]
+    for s in dict.fromkeys(offsets):
+        out += [(s, "along", ((0.0, 1.0, 0.0), tuple(sign * n))) for sign in (1.0, -1.0)]
+    if abs(s_foot) > half:
+        s = float(np.clip(s_foot, -half, half))
+        out += [(s, "across", ((0.0, 0.0, 1.0), tuple(sign * u))) for sign in (1.0, -1.0)]
+    return out
+
+
+def plan_stick_grasp(gd, index: int, for_push: bool = False, toward=None, only=None) -> StickGrasp | None:
+    """The first candidate grasp (:func:`candidate_grasps`) that the PMP reaches from the measured
+    arm within GRASP_WITHIN, its fingers' closing line across the stick (ACROSS_TOLERANCE); with
+    ``for_push``, also one whose tip (the end on the TCP's −z side, at least the pushing grip's
+    GRIP_FROM_TIP from the hand) gives pushing postures the PMP reaches. ``toward`` (world): the
+    tool will be made longer that way (a stick to be joined to this one's end): the tip is then
+    the point ``toward``, which must be on the TCP's −z side. ``only``: the candidates to try
+    instead of :func:`candidate_grasps`. None if there is no such grasp."""
+    from .push import GRIP_FROM_TIP, pushing_postures_reachable
+
+    spec = gd.world.scenario.objects[index]
+    c, u = stick_axis(gd, index)
+    X_WA = arm_base_pose(gd.output("base_pose"))
+    X_AW = X_WA.inverse()
+    chain = katana_chain()
+    q0 = np.asarray(gd.output("arm_position_measured"), float)
+    axis_z = object_pose(gd, index).translation()[2]
+    cands = candidate_grasps(gd, index) if only is None else list(only)
+    targets = np.array([X_AW @ (c + s * u + [0.0, 0.0, 0.002]) for s, _, _ in cands])
+    fields = np.array([np.concatenate([a, X_AW.rotation() @ np.asarray(d)]) for _, _, (a, d) in cands])
+    result = pmp_reach(chain, q0, targets, orientation=fields, retry_from=(HOME, HOME_FOLDED))
+    R_AT = chain.state(result.q).R_tcp
+    for k, (s, family, field) in enumerate(cands):
+        if result.distance[k] > GRASP_WITHIN:
+            continue
+        R_WT = X_WA.rotation().matrix() @ R_AT[k]
+        # The wrist field must hold (a field 180° off is an equilibrium of the PMP too).
+        if np.dot(R_WT @ np.asarray(field[0]), field[1]) < np.cos(ACROSS_TOLERANCE):
+            continue
+        closing = R_WT[:, 1]
+        if abs(np.dot(closing, u)) > np.sin(ACROSS_TOLERANCE):
+            continue
+        # The stick's ends in the imagined grasp's TCP frame (the TCP on its axis); the tip is the
+        # one on −z, if it is far enough from the hand for the pushing grip.
+        tip = None
+        if toward is not None:
+            v = R_WT.T @ (np.asarray(toward, float) - (c + s * u))
+            tip = v if v[2] < 0.0 else None
+        else:
+            for e in (spec.length / 2, -spec.length / 2):
+                v = R_WT.T @ ((e - s) * u)
+                if v[2] < 0.0 and np.linalg.norm(v) >= GRIP_FROM_TIP - 0.01 and (tip is None or v[2] < tip[2]):
+                    tip = v
+        if for_push and (tip is None or not pushing_postures_reachable(gd, tip)):
+            continue
+        at = c + s * u
+        at[2] = axis_z
+        return StickGrasp(at, field, s, family, result.q[k], tip)
+    return None
+
+
+def grasp_stick(
+    gd, index: int, for_push: bool = False, toward=None, only=None
+) -> tuple[ReachResult | None, StickGrasp | None]:
+    """Plan (:func:`plan_stick_grasp`) and make the grasp: the hand comes GRASP_ABOVE over the
+    grip point with the planned wrist field, goes down to 2 mm above the stick's axis and closes;
+    if it then holds something it lifts GRASP_LIFT. (None, None) if no grasp is planned."""
+    plan = plan_stick_grasp(gd, index, for_push, toward, only)
+    if plan is None:
+        return None, None
+    hold = {"tool": None, "orientation": plan.orientation, "close_gripper": False, "grasp": False}
+    reach(gd, plan.at + [0.0, 0.0, GRASP_ABOVE], **hold)
+    r = reach(gd, plan.at + [0.0, 0.0, 0.002], tool=None, orientation=plan.orientation)
+    if r.held >= 0:
+        reach(gd, plan.at + [0.0, 0.0, GRASP_LIFT], **hold)
+    return r, plan
+
+
+def held_across(gd, index: int):
+    """X_TS, the held stick ``index`` in the TCP frame (perceived), checked to lie across the
+    fingers (its axis within 25° of the TCP's x–z plane); RuntimeError otherwise."""
+    from .reach import held_index, tcp_pose
+
+    name = gd.world.scenario.objects[index].name
+    if held_index(gd) != index:
+        raise RuntimeError(f"the {name} is not in the hand")
+    X_TS = tcp_pose(gd).inverse() @ object_pose(gd, index)
+    axis = X_TS.rotation().matrix()[:, 0]
+    if abs(axis[1]) > np.sin(np.deg2rad(25.0)):
+        raise RuntimeError(
+            f"the {name} is not held across the fingers (its axis "
+            f"{np.degrees(np.arcsin(min(1.0, abs(axis[1])))):.0f}° off the plane they close across)"
+        )
+    return X_TS
+
+
+def turn_held_stick(gd, q_grip) -> tuple[np.ndarray, np.ndarray]:
+    """Turn a stick held across the fingers into the grip of the arm posture ``q_grip`` by moving
+    the arm only: lift the hand TURN_ABOVE (the wrist as it is, the stick level) to swing it
+    clear of the table, roll the wrist to ``q_grip``'s roll (the stick then lies in the arm's
+    vertical plane), then pitch through TURN_STEPS joint waypoints into ``q_grip``. Returns the
+    lifted and the rolled postures (:func:`untwist_held_stick` goes back through them)."""
+    from .reach import tcp_pose
+
+    z_world = tcp_pose(gd).rotation().matrix()[:, 2]
+    up = tcp_pose(gd).translation() + [0.0, 0.0, TURN_ABOVE]
+    reach(gd, up, tool=None, orientation=((0.0, 0.0, 1.0), z_world), close_gripper=False, grasp=False)
+    lifted = np.array(gd.output("arm_position_measured"))
+    rolled = lifted.copy()
+    rolled[4] = q_grip[4]
+    gd.command(arm_position=rolled)
+    gd.advance(2 * TURN_STEP_SECONDS)
+    for s in np.linspace(0.0, 1.0, TURN_STEPS + 1)[1:]:
+        gd.command(arm_position=(1.0 - s) * rolled + s * np.asarray(q_grip, float))
+        gd.advance(TURN_STEP_SECONDS)
+    return lifted, rolled
+
+
+def untwist_held_stick(gd, lifted, rolled, down_to: float) -> None:
+    """The way back of :func:`turn_held_stick`: from the grip's posture pitch back to ``rolled``,
+    roll back to ``lifted`` (the stick level, across the arm's plane, as it was grasped), then
+    lower the hand until the stick's axis is at ``down_to`` (world z): put down where it can be
+    let go lying flat, instead of falling from the grip onto the arm or off the table."""
+    from .reach import tcp_pose
+
+    # First straight up, the stick as it is: its tip was beside the pushed ball in the groove,
+    # and the way back to the rolled posture would sweep it through the ball.
+    hand = tcp_pose(gd)
+    reach(
+        gd,
+        hand.translation() + [0.0, 0.0, UNTWIST_RAISE],
+        tool=None,
+        orientation=((0.0, 0.0, 1.0), tuple(hand.rotation().matrix()[:, 2])),
+        close_gripper=False,
+        grasp=False,
+    )
+    q = np.array(gd.output("arm_position_measured"))
+    for s in np.linspace(0.0, 1.0, TURN_STEPS + 1)[1:]:
+        gd.command(arm_position=(1.0 - s) * q + s * np.asarray(rolled, float))
+        gd.advance(TURN_STEP_SECONDS)
+    # Raised first: in the rolled posture the stick hangs steeply and its lower end is on the table.
+    hand = tcp_pose(gd)
+    z_world = tuple(hand.rotation().matrix()[:, 2])
+    reach(
+        gd,
+        hand.translation() + [0.0, 0.0, UNTWIST_RAISE],
+        tool=None,
+        orientation=((0.0, 0.0, 1.0), z_world),
+        close_gripper=False,
+        grasp=False,
+    )
+    q = np.array(gd.output("arm_position_measured"))
+    q[4] = lifted[4]
+    gd.command(arm_position=q)
+    gd.advance(2 * TURN_STEP_SECONDS)
+    hand = tcp_pose(gd)
+    z_world = tuple(hand.rotation().matrix()[:, 2])
+    at = hand.translation().copy()
+    at[2] = down_to
+    reach(gd, at, tool=None, orientation=((0.0, 0.0, 1.0), z_world), close_gripper=False, grasp=False)
+
+
+def grasp_for_drawing(gd, index: int, from_end: float) -> tuple[ReachResult | None, StickGrasp | None]:
+    """Grasp a stick across from above ``from_end`` from one of its ends, with its other end on
+    the TCP's −z side (the drawing grip's tool, skills/draw.py). The grip point must be where
+    the stick is tangential to the arm: for a stick lying roughly along the table's edge (world
+    x) the base first walks along x until it is (and back once the stick is lifted), so the
+    fingers close across the stick. Returns as :func:`grasp_stick`."""
+    spec = gd.world.scenario.objects[index]
+    c, u = stick_axis(gd, index)
+    pan = arm_base_pose(gd.output("base_pose")).translation()
+    s_foot = float(np.dot((pan - c)[:2], u[:2]))
+    g = spec.length / 2 - from_end
+    for s in sorted((g, -g), key=lambda v: abs(v - s_foot)):
+        # z along +u for a grip on the +u side: the tip (the −u end) is then on the TCP's −z side.
+        field = ((0.0, 0.0, 1.0), tuple(np.sign(s) * u))
+        shift = (s - s_foot) / u[0] if abs(u[0]) > np.cos(np.deg2rad(30.0)) else 0.0
+        start_x = float(gd.output("base_pose")[0])
+        if shift:
+            walk_along_x(gd, start_x + shift)
+        r, plan = grasp_stick(gd, index, only=[(s, "across", field)])
+        if shift:
+            walk_along_x(gd, start_x)
+        if plan is not None:
+            return r, plan
+    return None, None
+
+
+WALK_SPEED = 0.2  # m/s, the base's speed for the small walks along x that place the arm
+
+
+def walk_along_x(gd, x: float) -> None:
+    """Drive the base along the world's x to ``x`` (a P servo on the perceived base pose, no
+    sideways or turning command), within 3 mm."""
+    for _ in range(int(10.0 / 0.02)):
+        error = x - float(gd.output("base_pose")[0])
+        if abs(error) < 0.003:
+            break
+        gd.command(base_velocity=[float(np.clip(8.0 * error, -WALK_SPEED, WALK_SPEED)), 0.0, 0.0])
+        gd.advance(0.02)
+    gd.command(base_velocity=[0.0, 0.0, 0.0])
+    gd.advance(0.1)
