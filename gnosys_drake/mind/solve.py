@@ -326,7 +326,7 @@ class Actor:
 
     def _do_grasp(self, step) -> None:
         from ..skills.grip import grasp_stick
-        from ..skills.reach import reach
+        from ..skills.reach import reach, ready_approach
 
         name = step.object
         spec = self.scenario.object(name)
@@ -354,6 +354,10 @@ class Actor:
                 raise ActionFailed(f"the hand did not close on the {name} ({r.status}, {r.error:.3f} m off)")
             return
         orient = DOWN if spec.type == "cylinder" else None
+        if spec.place == "groove":
+            # With the lean the PMP takes from the ready posture, where the graspable zone was
+            # judged (skills/reach.py ``ready_approach``); None keeps the free wrist.
+            orient = ready_approach(self.gd, p)
         top = spec.rest_height()
         grip = p + ([0.0, 0.0, top - 0.02] if spec.type == "cylinder" else [0.0, 0.0, 0.0])
         reach(self.gd, grip + [0.0, 0.0, 0.06], orientation=orient, close_gripper=False, grasp=False)

@@ -94,6 +94,28 @@ def tcp_pose(gd, q=None) -> RigidTransform:
     return arm_base_pose(gd.output("base_pose")) @ X_AT
 
 
+def ready_approach(gd, target) -> tuple[tuple, tuple] | None:
+    """The wrist field for grasping at ``target`` (world) as the PMP relaxes to it from the ready
+    posture: ((1, 0, 0), the TCP's approach axis in the world), or None if the PMP does not reach it.
+
+    Relaxing from wherever the arm happens to be (say a pre-grasp just above a ball in the groove)
+    can end in another posture of the redundant arm: near the limit of reach, one with the hand
+    level and the gripper's body on the table's top, 4.8 cm short of the ball (measured). The
+    graspable zones were judged from the ready posture (learning/pushing.py
+    ``hand_reach_limits``), which leans the approach down (18° at 0.35 m inside the end, more
+    further in), so holding that lean makes the physical grasp the one the robot judged possible.
+    """
+    from ..pmp.katana import HOME
+    from ..pmp.relaxation import reach as relax
+
+    X_WA = arm_base_pose(gd.output("base_pose"))
+    r = relax(gd.mind.chain, HOME, (X_WA.inverse() @ np.asarray(target, float))[None, :])
+    if not bool(r.reached[0]):
+        return None
+    approach = X_WA.rotation() @ gd.mind.chain.state(r.q[0]).R_tcp[0][:, 0]
+    return (1.0, 0.0, 0.0), tuple(float(v) for v in approach)
+
+
 def object_pose(gd, index: int) -> RigidTransform:
     v = np.asarray(gd.output("object_poses")).reshape(-1, 7)[index]
     return RigidTransform(Quaternion(v[3:] / np.linalg.norm(v[3:])), v[:3])
