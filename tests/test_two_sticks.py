@@ -15,27 +15,17 @@ from gnosys_drake.pmp.kinematics import Tool
 from gnosys_drake.skills.draw import (
     DRAW_AXIS_IN_TCP,
     DRAW_GRIP_FROM_END,
-    GRASP_ACROSS,
     Drawer,
     _segment_distance,
     _wrap,
 )
-from gnosys_drake.skills.grip import grasp_for_drawing
+from gnosys_drake.skills.grip import grasp_for_drawing, grasp_stick
 from gnosys_drake.skills.reach import held_tool, object_pose, reach, release, tcp_pose
 from gnosys_drake.world.scenario import _check_robot, load_scenario
 
 
 def _scenario(repo_root, name="two_sticks"):
     return load_scenario(repo_root / "scenarios" / f"{name}.yaml")
-
-
-def _grasp_across(gd, index):
-    """Grasp a stick lying on the table across its middle from above, as the Actor does."""
-    p = object_pose(gd, index).translation()
-    reach(gd, p + [0.0, 0.0, 0.05], orientation=GRASP_ACROSS, close_gripper=False, grasp=False)
-    reach(gd, p + [0.0, 0.0, 0.002], orientation=GRASP_ACROSS)
-    assert int(gd.output("held_object")[0]) == index, "grasped"
-    reach(gd, p + [0.0, 0.0, 0.08], orientation=GRASP_ACROSS, close_gripper=False, grasp=False)
 
 
 @pytest.mark.parametrize("long_pose", [None, (0.10, -0.115, 0.15)], ids=["as_in_the_scenario", "turned_and_off_centre"])
@@ -91,9 +81,11 @@ def test_the_short_stick_draws_the_long_one_within_reach(repo_root, long_pose):
     assert gap > 0.03, f"the short stick fell {gap:.3f} m from the long one"
     gd.end_task()
 
-    # The hand now grasps the long stick across its middle, from above, where it lies.
+    # The hand now grasps the long stick across, from above, where it lies, as the Actor grasps a
+    # stick to push with (skills/grip.py: across its axis at its perceived yaw).
     reach(gd, tcp_pose(gd).translation() + [0.0, 0.0, 0.08], close_gripper=False, grasp=False)
-    _grasp_across(gd, i_long)
+    r, grasp = grasp_stick(gd, i_long, for_push=True)
+    assert grasp is not None and r.held == i_long, "grasped the drawn stick"
 
 
 @pytest.fixture(scope="module")

@@ -14,9 +14,9 @@ of the hand, 5 cm from its back end: the very tool the executive imagined with,
    off its centre toward the end that lags, which turns it back; if the tip slipped past it (it
    is no longer on the far side) or the stick did not move, the tip is lifted and put down
    beyond it again;
-4. stops when the stick is at the target, or when the tip can come no closer and the PMP says
-   the hand reaches the stick's middle (with the grasp's wrist orientation) from where the robot
-   stands;
+4. stops when the stick is at the target, or when the tip stops (it can come no closer, or
+   slipped) and the PMP says the hand reaches the stick's middle (with the grasp's wrist
+   orientation) from where the robot stands;
 5. lays the drawing stick down out of the way (its tip on the table beside the drawn stick's
    end, where its fall clears the other objects), ready to be let go.
 
@@ -65,6 +65,7 @@ LIFT = 0.05  # the tip's height above the table when it is carried over a stick
 DONE_WITHIN = 0.02  # m from the target along the drawing direction: drawn
 YAW_GAIN = 1.0  # m of press offset along the stick per radian it turned
 YAW_TOLERANCE = math.radians(8.0)  # a drawn stick turned more than this is turned back
+REACH_MARGIN = 0.05  # m beyond the drawn stick's middle the hand must reach for a draw that slipped to end
 STALL = 0.004  # m: a tip that moved less than this in a step cannot come closer
 MAX_PLACEMENTS = 5  # times the tip is put down beyond the stick (first + retries)
 MAX_STEPS = 40
@@ -253,7 +254,12 @@ class Drawer:
                     result.slips += 1
                     break
             centre, yaw = self.target_pose()
-            reaches = stalled and self.hand_reaches(centre)
+            # Wherever the tip stopped (stalled, slipped past, or out of steps), a stick the hand
+            # now reaches is drawn: putting the tip down again only risks turning it (the stick
+            # turned 8.6° and 10 cm off the arm's line slipped 5 times once within reach). Unless
+            # the tip can come no closer, the hand must reach REACH_MARGIN beyond the middle, so
+            # that the grasp is not made at the very edge of the arm's reach.
+            reaches = self.hand_reaches(centre if stalled else centre + REACH_MARGIN * self._frame(centre, yaw)[1])
             done = self._remaining(centre, to) <= DONE_WITHIN or reaches
             if done and abs(_wrap(yaw - yaw0)) <= YAW_TOLERANCE:
                 result.drawn = True
