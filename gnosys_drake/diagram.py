@@ -26,12 +26,13 @@ from .world.scenario import Scenario
 SUPERVISE_PERIOD = 0.01
 
 
-def make_world(scenario: Scenario, world: str = "physical"):
-    """The world named ``world`` for ``scenario``; the physical one takes the scenario's physics."""
+def make_world(scenario: Scenario, world: str = "physical", perception_seed: int | None = None):
+    """The world named ``world`` for ``scenario``; the physical one takes the scenario's physics
+    and perception (its camera's noise seeded by ``perception_seed``, default the scenario's)."""
     if world == "physical":
         from .world.physical import PhysicalWorld
 
-        return PhysicalWorld(scenario)
+        return PhysicalWorld(scenario, perception_seed)
     if world == "mental":
         from .world.mental import MentalWorld
 
@@ -48,6 +49,7 @@ class GnosysDiagram:
     meshcat: object = None
     visualizers: list = field(default_factory=list)
     simulator: Simulator = None
+    perception: object = None  # the Mind's PerceptionFilter (physical world), or None
 
     def reset(self):
         """A fresh context at the scenario's initial state."""
@@ -91,6 +93,12 @@ class GnosysDiagram:
         return sim.get_context().get_time()
 
     def output(self, name: str) -> np.ndarray:
+        """What the Mind perceives on the World's port ``name``; the object poses and traps of
+        the physical world through the Mind's perception filter (mind/perception_filter.py).
+        Tests and reports read the truth on ``object_poses_true``."""
+        if self.perception is not None and self.perception.HasOutputPort(name):
+            context = self.diagram.GetMutableSubsystemContext(self.perception, self.simulator.get_mutable_context())
+            return self.perception.GetOutputPort(name).Eval(context)
         port = self.world_system.GetOutputPort(name)
         return port.Eval(self.world_context)
 
@@ -99,11 +107,14 @@ class GnosysDiagram:
         return self.world.plant
 
 
-def build_diagram(scenario: Scenario, world="physical", mind=None, meshcat=None, prefix=None) -> GnosysDiagram:
+def build_diagram(
+    scenario: Scenario, world="physical", mind=None, meshcat=None, prefix=None, perception_seed: int | None = None
+) -> GnosysDiagram:
     """Wire ``mind`` (default: a :class:`CommandSource`) to ``world`` ("physical", "mental" or a
-    world object) and, with ``meshcat``, a visualizer under ``prefix`` (default the world's kind)."""
+    world object) and, with ``meshcat``, a visualizer under ``prefix`` (default the world's kind).
+    A physical world's object poses and traps reach the Mind through its perception filter."""
     builder = DiagramBuilder()
-    w = make_world(scenario, world) if isinstance(world, str) else world
+    w = make_world(scenario, world, perception_seed) if isinstance(world, str) else world
     world_system = builder.AddNamedSystem(f"{w.kind}_world", w.diagram)
     mind = mind if mind is not None else CommandSource()
     builder.AddNamedSystem("mind", mind)
@@ -113,6 +124,16 @@ def build_diagram(scenario: Scenario, world="physical", mind=None, meshcat=None,
     for name in OUTPUTS:
         if mind.HasInputPort(name):
             builder.Connect(world_system.GetOutputPort(name), mind.GetInputPort(name))
+    perception = None
+    if w.kind == "physical":
+        from .mind.perception_filter import PerceptionFilter
+
+        perception = builder.AddNamedSystem(
+            "perception_filter",
+            PerceptionFilter(len(w.scenario.objects), len(w.scenario.traps), w.scenario.perception),
+        )
+        for name in ("object_poses", "traps", "held_object", "base_pose", "arm_position_measured"):
+            builder.Connect(world_system.GetOutputPort(name), perception.GetInputPort(name))
     visualizers = []
     if meshcat is not None:
         from .viz.meshcat import add_visualizer
@@ -124,6 +145,6 @@ def build_diagram(scenario: Scenario, world="physical", mind=None, meshcat=None,
         )
     diagram = builder.Build()
     diagram.set_name(f"gnosys_{w.kind}")
-    gd = GnosysDiagram(diagram, w, mind, world_system, meshcat, visualizers)
+    gd = GnosysDiagram(diagram, w, mind, world_system, meshcat, visualizers, perception=perception)
     gd.reset()
     return gd

@@ -8,15 +8,18 @@
    and the executive imagines again from what is now perceived.
 3. The report (DESIGN.md's contract): outcome, reason, plan, mental, physical, final.
 
-Success is checked physically: for a grasp, the object is in the closed gripper and lifted
-above where it lay; for a stack, the object rests on the other; for a push, the ball is where
-the hand reaches it.
+Success is checked physically, by the robot's own perception: for a grasp, the object is in the
+closed gripper and lifted above where it lay; for a stack, the object rests on the other; for a
+push, the ball is where the hand reaches it. The robot perceives objects and traps through a
+noisy camera (world/perception.py) and its perception filter: it imagines from the scene as it
+perceives it (:func:`perceived_scenario`); the report's final state is the truth.
 """
 
 from __future__ import annotations
 
+import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -30,6 +33,9 @@ from .imagination import Imagination, floor_object_boxes
 MAX_REPLANS = 3
 LIFT = 0.12  # m the hand lifts a grasped object to show it is held
 ARM_FOLD_SECONDS = 1.0  # to fold the empty arm home before a walk
+# The robot looks at the scene this long before it imagines: 17 camera frames at 25 Hz, which
+# the perception filter averages to σ/4 (0.75 mm, 0.25°; docs/decisions.md "Perception with noise").
+LOOK_SECONDS = 0.7
 
 
 @dataclass
@@ -49,9 +55,40 @@ class ActionFailed(RuntimeError):
 
 
 def imagine(scenario: Scenario, memory) -> tuple[Plan, Imagination]:
+    """Plan ``scenario`` (as the robot perceives it: :func:`perceived_scenario`) in imagination."""
     im = Imagination.from_memory(scenario, memory)
     plan = Executive(scenario, im, JoinAffordance.from_memory(memory)).plan()
     return plan, im
+
+
+def perceived_scenario(scenario: Scenario, gd) -> Scenario:
+    """The scenario as the robot perceives it in ``gd`` now: each object's place (x, y) and yaw,
+    and each trap's place along the groove, from the Mind's perception (the camera's noisy
+    frames, averaged: mind/perception_filter.py); kinds, sizes and colours as the scenario says
+    (perceived exactly, for now). The imagination starts from this, never from the true poses."""
+    poses = np.asarray(gd.output("object_poses"), float).reshape(-1, 7)
+    specs = []
+    for spec, (x, y, _, qw, qx, qy, qz) in zip(scenario.objects, poses):
+        # A ball has no yaw to see; a stick's or a cylinder's is the perceived one.
+        yaw = (
+            spec.pose[2]
+            if spec.type == "ball"
+            else math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+        )
+        specs.append(replace(spec, pose=(float(x), float(y), float(yaw))))
+    traps = np.asarray(gd.output("traps"), float)
+    seen_traps = tuple(replace(t, at=float(scenario.table.groove_fraction(x))) for t, x in zip(scenario.traps, traps))
+    return replace(scenario, objects=tuple(specs), traps=seen_traps)
+
+
+def first_look(scenario: Scenario, perception_seed: int | None = None) -> Scenario:
+    """What the robot sees of ``scenario`` standing at its start for LOOK_SECONDS (a physical
+    world of its own: for imagining only)."""
+    from ..diagram import build_diagram
+
+    gd = build_diagram(scenario, "physical", perception_seed=perception_seed)
+    gd.advance(LOOK_SECONDS)
+    return perceived_scenario(scenario, gd)
 
 
 def solve(
@@ -68,10 +105,19 @@ def solve(
     :class:`~gnosys_drake.mind.trace.PhysicalTrace` as ``trace`` receives the physical run's
     samples and step times."""
     rng = np.random.default_rng(scenario.seed if seed is None else seed)
-    t0 = time.perf_counter()
-    plan, im = imagine(scenario, memory)
-    mental = {"trials": im.trials, "seconds": round(time.perf_counter() - t0, 4)}
+    perception_seed = scenario.seed if seed is None else seed
     log = PhysicalLog()
+    # The robot first looks (the physical world's camera, through its perception filter): the
+    # imagination starts from the scene as perceived. The report's states are the truth.
+    actor = None
+    if imagine_only:
+        seen = first_look(scenario, perception_seed)
+    else:
+        actor = Actor(scenario, memory, rng, log, meshcat, trace, perception_seed)
+        seen = actor.scenario
+    t0 = time.perf_counter()
+    plan, im = imagine(seen, memory)
+    mental = {"trials": im.trials, "seconds": round(time.perf_counter() - t0, 4)}
     final = {
         "objects": {s.name: [round(v, 4) for v in _initial_xyz(scenario, s.name)] for s in scenario.objects},
         "held": None,
@@ -81,8 +127,8 @@ def solve(
     if imagine_only:
         return _report("success", plan.reason + " (imagined only)", plan, mental, log, final, imagined=True)
     if meshcat is not None:
-        show_imagined(scenario, plan, im, meshcat)
-    actor = Actor(scenario, memory, im, rng, log, meshcat, trace)
+        show_imagined(seen, plan, im, meshcat)
+    actor.im = im
     if record and actor.gd.visualizers:
         actor.gd.visualizers[0].StartRecording(False)
     outcome, reason = "failed", ""
@@ -186,12 +232,20 @@ def _report(outcome, reason, plan: Plan, mental, log: PhysicalLog, final, imagin
 class Actor:
     """Runs a plan's skills in the physical world."""
 
-    def __init__(self, scenario: Scenario, memory, im: Imagination, rng, log: PhysicalLog, meshcat=None, trace=None):
+    def __init__(
+        self, scenario: Scenario, memory, rng, log: PhysicalLog, meshcat=None, trace=None, perception_seed=None
+    ):
+        """Build the physical world of ``scenario`` (the truth: only the world is made from it)
+        and look for LOOK_SECONDS: ``self.scenario`` is then the scene as perceived, which the
+        caller imagines with and sets ``self.im`` from."""
         from ..diagram import build_diagram
         from .mind import Mind
 
-        self.scenario, self.memory, self.im, self.rng, self.log = scenario, memory, im, rng, log
-        self.gd = build_diagram(scenario, "physical", mind=Mind(), meshcat=meshcat, prefix="real")
+        self.memory, self.rng, self.log = memory, rng, log
+        self.im: Imagination | None = None
+        self.gd = build_diagram(
+            scenario, "physical", mind=Mind(), meshcat=meshcat, prefix="real", perception_seed=perception_seed
+        )
         self.pusher = None
         self.last_plan = None
         # Tools made by coupling (skills/couple.py): name "a+b" -> (the stick the hand holds,
@@ -204,6 +258,8 @@ class Actor:
         self.trace = trace
         if trace is not None:
             trace.attach(self.gd)
+        self.gd.advance(LOOK_SECONDS)
+        self.scenario = perceived_scenario(scenario, self.gd)
 
     # -- perception -------------------------------------------------------------------------
 
@@ -216,8 +272,10 @@ class Actor:
         return None if i < 0 else self.scenario.objects[i].name
 
     def final_state(self) -> dict:
+        """The report's final state: the TRUE object positions (never the Mind's)."""
+        xyz = object_positions(self.gd.output("object_poses_true"))
         return {
-            "objects": {k: [round(float(v), 4) for v in p] for k, p in self.positions().items()},
+            "objects": {s.name: [round(float(v), 4) for v in xyz[i]] for i, s in enumerate(self.scenario.objects)},
             "held": self.held(),
         }
 

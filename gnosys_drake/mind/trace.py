@@ -63,7 +63,8 @@ class PhysicalTrace:
         self.t.append(gd.context.get_time())
         self.base.append(np.array(gd.output("base_pose"), float))
         self.arm.append(np.array(gd.output("arm_position_measured"), float))
-        self.objects.append(np.array(gd.output("object_poses"), float).reshape(-1, 7))
+        # The run as it happened (a report): the true poses, not the robot's perception.
+        self.objects.append(np.array(gd.output("object_poses_true"), float).reshape(-1, 7))
         self.held.append(int(gd.output("held_object")[0]))
 
     def mark(self, skill: str, obj: str | None, start: float, end: float) -> None:

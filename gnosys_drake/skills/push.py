@@ -38,8 +38,12 @@ SETTLE = 0.2  # s to let the arm settle after a posture change
 # still moves 6 cm/s 0.15 s after the slide and ends up ~2 cm further). Perception reads the
 # push's result once the ball is at rest, so that a push's outcome does not depend on how long
 # the next push's repositioning happens to take, and the next push starts from a ball at rest.
-REST_SPEED = 0.005  # m/s: the ball is at rest below this
-REST_CHECK = 0.02  # s between two looks at the ball
+# The ball is seen through the camera's noisy frames (σ 3 mm, 25 Hz) as the perception filter
+# averages them (mind/perception_filter.py): the estimate of a ball lying still moves by about
+# 1 mm between two looks three frames apart, so two looks REST_CHECK apart that differ by less
+# than REST_MOVE say the ball is at rest (slower than ~15 mm/s: it stops within ~4 mm).
+REST_MOVE = 0.002  # m between two looks
+REST_CHECK = 0.12  # s between two looks at the ball (three camera frames)
 REST_MIN, REST_MAX = 0.06, 1.2  # s: the shortest and the longest wait after a slide
 # The base coasts ~7 mm after a drive stops (its velocity servo lags), so the stick put in (or
 # brought back along the groove) beside the ball sometimes bumps it: the push's "before" is read
@@ -259,8 +263,9 @@ class GroovePusher:
         return PushOutcome(before, self.ball_fraction(), side, displacement, lost, gd.context.get_time() - t0)
 
     def _wait_for_ball(self, min_wait: float = REST_MIN) -> None:
-        """Advance until the ball is at rest (moves less than REST_SPEED, in any direction: a
-        ball falling into a trap is still moving), between ``min_wait`` and REST_MAX seconds."""
+        """Advance until the ball is at rest (its perceived place moves less than REST_MOVE in
+        REST_CHECK, in any direction: a ball falling into a trap is still moving), between
+        ``min_wait`` and REST_MAX seconds."""
         gd = self.gd
         gd.advance(min_wait)
         p = self.ball_position()
@@ -269,7 +274,7 @@ class GroovePusher:
             gd.advance(REST_CHECK)
             waited += REST_CHECK
             q = self.ball_position()
-            if np.linalg.norm(q - p) < REST_SPEED * REST_CHECK:
+            if np.linalg.norm(q - p) < REST_MOVE:
                 break
             p = q
 

@@ -182,6 +182,8 @@ class MentalWorld:
             builder.ExportInput(self.system.GetInputPort(name), name)
         for name in ("base_pose", "arm_position_measured", "object_poses", "held_object"):
             builder.ExportOutput(self.system.GetOutputPort(name), name)
+        # The imagination perceives its own state exactly: its truth is what it perceives.
+        builder.ExportOutput(self.system.GetOutputPort("object_poses"), "object_poses_true")
         traps = builder.AddNamedSystem("trap_sensor", ConstantVectorSource(np.array(scenario.trap_x(), float)))
         builder.ExportOutput(traps.get_output_port(), "traps")
         builder.ExportOutput(scene_graph.get_query_output_port(), "query_object")

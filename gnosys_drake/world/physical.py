@@ -16,7 +16,6 @@ from pydrake.multibody.plant import AddMultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import (
     AffineSystem,
-    ConstantVectorSource,
     MatrixGain,
     Multiplexer,
     PassThrough,
@@ -24,6 +23,7 @@ from pydrake.systems.primitives import (
 )
 
 from .hand import object_between_fingers
+from .perception import PoseCamera
 from .plant import (
     ARM_JOINTS,
     FINGER_CLOSED,
@@ -49,7 +49,8 @@ class PhysicalWorld:
 
     kind = "physical"
 
-    def __init__(self, scenario: Scenario):
+    def __init__(self, scenario: Scenario, perception_seed: int | None = None):
+        """``perception_seed``: the camera's noise seed (default the scenario's ``seed``)."""
         self.scenario = scenario
         # The scenario's physics section (world/physics.py); AddMultibodyPlant applies it with
         # ApplyMultibodyPlantConfig. The PD servos' gains come with the models (SDF
@@ -101,15 +102,19 @@ class PhysicalWorld:
         pick_arm = builder.AddNamedSystem("arm_sensor", MatrixGain(np.hstack([np.eye(5), np.zeros((5, 9))])))
         builder.Connect(plant.get_state_output_port(pp.arm), pick_arm.get_input_port())
         builder.ExportOutput(pick_arm.get_output_port(), "arm_position_measured")
-        objects = builder.AddNamedSystem(
-            "object_pose_sensor", BodyPosesToObjectPoses([pp.object_bodies[s.name].index() for s in scenario.objects])
-        )
-        builder.Connect(plant.get_body_poses_output_port(), objects.get_input_port())
-        builder.ExportOutput(objects.get_output_port(), "object_poses")
+        # Objects and traps: the camera's noisy frames reach the Mind (world/perception.py); the
+        # exact poses are exported as object_poses_true, for tests and reports only.
+        bodies = [pp.object_bodies[s.name].index() for s in scenario.objects]
+        truth = builder.AddNamedSystem("object_pose_truth", BodyPosesToObjectPoses(bodies))
+        builder.Connect(plant.get_body_poses_output_port(), truth.get_input_port())
+        builder.ExportOutput(truth.get_output_port(), "object_poses_true")
+        seed = scenario.seed if perception_seed is None else perception_seed
+        self.camera = builder.AddNamedSystem("camera", PoseCamera(bodies, scenario.trap_x(), scenario.perception, seed))
+        builder.Connect(plant.get_body_poses_output_port(), self.camera.get_input_port())
+        builder.ExportOutput(self.camera.GetOutputPort("object_poses"), "object_poses")
+        builder.ExportOutput(self.camera.GetOutputPort("traps"), "traps")
         self.held_register = builder.AddNamedSystem("held_object", HeldObjectRegister())
         builder.ExportOutput(self.held_register.get_output_port(), "held_object")
-        traps = builder.AddNamedSystem("trap_sensor", ConstantVectorSource(np.array(scenario.trap_x(), float)))
-        builder.ExportOutput(traps.get_output_port(), "traps")
         builder.ExportOutput(scene_graph.get_query_output_port(), "query_object")
         builder.ExportOutput(plant.get_contact_results_output_port(), "contact_results")
         self.diagram = builder.Build()

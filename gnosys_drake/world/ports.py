@@ -11,9 +11,13 @@ Inputs (commands)
 Outputs (perception)
   ``base_pose``            3   (x, y, θ) of the base
   ``arm_position_measured`` 5  joint angles of the arm
-  ``object_poses``         7n  per object of the scenario, in its order: x, y, z, qw, qx, qy, qz
+  ``object_poses``         7n  per object of the scenario, in its order: x, y, z, qw, qx, qy, qz,
+                               as perceived (the physical world: a camera's noisy frames,
+                               world/perception.py)
+  ``object_poses_true``    7n  the same, exact: for tests, reports and the world's supervisor,
+                               never for the Mind
   ``held_object``          1   index of the held object in the scenario's objects, or −1
-  ``traps``                k   world x of each trap's centre along the groove
+  ``traps``                k   world x of each trap's centre along the groove, as perceived
   ``query_object``             SceneGraph's query object (for visualisers and geometry queries)
 """
 
@@ -26,6 +30,8 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 INPUTS = ("base_velocity", "arm_position", "gripper", "grasp")
 OUTPUTS = ("base_pose", "arm_position_measured", "object_poses", "held_object", "traps", "query_object")
+# Exported by both worlds but never wired to the Mind.
+TRUTH = ("object_poses_true",)
 
 # Bounds on the base's commanded speed (a common research platform's).
 BASE_MAX_SPEED = 0.5  # m/s

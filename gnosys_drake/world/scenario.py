@@ -164,6 +164,20 @@ class Obstacle:
 
 
 @dataclass(frozen=True)
+class Perception:
+    """The physical world's camera (world/perception.py): how noisy what it reports is.
+
+    Every frame, each object's position gets independent Gaussian noise of ``position_sigma``
+    (m) on each world axis and its orientation a rotation by a Gaussian rotation vector of
+    ``orientation_sigma`` (rad) on each axis; each trap's position along the groove gets
+    ``position_sigma``. ``rate`` frames per second. 0 noise is allowed (experiments)."""
+
+    position_sigma: float = 0.003
+    orientation_sigma: float = math.radians(1.0)
+    rate: float = 25.0
+
+
+@dataclass(frozen=True)
 class Scenario:
     name: str
     description: str = ""
@@ -177,6 +191,7 @@ class Scenario:
     source: str = "<memory>"
     obstacles: tuple[Obstacle, ...] = ()
     physics: Physics = field(default_factory=Physics)
+    perception: Perception = field(default_factory=Perception)
 
     def object(self, name: str) -> ObjectSpec:
         for spec in self.objects:
@@ -250,6 +265,7 @@ _TOP_FIELDS = {
     "goal",
     "seed",
     "physics",
+    "perception",
 }
 
 
@@ -271,6 +287,7 @@ def scenario_from_dict(data: Any, source: str = "<dict>") -> Scenario:
     goal = _goal(goal_reader) if goal_reader is not None else None
     physics_reader = r.section("physics")
     physics = Physics() if physics_reader is None else Physics.from_mapping(physics_reader.data, physics_reader.fail)
+    perception = _perception(r.section("perception"), physics)
     scenario = Scenario(
         name=name,
         description=description,
@@ -284,6 +301,7 @@ def scenario_from_dict(data: Any, source: str = "<dict>") -> Scenario:
         source=source,
         obstacles=obstacles,
         physics=physics,
+        perception=perception,
     )
     _check_scenario(scenario)
     return scenario
@@ -500,6 +518,24 @@ def _obstacle(r: _Reader) -> Obstacle:
         size=size,
         yaw=r.number("yaw", 0.0, minimum=-10.0, maximum=10.0),
         color=r.string("color", default="brown", choices=tuple(COLORS)),
+    )
+
+
+def _perception(r: _Reader | None, physics: Physics) -> Perception:
+    """The ``perception:`` section: sigmas in mm and degrees, the frame rate in Hz (at most one
+    frame per physics step)."""
+    if r is None:
+        return Perception()
+    r.only({"position_sigma_mm", "orientation_sigma_deg", "rate_hz"})
+    d = Perception()
+    step = float(dict(physics.plant).get("time_step", 0.002))
+    return Perception(
+        position_sigma=r.number("position_sigma_mm", default=1000 * d.position_sigma, minimum=0.0, maximum=50.0)
+        / 1000.0,
+        orientation_sigma=math.radians(
+            r.number("orientation_sigma_deg", default=math.degrees(d.orientation_sigma), minimum=0.0, maximum=20.0)
+        ),
+        rate=r.number("rate_hz", default=d.rate, positive=True, maximum=1.0 / step),
     )
 
 
