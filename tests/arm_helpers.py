@@ -9,7 +9,16 @@ from pydrake.math import RigidTransform, RotationMatrix
 
 from gnosys_drake.world.reach_oracle import ArmOracle
 
-__all__ = ["ArmOracle", "push_rig"]
+__all__ = ["ArmOracle", "push_rig", "true_pose"]
+
+
+def true_pose(gd, index: int) -> RigidTransform:
+    """Object ``index``'s TRUE pose (the world's ``object_poses_true``): for judging the world,
+    never what the robot perceives (``skills.reach.object_pose``, noisy)."""
+    from pydrake.common.eigen_geometry import Quaternion
+
+    v = np.asarray(gd.output("object_poses_true"), float).reshape(-1, 7)[index]
+    return RigidTransform(Quaternion(v[3:] / np.linalg.norm(v[3:])), v[:3])
 
 
 STICK_TILT = np.deg2rad(50.0)  # the held stick slopes down into the groove at this angle

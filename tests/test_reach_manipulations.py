@@ -8,6 +8,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from arm_helpers import true_pose
 from pydrake.math import RigidTransform
 
 from gnosys_drake.diagram import build_diagram
@@ -49,7 +50,7 @@ def test_a_stack_the_yellow_cylinder_on_the_purple_one(repo_root):
     release(gd)
     assert reach(gd, [*P, place + 0.08], **move).held == -1
     gd.advance(0.5)
-    y, p = object_pose(gd, 0), object_pose(gd, 1)
+    y, p = true_pose(gd, 0), true_pose(gd, 1)
     offset = y.translation() - p.translation()
     print(
         f"stacked: {1000 * np.hypot(*offset[:2]):.1f} mm off the axis, height error "
@@ -79,7 +80,7 @@ def stick_grasp(repo_root):
         grasp=grasp,
         R=R,
         lift=lift,
-        stick_z=object_pose(gd, index).translation()[2],
+        stick_z=true_pose(gd, index).translation()[2],
     )
 
 
@@ -106,7 +107,8 @@ def test_c_reach_the_ball_with_the_stick(stick_grasp):
     gd, scenario = g["gd"], g["scenario"]
     tool = held_tool(gd)  # the stick's far end, from the held pose: 0.45 m from the hand
     assert tool is not None and 0.42 < np.linalg.norm(tool.tip_in_tcp) < 0.48
-    ball = object_pose(gd, 0).translation()
+    ball = object_pose(gd, 0).translation()  # as the robot perceives it: where it aims
+    ball_true = true_pose(gd, 0).translation()
     target = np.array([ball[0] - 0.05, 0.0, scenario.table.groove_floor_z + 0.035])  # beside the ball, in the groove
     # Above the groove first, the stick sloping 45° down toward it (tip and hand fields), so it
     # comes down into the groove instead of sweeping across the table top; then the tip alone.
@@ -116,12 +118,10 @@ def test_c_reach_the_ball_with_the_stick(stick_grasp):
     assert r.reached and r.held == g["index"]
     r = reach(gd, target, close_gripper=False, grasp=False)
     tip = stick_tip_position(gd)
-    print(
-        f"stick tip {1000 * np.linalg.norm(tip - target):.1f} mm from the target; ball moved "
-        f"{1000 * np.linalg.norm(object_pose(gd, 0).translation() - ball):.1f} mm"
-    )
+    moved = np.linalg.norm(true_pose(gd, 0).translation() - ball_true)
+    print(f"stick tip {1000 * np.linalg.norm(tip - target):.1f} mm from the target; ball moved {1000 * moved:.1f} mm")
     assert r.reached and np.linalg.norm(tip - target) < 0.01
-    assert np.linalg.norm(object_pose(gd, 0).translation() - ball) < 0.005, "the stick did not knock the ball"
+    assert moved < 0.005, "the stick did not knock the ball"
 
 
 def test_d_magnetic_sticks_couple_end_to_end(repo_root):
@@ -164,7 +164,7 @@ def test_d_magnetic_sticks_couple_end_to_end(repo_root):
     assert gd.world.joined == {("red_stick_a", "red_stick_b")}, "the magnets joined"
     release(gd)
     gd.advance(0.5)
-    error = X_AB.inverse() @ object_pose(gd, ia).inverse() @ object_pose(gd, ib)
+    error = X_AB.inverse() @ true_pose(gd, ia).inverse() @ true_pose(gd, ib)
     print(
         f"coupled: {1000 * np.linalg.norm(error.translation()):.2f} mm, "
         f"{np.rad2deg(error.rotation().ToAngleAxis().angle()):.2f}° from end to end"

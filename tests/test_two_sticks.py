@@ -7,6 +7,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from arm_helpers import true_pose
 
 from gnosys_drake.diagram import build_diagram
 from gnosys_drake.mind.mind import Mind
@@ -42,27 +43,27 @@ def test_the_short_stick_draws_the_long_one_within_reach(repo_root, long_pose):
     i_short, i_long = names.index("short_stick"), names.index("long_stick")
     _grasp_across(gd, i_short)
     drawer = Drawer(gd, "short_stick", "long_stick")
-    before = object_pose(gd, i_long).translation()
+    before = true_pose(gd, i_long).translation()
     assert not drawer.hand_reaches(before), "the long stick starts beyond the hand's reach"
 
     drawer.take_drawing_grip()
     result = drawer.draw([0.0, -0.48, s.table.height])
-    after = object_pose(gd, i_long).translation()
+    after = true_pose(gd, i_long).translation()
     print(
         f"drawn {result.moved:.3f} m in {result.steps} steps, {result.placements} placements, {result.slips} slips, "
         f"turned {math.degrees(_wrap(result.yaw_end - result.yaw_start)):.1f}°, {result.sim_seconds:.1f} s simulated"
     )
     assert result.drawn, result.reason
-    assert before[1] - after[1] > 0.2, "the long stick came toward the robot (perceived poses)"
+    assert before[1] - after[1] > 0.2, "the long stick came toward the robot (true poses)"
     assert abs(math.degrees(_wrap(result.yaw_end - result.yaw_start))) < 8.0, "and did not turn"
     assert abs(after[2] - before[2]) < 0.005, "it stayed lying on the table"
-    assert drawer.hand_reaches(after), "the PMP now says the hand reaches it"
+    assert drawer.hand_reaches(object_pose(gd, i_long).translation()), "the PMP now says the hand reaches it"
 
     # Lay the short stick aside, let go: it must fall clear of the drawn stick, on the table.
     drawer.lay_aside(avoid=names)
     release(gd)
     gd.advance(0.6)
-    X_short, X_long = object_pose(gd, i_short), object_pose(gd, i_long)
+    X_short, X_long = true_pose(gd, i_short), true_pose(gd, i_long)
     assert X_short.translation()[2] > s.table.height, "the short stick lies on the table"
     assert np.linalg.norm((X_long.translation() - after)[:2]) < 0.01, "letting go did not disturb the long stick"
 

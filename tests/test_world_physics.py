@@ -43,10 +43,10 @@ def _push(scenario, oracle, side, speed, seconds):
     steps = int(seconds / 0.05)
     for _ in range(steps):
         gd.advance(0.05)
-        xs.append(object_positions(gd.output("object_poses"))[0].copy())
+        xs.append(object_positions(gd.output("object_poses_true"))[0].copy())
     gd.command(base_velocity=[0.0, 0.0, 0.0])
     gd.advance(0.6)
-    return np.array(xs), object_positions(gd.output("object_poses"))[0], gd
+    return np.array(xs), object_positions(gd.output("object_poses_true"))[0], gd
 
 
 def test_ball_pushed_over_a_trap_falls_in_and_stays(pmr, oracle):
@@ -56,7 +56,7 @@ def test_ball_pushed_over_a_trap_falls_in_and_stays(pmr, oracle):
     assert abs(final[0] - trap_x) < 0.05, f"ball at x={final[0]:.3f}, trap at {trap_x:.3f}"
     assert final[2] < scenario.table.groove_floor_z - 0.02, "the ball must be down in the pit"
     gd.advance(1.0)
-    later = object_positions(gd.output("object_poses"))[0]
+    later = object_positions(gd.output("object_poses_true"))[0]
     assert np.linalg.norm(later - final) < 0.01, "and stay there"
 
 
