@@ -110,8 +110,11 @@ def test_perception_is_seeded(pmr):
     np.testing.assert_array_equal(a, b)
     assert np.abs(a - c)[:, :, :3].max() > 1e-4, "another seed, other noise"
     # The default seed is the scenario's.
-    d = _frames(build_diagram(replace(pmr, seed=7), "physical"), 5)[0]
-    np.testing.assert_array_equal(a, d)
+    gd = build_diagram(replace(pmr, seed=7), "physical")
+    np.testing.assert_array_equal(a, _frames(gd, 5)[0])
+    # A fresh context (a learning episode's reset) is a new episode: other noise.
+    gd.reset()
+    assert np.abs(a - _frames(gd, 5)[0])[:, :, :3].max() > 1e-4
 
 
 def test_no_noise_is_exact(pmr):

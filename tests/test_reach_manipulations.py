@@ -146,8 +146,9 @@ def test_d_magnetic_sticks_couple_end_to_end(repo_root):
     # Where b must be: end to end with a (b's −x end on a's +x end, 1.5 mm apart).
     length_a, length_b = scenario.object("red_stick_a").length, scenario.object("red_stick_b").length
     X_AB = RigidTransform([(length_a + length_b) / 2, 0.0, 0.0])
-    X_WB_goal = object_pose(gd, ia) @ RigidTransform([0.0015, 0.0, 0.0]) @ X_AB
-    X_BT = object_pose(gd, ib).inverse() @ tcp_pose(gd)
+    # The experimenter's goal, from the true poses (a test of the magnets, not of perception).
+    X_WB_goal = true_pose(gd, ia) @ RigidTransform([0.0015, 0.0, 0.0]) @ X_AB
+    X_BT = true_pose(gd, ib).inverse() @ tcp_pose(gd)
     end_b = np.array([-length_b / 2, 0.0, 0.0])
     for lift, corrections in ((0.015, 0), (0.0, 1)):  # from 1.5 cm above, then onto it
         X = RigidTransform([0.0, 0.0, lift]) @ X_WB_goal
