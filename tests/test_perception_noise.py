@@ -14,7 +14,7 @@ from arm_helpers import true_pose
 from gnosys_drake.diagram import build_diagram
 from gnosys_drake.mind.mind import Mind
 from gnosys_drake.mind.solve import LOOK_SECONDS, first_look
-from gnosys_drake.skills.reach import object_pose, reach
+from gnosys_drake.skills.reach import object_pose, perceive_held, reach
 from gnosys_drake.world.perception import quat_angle, quat_from_rotation_vectors, quat_multiply
 from gnosys_drake.world.scenario import Perception, ScenarioError, load_scenario, parse_scenario
 
@@ -128,8 +128,8 @@ def test_no_noise_is_exact(pmr):
 
 
 def test_a_held_stick_is_tracked_in_the_hand(pmr):
-    """Lifted in the hand and carried, the held stick's estimate stays within a few mm of the
-    truth (its mean is kept in the hand's frame, so the motion does not restart it)."""
+    """Carried in the hand, the held stick's estimate follows it (its last frames, in the hand's
+    frame); once the hand is still the robot re-perceives it (perceive_held) to within ~1 mm."""
     gd = build_diagram(pmr, "physical", mind=Mind())
     index = pmr.object_names().index("blue_stick")
     top = pmr.table.height
@@ -137,19 +137,31 @@ def test_a_held_stick_is_tracked_in_the_hand(pmr):
     across = ((0.0, 0.0, 1.0), (1.0, 0.0, 0.0))
     reach(gd, [*at, top + 0.06], orientation=across, close_gripper=False, grasp=False)
     assert reach(gd, [*at, top + 0.012], orientation=across).held == index
-    frames_before = gd.output("object_frames")[index]
     reach(gd, [*at, top + 0.20], tool=None, orientation=across, close_gripper=False, grasp=False)
     gd.command(base_velocity=[0.1, 0.0, 0.0])
-    errors = []
+    errors, frames = [], []
     for _ in range(20):
         gd.advance(0.05)
-        X, T = object_pose(gd, index), true_pose(gd, index)
-        errors.append(np.linalg.norm(X.translation() - T.translation()))
+        errors.append(np.linalg.norm(object_pose(gd, index).translation() - true_pose(gd, index).translation()))
+        frames.append(gd.output("object_frames")[index])
     gd.command(base_velocity=[0.0, 0.0, 0.0])
-    print(f"held stick while carried: error up to {1000 * max(errors):.1f} mm; frames {gd.output('object_frames')}")
+    gd.advance(0.3)
+    perceive_held(gd)
+    still = np.linalg.norm(object_pose(gd, index).translation() - true_pose(gd, index).translation())
+    angle = np.rad2deg(
+        quat_angle(
+            np.array(gd.output("object_poses")).reshape(-1, 7)[index, 3:],
+            np.array(gd.output("object_poses_true")).reshape(-1, 7)[index, 3:],
+        )
+    )
+    print(
+        f"held stick carried: error up to {1000 * max(errors):.1f} mm ({max(frames):.0f} frames); "
+        f"still: {1000 * still:.2f} mm, {angle:.2f}°"
+    )
     assert true_pose(gd, index).translation()[2] > top + 0.15, "the stick is up in the hand"
-    assert gd.output("object_frames")[index] >= min(frames_before, 8), "its mean did not restart as it moved"
-    assert max(errors) < 0.004
+    assert max(frames[4:]) <= 3, "while the hand moves (the base under way), only the last frames count"
+    assert max(errors) < 0.010 and np.sqrt(np.mean(np.square(errors))) < 0.004, "3-frame means: σ/√3 per axis"
+    assert gd.output("object_frames")[index] >= 8 and still < 0.002 and angle < 0.8
 
 
 def test_the_imagination_starts_from_the_scene_as_perceived(pmr):

@@ -12,9 +12,13 @@ in every frame. What the skills read (``GnosysDiagram.output("object_poses")`` a
   beyond 4.5 σ once in ~4000 frames): it moved. The new mean starts from those 3 frames, so a
   moving object is followed within about a frame, and a false alarm costs σ/√3;
 - the object in the hand is averaged in the hand's (TCP) frame, which the robot knows from its
-  own joint angles and base pose (proprioception, exact): a held stick moves with the hand
-  without restarting its mean, and its pose relative to the hand (the tool) is as good as that
-  of an object lying still;
+  own joint angles and base pose (proprioception, exact), while the hand holds still: its pose
+  relative to the hand (the tool) is then as good as that of an object lying still. While the
+  hand moves (more than HAND_STILL between frames) the object may turn in the grip (a pair of
+  joined sticks turns ~3° as it is lifted, slower than the gate sees), so only its last 3
+  frames count; the mean grows again once the hand is still. So for every object within
+  NEAR_HAND of the moving hand: the robot may be pushing, drawing or lifting it (a stick joined
+  to the held one rose 3 cm in a second, too slowly for the gate, and its mean lagged 4.5 mm);
 - the traps never move: the mean of all their frames.
 
 With no noise (both sigmas 0) the filter passes the frames through. The filter samples the
@@ -36,6 +40,8 @@ from ..world.scenario import Perception
 WINDOW = 16  # frames averaged at most (then an exponential mean of that span)
 RECENT = 3  # frames in the short mean that detects a motion
 GATE = 4.5  # standard deviations of (short mean − running mean) that mean "it moved"
+HAND_STILL = (0.001, np.deg2rad(0.5))  # m, rad the TCP may move between frames and be still
+NEAR_HAND = 1.0  # m: objects whose centre is this close to a moving hand may be moving with it
 
 
 def _pose(v) -> RigidTransform:
@@ -83,6 +89,7 @@ class PerceptionFilter(LeafSystem):
         self.count_index = self.DeclareDiscreteState(np.zeros(n))
         self.recent_index = self.DeclareDiscreteState(np.tile(unit, RECENT))
         self.held_index = self.DeclareDiscreteState(np.array([-1.0]))
+        self.tcp_index = self.DeclareDiscreteState(np.array([0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]))  # at the last frame
         self.traps_index = self.DeclareDiscreteState(np.zeros(k))
         self.traps_count_index = self.DeclareDiscreteState(np.zeros(1))
         period = 1.0 / perception.rate
@@ -111,7 +118,10 @@ class PerceptionFilter(LeafSystem):
         mean = context.get_discrete_state(self.mean_index).get_value().reshape(n, 7).copy()
         count = context.get_discrete_state(self.count_index).get_value().copy()
         recent = context.get_discrete_state(self.recent_index).get_value().reshape(RECENT, n, 7).copy()
-        X_WT = self._tcp(context) if max(held, was) >= 0 else None
+        X_WT = self._tcp(context)
+        tcp = _vector(X_WT)
+        last = context.get_discrete_state(self.tcp_index).get_value()
+        hand_moved = np.linalg.norm(tcp[:3] - last[:3]) > HAND_STILL[0] or quat_angle(tcp[3:], last[3:]) > HAND_STILL[1]
         # The hand took or let go of an object: its mean and recent frames change frame.
         if was != held:
             for i, to_hand in ((was, False), (held, True)):
@@ -135,7 +145,8 @@ class PerceptionFilter(LeafSystem):
             short = _mean(recent[:m, i])
             gate_p, gate_theta = self._gates(m, c)
             moved = np.linalg.norm(short[:3] - mean[i, :3]) > gate_p or quat_angle(short[3:], mean[i, 3:]) > gate_theta
-            if moved:
+            near = i == held or np.linalg.norm(frame[i, :3] - tcp[:3]) < NEAR_HAND
+            if moved or (hand_moved and near and (i != held or was == held)):
                 mean[i], count[i] = short, m
                 continue
             c = min(c + 1, self.window)
@@ -152,6 +163,7 @@ class PerceptionFilter(LeafSystem):
         discrete_state.get_mutable_vector(self.count_index).SetFromVector(count)
         discrete_state.get_mutable_vector(self.recent_index).SetFromVector(recent.reshape(-1))
         discrete_state.get_mutable_vector(self.held_index).SetFromVector([float(held)])
+        discrete_state.get_mutable_vector(self.tcp_index).SetFromVector(tcp)
         discrete_state.get_mutable_vector(self.traps_index).SetFromVector(tm)
         discrete_state.get_mutable_vector(self.traps_count_index).SetFromVector([tc])
 

@@ -32,8 +32,16 @@ OBSERVE_LIFT = 0.05  # m the hand lifts to see whether the other stick comes alo
 DRIVE_SPEED = 0.2  # m/s, the base's speed while carrying the held stick
 # A rigid join, seen in poses: the other stick rose with the hand by at least this share of the
 # hand's rise, and its pose relative to the held stick changed by less than JOIN_KEPT.
-JOIN_FOLLOW = 0.6
-JOIN_KEPT = 0.005  # m
+# The change is judged on perceived poses (camera σ 3 mm, 1°, averaged by the perception
+# filter): a rigid join changes it by 1.5–1.8 mm in truth, but its perceived value carries
+# ~2.4 mm of noise per axis (the other stick's centre is 0.3 m from the held one's: 0.3 m × the
+# held stick's perceived angle, before and after), 9 mm seen once; 12 mm keeps a rigid join
+# from being refused, and a stick that hangs from a weak join turns by centimetres.
+# The held pair also turns in the grip as it is lifted: a rigid join's other stick rose 53–70 %
+# of the hand's 4.9 cm in the physical world (0.7 without noise, 0.53–0.59 with the grips that
+# noisy perception gives), a stick left on the table 0 %.
+JOIN_FOLLOW = 0.45
+JOIN_KEPT = 0.012  # m
 # The ends met when the reaches left them this close (they aim at APPROACH_GAP): only then does
 # a failure to join say anything about the sticks; a grip that slid leaves them centimetres apart.
 ENDS_MET = 0.005  # m

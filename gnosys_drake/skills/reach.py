@@ -32,6 +32,10 @@ from ..world.scenario import ARM_MOUNT_XYZ
 SETTLE_STILL = 2e-4  # rad per check
 SETTLE_CHECK = 0.02  # s
 SETTLE_MAX = 0.6  # s
+# Re-perceiving a held object once the arm is still: 8 camera frames (0.32 s at 25 Hz) put its
+# pose in the hand within σ/√8 (1.1 mm, 0.35°: 2 mm at a 0.35 m stick's tip).
+PERCEIVE_FRAMES = 8
+PERCEIVE_MAX = 0.5  # s
 # Time the fingers take to close (physical world).
 GRIP_SECONDS = 0.25
 # The fingers close over about 2 cm (world/hand.py): an equilibrium this close to the target is
@@ -292,7 +296,8 @@ def _controlled_point(gd, from_held, tip, tip_end, q) -> np.ndarray:
 
 
 def _settle(gd) -> None:
-    """Advance until the PD arm has come to rest on the PMP's final posture (or SETTLE_MAX)."""
+    """Advance until the PD arm has come to rest on the PMP's final posture (or SETTLE_MAX);
+    then, holding something, until the robot has re-perceived it (:func:`perceive_held`)."""
     last = np.array(gd.output("arm_position_measured"))
     waited = 0.0
     while waited < SETTLE_MAX:
@@ -301,8 +306,23 @@ def _settle(gd) -> None:
         q = np.array(gd.output("arm_position_measured"))
         # Still is enough: a loaded PD arm keeps a small steady error (gravity on a held stick).
         if np.max(np.abs(q - last)) < SETTLE_STILL:
-            return
+            break
         last = q
+    perceive_held(gd)
+
+
+def perceive_held(gd, frames: int = PERCEIVE_FRAMES, longest: float = PERCEIVE_MAX) -> None:
+    """Hold still until the perception filter's estimate of the held object averages ``frames``
+    camera frames since the hand stopped (or ``longest`` s): while the hand moves the filter
+    trusts only the last few noisy frames (mind/perception_filter.py), and the tool's tip, 0.35 m
+    from the hand, is off by 0.35 m × the grip's perceived angle."""
+    index = held_index(gd)
+    if gd.perception is None or index < 0:
+        return
+    waited = 0.0
+    while gd.output("object_frames")[index] < frames and waited < longest:
+        gd.advance(SETTLE_CHECK)
+        waited += SETTLE_CHECK
 
 
 def release(gd, open_gripper: bool = True) -> None:
