@@ -293,9 +293,7 @@ class Actor:
             self.log.actions += 1
 
     def replan(self) -> Plan | None:
-        """Imagine again from what is perceived now (object places, the robot's pose)."""
-        from dataclasses import replace
-
+        """Imagine again from what is perceived now (object places, traps, the robot's pose)."""
         from ..world.scenario import RobotStart
 
         pos = self.positions()
@@ -306,7 +304,9 @@ class Actor:
                 return None  # the ball is lost in a trap: nothing more to do
             specs.append(replace(s, pose=(float(x), float(y), s.pose[2])))
         base = tuple(float(v) for v in self.gd.output("base_pose"))
-        scenario = replace(self.scenario, objects=tuple(specs), robot=RobotStart(pose=base))
+        # The traps as perceived now (the filter's mean of every frame so far).
+        traps = perceived_scenario(self.scenario, self.gd).traps
+        scenario = replace(self.scenario, objects=tuple(specs), robot=RobotStart(pose=base), traps=traps)
         self.im = Imagination(scenario, self.im.spatial, self.im.pushing)
         self.see_floor()  # as perceived: a stick laid aside on the floor is there now
         return Executive(scenario, self.im, self.affordance).plan()
