@@ -139,9 +139,10 @@ def test_the_learnt_memory_joins_sticks_as_its_play_found(repo_root, learnt_memo
     assert (example["outcome"] == "success") == expected, example["reason"]
     report = solve(_betty(repo_root, look=rule), learnt_memory, imagine_only=True)
     assert report["outcome"] == "success", report["reason"]
-    # Gripped for the couple 0.10 m along the stick's line toward the other (docs/decisions.md, Play).
+    # Gripped for the couple 0.10 m along the stick's line toward the other (docs/decisions.md, Play),
+    # as the robot perceives the stick (to a few mm: docs/decisions.md, "Perception with noise").
     move = report["plan"][0]
-    assert move["skill"] == "move" and move["to"][0] == pytest.approx(-0.25 + 0.10)
+    assert move["skill"] == "move" and move["to"][0] == pytest.approx(-0.25 + 0.10, abs=0.004)
 
 
 def test_magnetic_sticks_physically(repo_root, learnt_memory):
