@@ -9,8 +9,10 @@ in every frame. What the skills read (``GnosysDiagram.output("object_poses")`` a
   at 25 Hz: 0.75 mm and 0.25°);
 - an object starts a new mean when the mean of its last (up to) 3 frames is farther from the
   running mean than GATE standard deviations of their difference would be (a 3-D Gaussian is
-  beyond 4.5 σ once in ~4000 frames): it moved. The new mean starts from those 3 frames, so a
-  moving object is followed within about a frame, and a false alarm costs σ/√3;
+  beyond 4.5 σ once in ~4000 frames), or its newest frame alone JUMP standard deviations: it
+  moved. The new mean starts from the newest frame (the older ones show where it was: a ball
+  put 12 cm along the groove was seen 8 cm off for two frames when the mean restarted from the
+  last 3), so a false alarm costs σ;
 - the object in the hand is averaged in the hand's (TCP) frame, which the robot knows from its
   own joint angles and base pose (proprioception, exact), while the hand holds still: its pose
   relative to the hand (the tool) is then as good as that of an object lying still. While the
@@ -40,6 +42,7 @@ from ..world.scenario import Perception
 WINDOW = 16  # frames averaged at most (then an exponential mean of that span)
 RECENT = 3  # frames in the short mean that detects a motion
 GATE = 4.5  # standard deviations of (short mean − running mean) that mean "it moved"
+JUMP = 6.0  # standard deviations of (newest frame − running mean) that mean "it moved"
 HAND_STILL = (0.001, np.deg2rad(0.5))  # m, rad the TCP may move between frames and be still
 NEAR_HAND = 1.0  # m: objects whose centre is this close to a moving hand may be moving with it
 
@@ -144,9 +147,19 @@ class PerceptionFilter(LeafSystem):
             m = min(c + 1, RECENT)
             short = _mean(recent[:m, i])
             gate_p, gate_theta = self._gates(m, c)
-            moved = np.linalg.norm(short[:3] - mean[i, :3]) > gate_p or quat_angle(short[3:], mean[i, 3:]) > gate_theta
+            jump_p, jump_theta = (JUMP / GATE) * np.array(self._gates(1, c))
+            moved = (
+                np.linalg.norm(short[:3] - mean[i, :3]) > gate_p
+                or quat_angle(short[3:], mean[i, 3:]) > gate_theta
+                or np.linalg.norm(z[:3] - mean[i, :3]) > jump_p
+                or quat_angle(z[3:], mean[i, 3:]) > jump_theta
+            )
+            if moved:
+                mean[i], count[i] = z, 1
+                recent[:, i] = z
+                continue
             near = i == held or np.linalg.norm(frame[i, :3] - tcp[:3]) < NEAR_HAND
-            if moved or (hand_moved and near and (i != held or was == held)):
+            if hand_moved and near and (i != held or was == held):
                 mean[i], count[i] = short, m
                 continue
             c = min(c + 1, self.window)

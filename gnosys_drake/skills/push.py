@@ -49,6 +49,7 @@ REST_MIN, REST_MAX = 0.06, 1.2  # s: the shortest and the longest wait after a s
 # brought back along the groove) beside the ball sometimes bumps it: the push's "before" is read
 # once the ball is at rest again, or a bump would count as the push's own move.
 PLACED_MIN = 0.04  # s: the shortest wait after the stick is placed
+PLACED_LOOK = 0.3  # s the robot looks at a ball the experimenter put back (7 camera frames)
 
 
 @dataclass
@@ -296,4 +297,6 @@ class GroovePusher:
             RigidTransform([table.groove_x(at), table.center[1], table.groove_floor_z + radius + 0.0005]),
             "the experimenter puts the ball back",
         )
-        gd.advance(0.05)
+        # The robot sees the ball at its new place some camera frames later (25 Hz, and the
+        # perception filter's mean restarts there): look before the next push reads it.
+        gd.advance(PLACED_LOOK)
