@@ -112,9 +112,10 @@ def test_perception_is_seeded(pmr):
     # The default seed is the scenario's.
     gd = build_diagram(replace(pmr, seed=7), "physical")
     np.testing.assert_array_equal(a, _frames(gd, 5)[0])
-    # A fresh context (a learning episode's reset) is a new episode: other noise.
+    # A fresh context (a learning episode's reset) sees the same frames: an episode depends on
+    # nothing before it.
     gd.reset()
-    assert np.abs(a - _frames(gd, 5)[0])[:, :, :3].max() > 1e-4
+    np.testing.assert_array_equal(a, _frames(gd, 5)[0])
 
 
 def test_no_noise_is_exact(pmr):

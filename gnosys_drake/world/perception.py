@@ -11,10 +11,12 @@ noise"): in every frame, independently of the other frames and objects,
   (default 1°) on each world axis;
 - each trap's x along the groove is the true one plus a Gaussian error of σ_p.
 
-Frame k of episode e (the world's e-th fresh context since it was built: learning resets
-between episodes) has its noise from ``numpy.random.default_rng([seed, e, k])``: the same seed
-gives the same perception whatever else evaluates the ports, and no two episodes see the same
-noise. Frame 0 is taken at initialization, frame k at t = k / rate.
+Frame k has its noise from ``numpy.random.default_rng([seed, k])``: the same seed gives the
+same perception whatever else evaluates the ports, and every fresh context (a learning episode
+that starts from the world's initial state) sees the same frames again, so an episode depends
+on nothing before it and worker processes reproduce the serial run exactly (an episode counter
+made the pushing exploration depend on the number of workers). Frame 0 is taken at
+initialization, frame k at t = k / rate.
 
 The Mind gets only these frames (and averages them: mind/perception_filter.py); the exact poses
 stay on the world's ``object_poses_true`` port, for tests, reports and the supervisor.
@@ -91,7 +93,6 @@ class PoseCamera(LeafSystem):
         # zero-size part.
         self.objects_index = self.DeclareDiscreteState(np.tile([0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0], n))
         self.traps_index = self.DeclareDiscreteState(self._traps.copy())
-        self.episode_index = self.DeclareDiscreteState(np.zeros(1))  # set by set_episode
         self.DeclareStateOutputPort("object_poses", self.objects_index)
         self.DeclareStateOutputPort("traps", self.traps_index)
         period = 1.0 / perception.rate
@@ -105,13 +106,9 @@ class PoseCamera(LeafSystem):
     def frame_number(self, t: float) -> int:
         return int(round(t * self._perception.rate))
 
-    def set_episode(self, context, episode: int) -> None:
-        """Number the episode that ``context`` (fresh) starts: its frames' noise stream."""
-        context.get_mutable_discrete_state(self.episode_index).set_value([float(episode)])
-
-    def noisy(self, true_poses: np.ndarray, frame: int, episode: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    def noisy(self, true_poses: np.ndarray, frame: int) -> tuple[np.ndarray, np.ndarray]:
         """Frame ``frame``'s perception of (n, 7) true poses and of the traps: (n, 7), (k,)."""
-        rng = np.random.default_rng([self._seed, int(episode), int(frame)])
+        rng = np.random.default_rng([self._seed, int(frame)])
         p = self._perception
         n = len(true_poses)
         poses = np.array(true_poses, float).reshape(n, 7)
@@ -126,7 +123,6 @@ class PoseCamera(LeafSystem):
     def _take(self, context, discrete_state) -> None:
         poses = self.get_input_port(0).Eval(context)
         true = np.array([pose_to_vector(poses[i]) for i in self._indices], float).reshape(-1, 7)
-        episode = int(context.get_discrete_state(self.episode_index).get_value()[0])
-        objects, traps = self.noisy(true, self.frame_number(context.get_time()), episode)
+        objects, traps = self.noisy(true, self.frame_number(context.get_time()))
         discrete_state.get_mutable_vector(self.objects_index).SetFromVector(objects.reshape(-1))
         discrete_state.get_mutable_vector(self.traps_index).SetFromVector(traps)

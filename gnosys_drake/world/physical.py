@@ -121,7 +121,6 @@ class PhysicalWorld:
         self.diagram.set_name("physical_world")
         self.joined: set[tuple[str, str]] = set()
         self.resets: list[str] = []  # the state writes since initialize() (reset_object, reset_robot)
-        self.episodes = 0  # fresh contexts initialized: each gets its own camera noise
 
     # ----------------------------------------------------------------------------------------
     # Between-step supervision: grasp and magnets
@@ -130,8 +129,6 @@ class PhysicalWorld:
         plant_context = self.diagram.GetMutableSubsystemContext(self.plant, world_context)
         deactivate_all_constraints(self.pp, plant_context)
         self.held_register.set_held(self.diagram.GetMutableSubsystemContext(self.held_register, world_context), -1)
-        self.camera.set_episode(self.diagram.GetMutableSubsystemContext(self.camera, world_context), self.episodes)
-        self.episodes += 1
         self.joined = set()
         self.resets = []
 
