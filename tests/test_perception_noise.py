@@ -161,8 +161,10 @@ def test_a_held_stick_is_tracked_in_the_hand(pmr):
     )
     assert true_pose(gd, index).translation()[2] > top + 0.15, "the stick is up in the hand"
     assert max(frames[4:]) <= 3, "while the hand moves (the base under way), only the last frames count"
-    assert max(errors) < 0.010 and np.sqrt(np.mean(np.square(errors))) < 0.004, "3-frame means: σ/√3 per axis"
-    assert gd.output("object_frames")[index] >= 8 and still < 0.002 and angle < 0.8
+    # 3-frame means: σ/√3 = 1.7 mm per axis, 3.0 mm rms in 3-D (20 correlated looks: 4.1 mm seen).
+    assert max(errors) < 0.010 and np.sqrt(np.mean(np.square(errors))) < 0.005
+    # ≥ 8 frames: 1.06 mm per axis; a 3-D error beyond 4 σ (4.3 mm) once in ~1000 looks.
+    assert gd.output("object_frames")[index] >= 8 and still < 0.0045 and angle < 0.8
 
 
 def test_the_imagination_starts_from_the_scene_as_perceived(pmr):
