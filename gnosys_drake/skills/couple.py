@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 
-from .reach import held_index, object_pose, reach, tcp_pose
+from .reach import held_index, object_pose, perceive_held, reach, tcp_pose
 
 APPROACH_GAP = 0.0015  # m left between the two ends when the reach puts them together
 APPROACH_ABOVE = 0.015  # m: the first reach stops this far above the final pose
@@ -127,6 +127,7 @@ def bring_end_to_end(gd, other: str, above: float | None = APPROACH_ABOVE) -> tu
     goal = end_to_end_pose(X_WO, spec_o.length, eo, held.length, eh)
     # 1. Carry: the base walks the held stick over to its goal (horizontal offset only).
     drive_base_by(gd, (goal.translation() - X_WH.translation())[:2])
+    perceive_held(gd)  # the carry moved the hand: see the held stick in it again (8 frames)
     # 2. Two reaches of the held stick's end; the hand target keeps the grasp's place along the
     #    stick, so tip and hand together set the stick's line.
     X_WH = object_pose(gd, ih)
