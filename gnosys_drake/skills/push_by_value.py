@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .pushing_model import MAX_STEP, PushingSMS
+from .pushing_model import MAX_STEP, MIN_MOVE, PushingSMS, PushPlan
 
 
 @dataclass
@@ -29,6 +29,30 @@ class PushEpisode:
     pushes: int
     first_direction: int  # sign of the first push's displacement
     path: list = field(default_factory=list)  # the ball's x, push by push
+
+
+def finishing_push(model: PushingSMS, x: float, values, graspable) -> PushPlan | None:
+    """At the top of the value field (17.14 plans nothing that climbs) with the ball not yet
+    graspable: the push that the model anticipates (17.13) leaves the ball graspable from an end,
+    the one whose anticipated place has the highest value (the top's own end). None if no push
+    is anticipated to end the task there: then the robot explores.
+
+    A trap experience's field peaks where its successful episode's last push left the ball, just
+    inside the graspable zone; the value read at a place is an activity-weighted mean over
+    neurons (17.10), so from the last ~1 cm before the zone's edge no push climbed and the
+    robot explored there for a whole bout (trap case 2: 12 explorations at x = −0.357, the
+    graspable edge at −0.362; docs/decisions.md, "Perception with noise on main")."""
+    v = np.asarray(values, float)
+    best, best_v = None, -np.inf
+    for side in (-1, 1):
+        for step in (-MAX_STEP, -0.6 * MAX_STEP, 0.6 * MAX_STEP, MAX_STEP):
+            xa = model.anticipate(x, side, step)
+            if abs(xa - x) < MIN_MOVE or not graspable(xa):
+                continue
+            va = model.value_at(xa, v)
+            if va > best_v:
+                best, best_v = PushPlan(side, step, xa, model.winner(x)), va
+    return best
 
 
 BETA_WINDOW = 3  # pushes over which anticipated and real moves are also compared together
@@ -68,6 +92,8 @@ def push_to_an_end(
             ep.end = end
             break
         plan = model.plan(x, values, policy)
+        if plan is None and explore_left == 0:
+            plan = finishing_push(model, x, values, graspable)
         if explore_left > 0 or plan is None:
             if explore_left == 0:
                 explore_left = explore_steps

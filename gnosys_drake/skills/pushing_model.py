@@ -310,6 +310,10 @@ class PushingSMS:
         a = np.exp(-((self.sensory - x) ** 2) / (2 * sigma**2))
         return np.where(self.active, a, 0.0)
 
+    def value_at(self, x: float, values) -> float:
+        """The value field read at a place (see :meth:`_value_at`)."""
+        return self._value_at(x, values)
+
     def _value_at(self, x: float, values) -> float:
         """The value field read at a place: the activity-weighted (17.10) mean over neurons."""
         a = self._activity(x, self.params.sigma_s)
