@@ -3,6 +3,7 @@ whether one stick can draw another in, are answered by relaxations of arm + stic
 reasons of an impossible goal quote the case-(b) shortfall."""
 
 import re
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -10,7 +11,7 @@ import pytest
 from gnosys_drake.mind.imagination import Imagination
 from gnosys_drake.mind.solve import solve
 from gnosys_drake.skills.push import GRIP_FROM_TIP
-from gnosys_drake.world.scenario import load_scenario, scenario_from_dict
+from gnosys_drake.world.scenario import Perception, load_scenario, scenario_from_dict
 
 NEAR = (0.0, -0.93, np.pi / 2)  # the robot beside the table's −y edge, facing it
 FAR = (0.0, 0.93, -np.pi / 2)  # … and beside the +y edge
@@ -129,6 +130,15 @@ def test_drawing_ends_where_the_pmp_says_the_hand_reaches_the_stick(repo_root, l
 
 
 def test_no_stick_at_all_is_said(learnt_memory):
-    report = solve(_layout([], NEAR), learnt_memory, imagine_only=True)
+    """The shortfall quoted is the perceived ball's. The true one is 0.1356 m, just above a
+    rounding edge; the ball is perceived to σ/√16 = 0.75 mm after the 0.7 s look (seeds 0–7
+    quoted 0.1342–0.1356), so the quote is the exact scene's (noise off) or one cent below."""
+    pattern = r"the green ball is (\d+\.\d+) m beyond the hand's reach and there is no stick to push it with"
+    layout = _layout([], NEAR)
+    exact = solve(replace(layout, perception=Perception(0.0, 0.0)), learnt_memory, imagine_only=True)
+    m = re.fullmatch(pattern, exact["reason"])
+    assert exact["outcome"] == "impossible" and m and m.group(1) == "0.14", exact["reason"]
+    report = solve(layout, learnt_memory, imagine_only=True)
     assert report["outcome"] == "impossible"
-    assert report["reason"] == "the green ball is 0.14 m beyond the hand's reach and there is no stick to push it with"
+    m = re.fullmatch(pattern, report["reason"])
+    assert m and float(m.group(1)) in (0.13, 0.14), report["reason"]
