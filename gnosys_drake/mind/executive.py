@@ -398,7 +398,7 @@ class Executive:
 
     def _couple_stand(self, start, stand, a, point_a, point_b) -> tuple[tuple, int]:
         """Where to stand to grip stick ``a`` for coupling it to the stick at ``point_b``: the
-        stand ``stand`` shifted GRIP_SIDE along a's line toward b. The 5-joint arm grips a stick
+        stand ``stand`` moved along a's line to GRIP_SIDE from the grip toward b. The 5-joint arm grips a stick
         level and across the fingers with the grip 0.10 m to the side of the arm, not straight in
         front (docs/decisions.md, Reach (b)); straight in front, the held end ended 17 mm from
         b's and the magnets did not catch. Falls back to ``stand`` when the body cannot stand or
@@ -408,7 +408,12 @@ class Executive:
         axis = np.array([np.cos(a.pose[2]), np.sin(a.pose[2])])
         d = 1.0 if axis @ (np.asarray(point_b[:2]) - np.asarray(point_a[:2])) >= 0 else -1.0
         x, y, heading = stand.pose
-        pose = (x + d * GRIP_SIDE * axis[0], y + d * GRIP_SIDE * axis[1], heading)
+        # GRIP_SIDE from the grip, not from ``stand``: the best stand for a plain grasp is one
+        # of several about as good (straight in front of the grip, or 0.10 m to either side),
+        # and a millimetre of perception noise picked another (Betty's hook: −0.15 instead of
+        # −0.25, so the couple stood at −0.05, the grip 0.20 m to the arm's side).
+        shift = d * GRIP_SIDE - float(axis @ (np.array([x, y]) - np.asarray(point_a[:2])))
+        pose = (x + shift * axis[0], y + shift * axis[1], heading)
         if not self.im.free.is_free(np.array([pose]))[0] or self.im.hand_reach(pose, [point_a])[0] > REACH_TOLERANCE:
             return stand.pose, stand.walk_neurons
         walk = self.im.walk(start, pose)
