@@ -213,7 +213,7 @@ class Drawer:
         while result.placements < max_placements and result.steps < MAX_STEPS:
             self._put_down_beyond(yaw0)
             result.placements += 1
-            stalled = False
+            stalled = in_vain = False
             while result.steps < MAX_STEPS:
                 centre, yaw = self.target_pose()
                 if self._remaining(centre, to) <= DONE_WITHIN and abs(_wrap(yaw - yaw0)) <= YAW_TOLERANCE:
@@ -241,9 +241,15 @@ class Drawer:
                 if np.linalg.norm((centre - before_centre)[:2]) < 0.2 * STEP:
                     # The tip moved but the stick did not: it is not pressing on it. Put it down again.
                     result.slips += 1
+                    in_vain = True
                     break
             centre, yaw = self.target_pose()
-            reaches = stalled and self.hand_reaches(centre)
+            # The tip can draw it no nearer (it stalled, or it moved and the stick stayed) and the
+            # hand already reaches it: drawn. Putting the tip down again only repeats the press
+            # (two sticks with the noise on: the stick drifted 3.6 cm sideways, the last 6.6 cm
+            # toward ``to`` were diagonal to its face and each of 4 presses slid 6–19 mm along
+            # it, moving it 0.5–3 mm, until the placements ran out with the stick in reach).
+            reaches = (stalled or in_vain) and self.hand_reaches(centre)
             done = self._remaining(centre, to) <= DONE_WITHIN or reaches
             if done and abs(_wrap(yaw - yaw0)) <= YAW_TOLERANCE:
                 result.drawn = True

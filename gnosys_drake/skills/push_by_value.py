@@ -119,7 +119,14 @@ def push_to_an_end(
         # (the ball stuck where the model expects it to creep along) add up to a contradiction.
         window.append((anticipated - ep.path[-2], x - ep.path[-2]))
         expected, real = (sum(w[k] for w in window[-BETA_WINDOW:]) for k in (0, 1))
-        b = min(b, model.beta(expected, real)) if len(window) >= BETA_WINDOW and explore_left == 0 else b
+        # Only a shortfall adds up: a ball that went farther than anticipated the way it was
+        # pushed is not stuck (each push's own β still sees a single surprise). Held-out trap
+        # (0.35, 0.42) with the noise on: three pushes carried the ball 4.1 cm farther toward the
+        # goal than the model said (each push's β ≥ 0.71), the window's β was 0.26, and the
+        # robot explored 11 times 3 cm from the graspable zone.
+        short = real * np.sign(expected) < abs(expected)
+        if len(window) >= BETA_WINDOW and explore_left == 0 and short:
+            b = min(b, model.beta(expected, real))
         beta = (1 - beta_recovery) * beta + beta_recovery * b if b > 0.5 else b
         if outcome.lost:
             ep.lost = True
