@@ -72,11 +72,12 @@ def test_only_objects_into_static_surfaces_count(repo_root):
 
 @pytest.mark.parametrize("name", ["two_sticks", "stacking"])
 def test_sticks_and_cylinders_at_rest_read_little(repo_root, name):
-    """Resting on their support spheres for 2 s, nothing tips or sinks: under half a millimetre."""
+    """Resting on their support spheres for 2 s, nothing tips or sinks: under half a millimetre.
+    A judge of the world reads the true poses (the perceived ones carry the camera's 3 mm)."""
     gd = build_diagram(example_scenario(repo_root, name), "physical")
-    p0 = gd.output("object_poses").reshape(-1, 7).copy()
+    p0 = gd.output("object_poses_true").reshape(-1, 7).copy()
     gd.advance(2.0)
-    p1 = gd.output("object_poses").reshape(-1, 7)
+    p1 = gd.output("object_poses_true").reshape(-1, 7)
     assert np.all(np.linalg.norm(p1[:, :3] - p0[:, :3], axis=1) < 0.001)
     assert gd.world.max_penetration(gd.world_context)[0] * 1000 <= 0.5
 
