@@ -112,6 +112,7 @@ class PushingSetup:
     pushing: object  # PushingMemory
     get: object  # GetTheBall
     stand_y: float
+    training: list  # the (trap, ball) placements the memory learnt on (its run record)
 
     @property
     def model(self):
@@ -126,8 +127,38 @@ def setup(memory, scenario=None) -> PushingSetup:
     scenario = scenario or learning_scenario()
     spatial = SpatialMap.from_arrays(memory.get("spatial_map").arrays, scenario)
     return PushingSetup(
-        scenario, PushingMemory.from_memory(memory), make_get_the_ball(scenario, spatial), stand_beside_table(scenario)
+        scenario,
+        PushingMemory.from_memory(memory),
+        make_get_the_ball(scenario, spatial),
+        stand_beside_table(scenario),
+        training_placements(memory),
     )
+
+
+def training_placements(memory) -> list[tuple[float, float]]:
+    """The (trap, ball) placements, groove fractions, that ``memory``'s pushing phase met its
+    traps in, read from its run record (``learning/phases.py``)."""
+    run = memory.get("run")
+    if "trap_placements" not in run.arrays:
+        raise KeyError(
+            "the memory's run record has no trap placements (learnt before they were recorded); "
+            "relearn it with `gnosys-drake learn`"
+        )
+    return [(float(t), float(b)) for t, b in np.asarray(run.arrays["trap_placements"]).reshape(-1, 2)]
+
+
+def training_distance_cm(su: PushingSetup, places=None) -> float | None:
+    """The least distance (cm along the groove) from a training trap of the memory to an
+    evaluation trap place (default: the held-out grid's and the examples')."""
+    from gnosys_drake.learning.pushing import evaluation_trap_places
+
+    t = su.scenario.table
+    places = evaluation_trap_places() if places is None else places
+    train = [c[0] for c in su.training]
+    if not train:
+        return None
+    length = t.groove_x_range[1] - t.groove_x_range[0]
+    return float(100 * length * np.min(np.abs(np.subtract.outer(train, places))))
 
 
 def physical_pusher(scenario, traps=()):
@@ -227,58 +258,50 @@ def first_push(su: PushingSetup, trap: float, ball: float, with_experiences: boo
     return 0 if plan is None else int(np.sign(plan.displacement))
 
 
+GRID_OFFSETS = (-0.14, -0.1, -0.07, 0.07, 0.1, 0.14)
+
+
 def trap_grid(
-    su: PushingSetup,
-    training,
-    traps=np.arange(0.20, 0.801, 0.05),
-    offsets=(-0.14, -0.1, -0.07, 0.07, 0.1, 0.14),
-    exclude: float = 0.015,
+    su: PushingSetup, training=None, traps=None, offsets=GRID_OFFSETS, exclude: float | None = None
 ) -> list[tuple[float, float]]:
-    """Held-out single-trap configurations (trap, ball) in groove fractions: traps not within
-    ``exclude`` of a training trap, balls off the hole and out of reach from both ends, and,
-    as for the training configurations (``PushingBudget.trap_configs``), a trap the ball can
-    meet: its hole at least partly outside the graspable zone of the end on its side. A hole
-    wholly inside that zone is never reached (the ball is grasped first), so "away from the
-    trap" is not what a right first push means there; :func:`unmeetable_grid` lists them."""
-    return [c for c in _grid(su, training, traps, offsets, exclude) if _meetable(su, *c)]
+    """Held-out single-trap configurations (trap, ball) in groove fractions: the traps of
+    ``HELD_OUT_TRAPS`` (learning/pushing.py) not within ``exclude`` (default: the learning's
+    EXCLUSION_BAND, 2 cm) of a trap the memory trained on (``training``, default
+    ``su.training``, its run record), balls off the hole and out of reach from both ends, and,
+    as for the training configurations, a trap the ball can meet (``learning.pushing.meetable``:
+    its hole at least partly outside the graspable zone of the end on its side). A hole wholly
+    inside that zone is never reached (the ball is grasped first), so "away from the trap" is
+    not what a right first push means there; :func:`unmeetable_grid` lists them."""
+    from gnosys_drake.learning.pushing import meetable
+
+    table, limits = su.scenario.table, su.get.reach_limits
+    return [c for c in _grid(su, training, traps, offsets, exclude) if meetable(table, limits, *c)]
 
 
-def unmeetable_grid(su: PushingSetup, training, **kw) -> list[tuple[float, float]]:
+def unmeetable_grid(su: PushingSetup, training=None, **kw) -> list[tuple[float, float]]:
     """The configurations :func:`trap_grid` leaves out: the hole lies wholly where the ball is
     already graspable from the end on the trap's side."""
-    return [c for c in _grid(su, training, **kw) if not _meetable(su, *c)]
+    from gnosys_drake.learning.pushing import meetable
+
+    table, limits = su.scenario.table, su.get.reach_limits
+    return [c for c in _grid(su, training, **kw) if not meetable(table, limits, *c)]
 
 
-def _hole_halfwidth(t) -> float:
-    return 0.5 * (
-        0.05 / t.groove_length if hasattr(t, "groove_length") else 0.05 / (t.groove_x_range[1] - t.groove_x_range[0])
-    )
+def _grid(su: PushingSetup, training=None, traps=None, offsets=GRID_OFFSETS, exclude=None) -> list:
+    from gnosys_drake.learning.pushing import EXCLUSION_BAND, HELD_OUT_TRAPS, MEETING_LENGTH
 
-
-def _meetable(su: PushingSetup, trap: float, ball: float) -> bool:
     t = su.scenario.table
     lo, hi = su.get.reach_limits
-    half = _hole_halfwidth(t)
-    if trap < ball:  # the left end's graspable zone is x <= lo
-        return t.groove_x(trap + half) > lo
-    return t.groove_x(trap - half) < hi
-
-
-def _grid(
-    su: PushingSetup,
-    training,
-    traps=np.arange(0.20, 0.801, 0.05),
-    offsets=(-0.14, -0.1, -0.07, 0.07, 0.1, 0.14),
-    exclude: float = 0.015,
-) -> list[tuple[float, float]]:
-    t = su.scenario.table
-    lo, hi = su.get.reach_limits
-    train = np.array([c[0] for c in training])
-    hole = 2 * _hole_halfwidth(t)
+    length = t.groove_x_range[1] - t.groove_x_range[0]
+    training = su.training if training is None else training
+    traps = HELD_OUT_TRAPS if traps is None else traps
+    exclude = EXCLUSION_BAND / length if exclude is None else exclude
+    train = np.array([c[0] for c in training] or [np.inf])
+    hole = MEETING_LENGTH / length
     grid = []
     for trap in traps:
         trap = round(float(trap), 3)
-        if np.min(np.abs(train - trap)) < exclude:
+        if np.min(np.abs(train - trap)) < exclude:  # trained there: not held out
             continue
         for off in offsets:
             ball = round(trap + off, 3)
@@ -328,6 +351,7 @@ WORST_HIGHER = (
     "trap_first_push_correct_rate",
     "trap_first_push_correct_rate_default_only",
     "trap_first_push_correct_rate_physical",
+    "trap_training_min_distance_cm",
 )
 
 
@@ -379,8 +403,8 @@ def _score(memory, budget: str, quick: bool, learn_seconds: float) -> dict:
     end_rate, cheaper_rate = end_rates(mental)
     phys_end_rate, phys_cheaper_rate = end_rates(phys)
     # (d) held-out trap grid
-    grid = trap_grid(su, b.trap_configs)
-    unmeetable = unmeetable_grid(su, b.trap_configs)
+    grid = trap_grid(su)
+    unmeetable = unmeetable_grid(su)
     correct = np.array([first_push(su, trap, ball) == int(np.sign(ball - trap)) for trap, ball in grid])
     default_correct = np.array([first_push(su, trap, ball, False) == int(np.sign(ball - trap)) for trap, ball in grid])
     mental_eps = [trap_episode(su, mental_trap_pusher(su, trap), trap, ball) for trap, ball in grid]
@@ -411,6 +435,10 @@ def _score(memory, budget: str, quick: bool, learn_seconds: float) -> dict:
         "cheaper_end_rate_physical": phys_cheaper_rate,
         "end_trials_physical": len(phys),
         "trap_grid_configs": len(grid),
+        # Held out: the least distance from a trap the memory trained on (its run record) to a
+        # trap of the grid or of an example scenario (learning/pushing.py: EXCLUSION_BAND).
+        "trap_training_min_distance_cm": training_distance_cm(su),
+        "trap_training_placements": [list(c) for c in su.training],
         # Left out of the grid: holes wholly inside a graspable zone (trap_grid); how the first
         # push goes there, for the record (toward such a trap is no mistake: nothing is lost).
         "trap_grid_unmeetable_configs": len(unmeetable),

@@ -49,12 +49,11 @@ def load_memory(folder=None, quick=False):
     arrays, params = learn_spatial_map_phase(sc, "paper", rng=rng)
     memory = Memory()
     memory.put("spatial_map", arrays, params, 0)
-    tiny = PushingBudget(
-        explore_episodes=12, explore_pushes=8, reward_trials=30, trap_configs=PushingBudget().trap_configs[:2]
-    )
+    tiny = PushingBudget(explore_episodes=12, explore_pushes=8, reward_trials=30, trap_configs=2)
     pushing = learn_pushing(sc, SpatialMap.from_arrays(arrays, sc), rng, tiny)
     for name, section in pushing.sections().items():
         memory.put(name, section, {"budget": "tiny"}, 0)
+    memory.put("run", pushing.run_record(), {"budget": "tiny"}, 0)
     return memory
 
 

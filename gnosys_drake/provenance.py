@@ -9,8 +9,9 @@ the running code's, the demo (whose ``out/memory`` is a cache) relearns on a mis
 
 The fingerprint hashes the package's sources that learning runs (the executive, imagination,
 solve and its trace in ``mind/``, the figures in ``viz/``, the CLI and the batch runner do not change
-what is learnt, so editing them keeps memories current), the SDFormat models and the scenario
-learning happens on, and the versions of numpy and Drake. The test suite keys its cached
+what is learnt, so editing them keeps memories current), the SDFormat models, the example
+scenarios (learning happens on one, and the training traps keep away from all their traps),
+and the versions of numpy and Drake. The test suite keys its cached
 memory on the same fingerprint.
 """
 
@@ -39,7 +40,6 @@ _NOT_LEARNING = (
     "world/generate.py",
     "world/reach_oracle.py",
 )
-LEARNING_SCENARIO = "push_move_reach.yaml"
 
 
 def learning_sources() -> list[Path]:
@@ -55,9 +55,10 @@ def learning_sources() -> list[Path]:
         files.append(f)
     models = models_dir()
     files += sorted(p for p in models.rglob("*") if p.is_file() and p.suffix in (".sdf", ".xml", ".obj", ".mtl"))
-    scenario = examples_dir() / LEARNING_SCENARIO
-    if scenario.is_file():
-        files.append(scenario)
+    # The learning scenario, and every example: the training traps keep away from the
+    # examples' traps (learning/pushing.py: evaluation_trap_places), so an example's trap that
+    # moves can move them.
+    files += sorted(examples_dir().glob("*.yaml"))
     return files
 
 

@@ -35,7 +35,7 @@ def _episode(su, name, with_experiences, seed=0):
 
 
 def test_at_most_eight_experiences(learnt_memory, su):
-    assert len(BUDGETS["small"].trap_configs) == 8
+    assert BUDGETS["small"].trap_configs == 8 and len(su.training) == 8
     assert 1 <= su.pushing.experiences.count <= 8
 
 
@@ -67,9 +67,11 @@ def test_case_3_pushed_right(su):
 
 @pytest.fixture(scope="module")
 def grid(su):
-    g = bench.trap_grid(su, BUDGETS["small"].trap_configs)
-    train = {round(t, 3) for t, _ in BUDGETS["small"].trap_configs}
-    assert len(g) >= 24 and not train & {t for t, _ in g}
+    g = bench.trap_grid(su)  # held out from the placements the memory trained on (its run record)
+    train = np.array([t for t, _ in su.training])
+    assert len(g) >= 24
+    lo, hi = su.scenario.table.groove_x_range
+    assert np.min(np.abs(np.subtract.outer(train, [t for t, _ in g]))) * (hi - lo) >= 0.02
     return g
 
 
@@ -87,7 +89,7 @@ def test_held_out_grid_first_push_away_from_the_trap(su, grid):
 def test_traps_left_out_of_the_grid_cannot_be_met(su):
     """The grid leaves out holes wholly inside a graspable zone: pushed toward them, the ball
     is graspable before it gets there, so it is never lost (this is why they are left out)."""
-    left_out = bench.unmeetable_grid(su, BUDGETS["small"].trap_configs)
+    left_out = bench.unmeetable_grid(su)
     assert left_out, "the grid's rule leaves some out on this table (traps at 0.20 and 0.80)"
     eps = [bench.trap_episode(su, bench.mental_trap_pusher(su, t), t, b) for t, b in left_out]
     print("left out:", [(c, e.first_direction, e.end, e.lost) for c, e in zip(left_out, eps)])

@@ -13,7 +13,9 @@ Play needs sticks of both kinds, which the learning scenario lacks: it uses a pl
 from the learning scenario with its objects replaced by three short sticks drawn from a seeded
 distribution (:func:`gnosys_drake.learning.play.draw_play_world`). Its generator is the
 memory's seed's own play stream (``PLAY_STREAM``), so which world a seed plays in does not
-change when an earlier phase draws more or fewer numbers.
+change when an earlier phase draws more or fewer numbers. The pushing phase's training trap
+placements likewise come from their own stream (``TRAP_STREAM``), and the run record keeps
+them (``trap_placements``), so that an evaluation can check its placements are held out.
 """
 
 from __future__ import annotations
@@ -32,6 +34,7 @@ from ..world.scenario import Scenario, load_scenario
 BUDGET_NAMES = ("small", "paper")
 LEARNING_SCENARIO = "push_move_reach.yaml"
 PLAY_STREAM = 3  # the play phase's generator: default_rng((seed, PLAY_STREAM))
+TRAP_STREAM = 4  # the training trap placements' generator: default_rng((seed, TRAP_STREAM))
 
 
 def learning_scenario() -> Scenario:
@@ -43,7 +46,7 @@ def learn_memory(budget: str = "small", seed: int = 0, scenario: Scenario | None
     from ..skills.spatial_map import SpatialMap
     from .play import play as learn_play
     from .pushing import BUDGETS as PUSH_BUDGETS
-    from .pushing import learn_pushing
+    from .pushing import EXCLUSION_BAND, learn_pushing
     from .spatial_map import learn_spatial_map_phase
 
     if budget not in BUDGET_NAMES:
@@ -59,7 +62,8 @@ def learn_memory(budget: str = "small", seed: int = 0, scenario: Scenario | None
     )
     memory.put("spatial_map", arrays, params, seed)
     spatial = SpatialMap.from_arrays(arrays, scenario)
-    pushing = learn_pushing(scenario, spatial, rng, PUSH_BUDGETS[budget], progress=progress)
+    trap_rng = np.random.default_rng((seed, TRAP_STREAM))
+    pushing = learn_pushing(scenario, spatial, rng, PUSH_BUDGETS[budget], progress=progress, trap_rng=trap_rng)
     stats = {k: v for k, v in pushing.stats.items() if k != "lessons"}
     for name, section in pushing.sections().items():
         memory.put(name, section, {"budget": budget, **stats}, seed)
@@ -68,9 +72,10 @@ def learn_memory(budget: str = "small", seed: int = 0, scenario: Scenario | None
     played = learn_play(scenario, play_rng, progress=play_progress)
     arrays, params = played.section()
     memory.put("affordances", arrays, params, seed)
-    memory.put(
-        "run", {"seconds": np.array([time.perf_counter() - t0])}, {"budget": budget, "scenario": scenario.name}, seed
-    )
+    # The run record keeps the trap placements learnt on, so an evaluation can check that its
+    # own placements are held out (benchmarks/push.py: training_placements).
+    run = {"seconds": np.array([time.perf_counter() - t0]), **pushing.run_record()}
+    memory.put("run", run, {"budget": budget, "scenario": scenario.name, "trap_exclusion_band_m": EXCLUSION_BAND}, seed)
     return memory
 
 

@@ -14,7 +14,9 @@ pushing from trials, and experience fields from traps.
 3. :class:`TrapExperiences` and :func:`~gnosys_drake.skills.push_by_value.push_to_an_end` —
    pushing by the value field in the physical world (the Push skill), watching β; on
    contradiction, exploration (17.14); a success after it is stored as an experience field R_E
-   tied to the trap's place, and all experiences combine by relevance (17.22).
+   tied to the trap's place, and all experiences combine by relevance (17.22). The single-trap
+   configurations met are drawn (:func:`draw_trap_placements`), apart from every trap place
+   the evaluation uses (:func:`evaluation_trap_places`: the held-out grid's, the examples').
 """
 
 from __future__ import annotations
@@ -481,27 +483,118 @@ def learn_trap_experience(
 
 @dataclass(frozen=True)
 class PushingBudget:
-    """How much the pushing phase does (the chapter: ~50 reward trials, 8 trap experiences)."""
+    """How much the pushing phase does (the chapter: ~50 reward trials, 8 trap experiences).
+
+    ``trap_configs``: how many single-trap configurations the robot meets, drawn by
+    :func:`draw_trap_placements` (a count, not a list: the placements come from the memory's
+    seed and are kept apart from every evaluation placement)."""
 
     explore_episodes: int = 60
     explore_pushes: int = 10
     reward_trials: int = 50
-    trap_configs: tuple = (
-        # (trap, ball) in groove fractions: each trap lies between the ball and the end the
-        # default plan pushes toward, and its hole at least partly before the place where the
-        # ball becomes graspable from that end (fractions 0.25…0.75 here), so the default plan
-        # meets it (learning only happens on contradiction). Case 1 of section 17.4.5 first.
-        # (0.24 and 0.78 were used before: their holes lie wholly inside the graspable zones,
-        # the ball was grasped before it reached them, and nothing was learnt there.)
-        (0.733, 0.60),
-        (0.30, 0.43),
-        (0.65, 0.56),
-        (0.37, 0.47),
-        (0.60, 0.53),
-        (0.27, 0.38),
-        (0.72, 0.62),
-        (0.42, 0.49),
-    )
+    trap_configs: int = 8
+
+
+# ------------------------------------------------------------------------------------------
+# Where the training traps lie: drawn, and kept apart from every evaluation placement
+
+
+# The held-out grid's trap places (groove fractions; ``benchmarks/push.py: trap_grid`` scores
+# them): the evaluation's own, so training keeps away from them.
+HELD_OUT_TRAPS = tuple(round(0.20 + 0.05 * k, 3) for k in range(13))
+EXCLUSION_BAND = 0.02  # m: no training trap within this of an evaluation trap's centre
+MEETING_LENGTH = 0.05  # m of a hole the ball's centre must reach to be lost (the grid's rule)
+BALL_OFFSET = (0.07, 0.14)  # groove fractions from the trap to the ball (the grid's offsets span)
+CLEAR_MARGIN = 0.03  # m: a ball this near the table's middle has no clear default end
+
+
+def meetable(table, reach_limits, trap: float, ball: float) -> bool:
+    """Can the ball, pushed toward the trap, meet its hole? True when the hole lies at least
+    partly outside the graspable zone of the end on the trap's side (``reach_limits`` from
+    :func:`hand_reach_limits`); a hole wholly inside it is never reached (the ball is grasped
+    first), so nothing can be learnt there, nor does "away" mean a right first push."""
+    lo, hi = reach_limits
+    half = 0.5 * MEETING_LENGTH / (table.groove_x_range[1] - table.groove_x_range[0])
+    if trap < ball:
+        return table.groove_x(trap + half) > lo
+    return table.groove_x(trap - half) < hi
+
+
+def evaluation_trap_places() -> list[float]:
+    """Every trap place the evaluation uses (groove fractions): the held-out grid's and the
+    example scenarios' (``scenarios/*.yaml``; the playground's and the three trap cases')."""
+    from ..world.examples import examples_dir
+    from ..world.scenario import load_scenario
+
+    places = set(HELD_OUT_TRAPS)
+    for path in sorted(examples_dir().glob("*.yaml")):
+        places.update(round(float(t.at), 4) for t in load_scenario(path).traps)
+    return sorted(places)
+
+
+def training_trap_intervals(table, reach_limits, side: int, avoid=None, band: float = EXCLUSION_BAND) -> list:
+    """The groove-fraction intervals a training trap on ``side`` of the ball (−1: toward the
+    −x end, +1: toward the +x end) may lie in.
+
+    The trap lies between the ball and the end the default plan pushes toward (the end nearer
+    the ball: the ball starts on that end's side of the middle, by CLEAR_MARGIN), at least
+    BALL_OFFSET[0] from a ball out of the hand's reach from both ends, and its hole at least
+    partly before the graspable zone of that end (:func:`meetable`); ``band`` (m) about each
+    place in ``avoid`` (default :func:`evaluation_trap_places`) is cut out. Disjoint intervals,
+    in order along the groove."""
+    avoid = evaluation_trap_places() if avoid is None else avoid
+    length = table.groove_x_range[1] - table.groove_x_range[0]
+    f = table.groove_fraction
+    lo, hi = reach_limits
+    half = 0.5 * MEETING_LENGTH / length
+    middle = float(f(table.center[0]))
+    clear = CLEAR_MARGIN / length
+    if side > 0:  # ball in (middle + clear, f(hi)); hole's near edge before f(hi) (meetable)
+        a, b = middle + clear + BALL_OFFSET[0], float(f(hi)) + half
+    else:
+        a, b = float(f(lo)) - half, middle - clear - BALL_OFFSET[0]
+    cuts = sorted((p - band / length, p + band / length) for p in avoid)
+    out = [(a, b)]
+    for c0, c1 in cuts:
+        out = [piece for s0, s1 in out for piece in ((s0, min(s1, c0)), (max(s0, c1), s1)) if piece[1] > piece[0]]
+    return [(float(s0), float(s1)) for s0, s1 in out if s1 - s0 > 1e-4]
+
+
+def draw_trap_placements(rng: np.random.Generator, table, reach_limits, n: int, avoid=None) -> list:
+    """``n`` single-trap training configurations (trap, ball), groove fractions, from ``rng``.
+
+    Sides alternate (+x first, as the chapter's case 1); on each side the traps are stratified
+    over :func:`training_trap_intervals` (each interval once, in a random order, before any
+    twice), uniform within an interval, so that the experiences cover the groove as a fixed
+    list did; the ball is BALL_OFFSET from the trap, out of reach from both ends and on the
+    trap's side of the middle. Rounded to 1e-4."""
+    length = table.groove_x_range[1] - table.groove_x_range[0]
+    f = table.groove_fraction
+    lo, hi = reach_limits
+    middle = float(f(table.center[0]))
+    clear = CLEAR_MARGIN / length
+    strata = {s: training_trap_intervals(table, reach_limits, s, avoid) for s in (1, -1)}
+    order = {s: [] for s in strata}
+    out = []
+    for k in range(n):
+        side = 1 if k % 2 == 0 else -1
+        if not strata[side]:
+            raise ValueError(f"no room for a training trap on side {side:+d} of the ball")
+        if not order[side]:
+            order[side] = list(rng.permutation(len(strata[side])))
+        a, b = strata[side][order[side].pop(0)]
+        for _ in range(1000):
+            trap = round(float(rng.uniform(a, b)), 4)
+            ball = round(trap - side * float(rng.uniform(*BALL_OFFSET)), 4)
+            inside = a <= trap <= b  # after rounding: the band is kept to the tenth of a mm
+            out_of_reach = f(lo) < ball < f(hi)
+            on_its_side = side * (ball - middle) > clear
+            if inside and out_of_reach and on_its_side and meetable(table, reach_limits, trap, ball):
+                out.append((trap, ball))
+                break
+        else:
+            raise ValueError(f"no ball place for a training trap in {a:.3f}-{b:.3f}")
+    return out
 
 
 BUDGETS = {
@@ -540,6 +633,16 @@ class PushingMemory:
     def reward(self, traps_present) -> np.ndarray:
         return self.experiences.reward(self.default_reward, traps_present)
 
+    def run_record(self) -> dict:
+        """The trap placements learnt on, for the memory's run record: ``trap_placements``
+        (n, 2) of (trap, ball) groove fractions, ``trap_learnt`` whether each stored an
+        experience."""
+        lessons = self.stats.get("lessons", [])
+        return {
+            "trap_placements": np.array([(t, b) for t, b, _, _ in lessons], float).reshape(-1, 2),
+            "trap_learnt": np.array([learnt for *_, learnt in lessons], bool),
+        }
+
     def sections(self) -> dict:
         return {
             "pushing_map": self.model.to_arrays(),
@@ -565,8 +668,13 @@ def learn_pushing(
     stick: str = "blue_stick",
     progress=None,
     workers: int | None = None,
+    trap_rng: np.random.Generator | None = None,
 ) -> PushingMemory:
     """The whole pushing phase (section 17.4) on ``scenario``'s table, with its ball and stick.
+
+    ``trap_rng``: the generator the training trap placements are drawn from
+    (:func:`draw_trap_placements`; default ``rng``). The memory's learning passes its seed's own
+    stream, so that a seed's placements do not depend on how many numbers earlier phases drew.
 
     ``workers``: processes for the exploration episodes (default EXPLORE_WORKERS, at most the
     machine's cores); the memory does not depend on it.
@@ -606,13 +714,16 @@ def learn_pushing(
     )
     experiences = TrapExperiences(model.map.capacity)
     lessons = []
-    for k, (trap, ball_at) in enumerate(budget.trap_configs):
+    placements = draw_trap_placements(
+        rng if trap_rng is None else trap_rng, scenario.table, get.reach_limits, budget.trap_configs
+    )
+    for k, (trap, ball_at) in enumerate(placements):
         world = build_diagram(_replace(scenario, traps=(Trap(at=trap),)), "physical")
         p = GroovePusher(world, stick, ball)
         p.take_stick()
         lessons.append(learn_trap_experience(p, model, default, experiences, get, stand_y, ball_at, rng))
         if progress is not None:
-            progress("trap experiences", k + 1, len(budget.trap_configs))
+            progress("trap experiences", k + 1, len(placements))
     stats = {
         "pushes": int(sum(len(e["side"]) for e in episodes)),
         "neurons": int(model.map.n_nodes),

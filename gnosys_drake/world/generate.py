@@ -36,6 +36,7 @@ import json
 import math
 import zlib
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 from typing import Callable
 
@@ -452,8 +453,33 @@ def _out_of_reach_at(rng) -> float:
     return rng.uniform(0.33, 0.67)
 
 
+@lru_cache(maxsize=1)
+def training_trap_intervals() -> tuple:
+    """The groove-fraction intervals the robot's training traps are drawn from
+    (:func:`gnosys_drake.learning.pushing.training_trap_intervals`, both sides of the ball, on
+    the learning scenario's table): the generator's traps stay out of them, so that no
+    generated scenario puts a trap where a memory may have trained (issue 14 item 5)."""
+    from ..learning.phases import learning_scenario
+    from ..learning.pushing import end_stands, hand_reach_limits
+    from ..learning.pushing import training_trap_intervals as intervals
+
+    sc = learning_scenario()
+    limits = hand_reach_limits(sc, end_stands(sc))
+    return tuple(sorted(iv for side in (-1, 1) for iv in intervals(sc.table, limits, side)))
+
+
+def _apart(rng, draw) -> float:
+    """``draw(rng)`` again until it falls outside every training interval (rejection: the
+    distribution is the drawn one restricted to the rest of the groove)."""
+    for _ in range(MAX_TRIES * 10):
+        at = _r(draw(rng))
+        if not any(a <= at <= b for a, b in training_trap_intervals()):
+            return at
+    raise RuntimeError("no trap place outside the training intervals")
+
+
 def _traps(rng, n) -> list[dict]:
-    return [{"at": _u(rng, 0.05, 0.95), "length": _u(rng, 0.06, 0.16)} for _ in range(n)]
+    return [{"at": _apart(rng, lambda g: g.uniform(0.05, 0.95)), "length": _u(rng, 0.06, 0.16)} for _ in range(n)]
 
 
 def draw_groove_ball(rng) -> dict:
@@ -472,12 +498,15 @@ def draw_two_traps(rng) -> dict:
     """Two traps and a long stick within reach; half the draws put a trap on each side of the ball."""
     if rng.random() < 0.5:  # one on each side, near the ball (the chapter's open question)
         at = rng.uniform(0.42, 0.58)
-        traps = [{"at": _r(at + s * rng.uniform(0.06, 0.14)), "length": _u(rng, 0.06, 0.10)} for s in (-1, 1)]
+        traps = [
+            {"at": _apart(rng, lambda g, s=s: at + s * g.uniform(0.06, 0.14)), "length": _u(rng, 0.06, 0.10)}
+            for s in (-1, 1)
+        ]
     else:  # both on one side: one near the ball, one beyond it; the other end free
         s = int(rng.choice([-1, 1]))
         at = 0.5 - s * rng.uniform(0.0, 0.12)
-        near = at + s * rng.uniform(0.06, 0.10)
-        far = near + s * rng.uniform(0.08, 0.14)
+        near = _apart(rng, lambda g: at + s * g.uniform(0.06, 0.10))
+        far = _apart(rng, lambda g: near + s * g.uniform(0.08, 0.14))
         traps = [{"at": _r(near), "length": _u(rng, 0.06, 0.10)}, {"at": _r(far), "length": _u(rng, 0.06, 0.10)}]
     stick = _stick("blue_stick", rng.uniform(0.6, 0.9), _table_pose(rng, yaw=rng.uniform(-0.3, 0.3)))
     return {"traps": traps, "objects": [_ball(at), stick], "goal": {"type": "grasp", "object": "green_ball"}}
