@@ -564,10 +564,19 @@ def draw_trap_placements(rng: np.random.Generator, table, reach_limits, n: int, 
     """``n`` single-trap training configurations (trap, ball), groove fractions, from ``rng``.
 
     Sides alternate (+x first, as the chapter's case 1); on each side the traps are stratified
-    over :func:`training_trap_intervals` (each interval once, in a random order, before any
-    twice), uniform within an interval, so that the experiences cover the groove as a fixed
-    list did; the ball is BALL_OFFSET from the trap, out of reach from both ends and on the
-    trap's side of the middle. Rounded to 1e-4."""
+    over :func:`training_trap_intervals` (each interval once before any twice), uniform within
+    an interval, so that the experiences cover the groove as a fixed list did; the ball is
+    BALL_OFFSET from the trap, out of reach from both ends and on the trap's side of the
+    middle. Rounded to 1e-4.
+
+    On each side the intervals come from the end inward, the one nearest the graspable zone
+    first (the chapter's case 1 is such a trap). Learning happens only on contradiction, and a
+    stored experience covers its neighbours within about σ_T (17.22), so whichever trap comes
+    first decides what the later ones add. With a random order (seed 0) an inner trap (0.618)
+    came first, covered the outer one (0.684) so nothing was learnt there, and the traps of the
+    evaluation beyond it (0.70–0.75, where no training trap may lie) were pushed into: held-out
+    grid 0.900 of 40, trap_case_1 wrong; from the end inward, 0.975 and trap_case_1 right
+    (the same pushing SMS and default reward)."""
     length = table.groove_x_range[1] - table.groove_x_range[0]
     f = table.groove_fraction
     lo, hi = reach_limits
@@ -581,7 +590,8 @@ def draw_trap_placements(rng: np.random.Generator, table, reach_limits, n: int, 
         if not strata[side]:
             raise ValueError(f"no room for a training trap on side {side:+d} of the ball")
         if not order[side]:
-            order[side] = list(rng.permutation(len(strata[side])))
+            n_strata = len(strata[side])
+            order[side] = list(range(n_strata))[::-1] if side > 0 else list(range(n_strata))
         a, b = strata[side][order[side].pop(0)]
         for _ in range(1000):
             trap = round(float(rng.uniform(a, b)), 4)
