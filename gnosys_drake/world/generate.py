@@ -483,7 +483,8 @@ def _traps(rng, n) -> list[dict]:
 
 
 def draw_groove_ball(rng) -> dict:
-    """The ball anywhere in the groove, 0–3 traps anywhere, one stick of 0.15–0.9 m anywhere."""
+    """The ball anywhere in the groove, 0–3 traps anywhere outside the training intervals, one
+    stick of 0.15–0.9 m anywhere."""
     return {
         "traps": _traps(rng, int(rng.integers(0, 4))),
         "objects": [
