@@ -510,12 +510,13 @@ BUDGETS = {
 }
 
 
-def stand_beside_table(scenario) -> float:
-    """The y of the base beside the table (−y side, facing it) while it pushes."""
+def stand_beside_table(scenario, facing: int = 1) -> float:
+    """The y of the base beside the table, facing it, while it pushes: on the −y side
+    (``facing`` +1, where the pushing phase runs) or on the +y side (−1)."""
     from ..world.scenario import BASE_LENGTH
 
     table = scenario.table
-    return table.center[1] - table.width / 2 - BASE_LENGTH / 2 - 0.025
+    return table.center[1] - facing * (table.width / 2 + BASE_LENGTH / 2 + 0.025)
 
 
 def make_get_the_ball(scenario, spatial_map) -> GetTheBall:

@@ -54,28 +54,39 @@ REST_MIN, REST_MAX = 0.06, 1.2  # s: the shortest and the longest wait after a s
 PLACED_MIN = 0.04  # s: the shortest wait after the stick is placed
 
 
-def pushing_stand_y(scenario) -> float:
-    """Where the base stands to push: the chassis 2.5 cm from the table's −y edge, facing +y."""
+def pushing_stand_y(scenario, facing: int = 1) -> float:
+    """Where the base stands to push: the chassis 2.5 cm from the table's edge, on its −y side
+    facing +y (``facing`` +1, where pushing was learnt) or on its +y side facing −y (−1)."""
     table = scenario.table
-    return table.center[1] - table.width / 2 - 0.255 - 0.025
+    return table.center[1] - facing * (table.width / 2 + 0.255 + 0.025)
 
 
-def pushing_postures(gd, tip_in_tcp=None, stand_y: float | None = None):
+def pushing_facing(scenario, y: float) -> int:
+    """The side of the table a robot at ``y`` pushes from, as the sign of the y it faces: +1
+    (it stands on the −y side, facing +y) or −1 (on the +y side, facing −y). The stand on the
+    robot's own side of the groove line: it holds the stick there, and the pushing stand on the
+    other side is a walk round the table away (docs/decisions.md, "Pushing from either side")."""
+    return -1 if y > scenario.table.center[1] else 1
+
+
+def pushing_postures(gd, tip_in_tcp=None, stand_y: float | None = None, facing: int = 1):
     """The arm's joint angles (low: the tip in the groove, TIP_ABOVE_GROOVE over its floor; high:
     lifted LIFT out of it) for a stick whose tip is at ``tip_in_tcp`` from the hand (TCP frame;
     default the pushing grip's, GRIP_FROM_TIP along −z: the stick across the fingers): PMP reaches
     of the hand with the wrist field that turns that vector onto the stick's slope STICK_TILT in
-    the arm's plane. The pose does not depend on x, since the base carries the arm along.
+    the arm's plane. The pose does not depend on x, since the base carries the arm along, nor on
+    ``facing`` (:func:`pushing_facing`): the PMP works in the arm's own frame, and the stand on
+    the +y side is the −y one turned half round the groove's line.
     Raises RuntimeError if the PMP does not reach them."""
     scenario = gd.world.scenario
-    stand_y = pushing_stand_y(scenario) if stand_y is None else stand_y
+    stand_y = pushing_stand_y(scenario, facing) if stand_y is None else stand_y
     v = np.asarray(PUSH_TIP_IN_TCP if tip_in_tcp is None else tip_in_tcp, float)
     reach_len = float(np.linalg.norm(v))
     pp = gd.world.pp
     ctx = pp.plant.CreateDefaultContext()
-    pp.set_base_pose(ctx, [0.0, stand_y, np.pi / 2])
+    pp.set_base_pose(ctx, [0.0, stand_y, facing * np.pi / 2])
     X_AW = pp.plant.GetFrameByName("katana_base", pp.arm).CalcPoseInWorld(ctx).inverse()
-    slope = np.array([0.0, np.cos(STICK_TILT), -np.sin(STICK_TILT)])  # hand → tip
+    slope = push_slope(facing)
     tip = np.array([0.0, scenario.table.center[1], scenario.table.groove_floor_z + TIP_ABOVE_GROOVE])
     hand_low = tip - reach_len * slope
     targets = np.array([X_AW @ hand_low, X_AW @ (hand_low + [0.0, 0.0, LIFT])])
@@ -91,6 +102,12 @@ def pushing_postures(gd, tip_in_tcp=None, stand_y: float | None = None):
             f"stick's slope {np.max(slope_error):.1f}° off) with the tip {reach_len:.2f} m from the hand"
         )
     return result.q[0], result.q[1]
+
+
+def push_slope(facing: int = 1) -> np.ndarray:
+    """The held stick's direction, hand → tip, in the world: down at STICK_TILT in the arm's
+    vertical plane, toward the groove (+y when ``facing`` +1, −y when −1)."""
+    return np.array([0.0, facing * np.cos(STICK_TILT), -np.sin(STICK_TILT)])
 
 
 def pushing_postures_reachable(gd, tip_in_tcp) -> bool:
@@ -115,10 +132,14 @@ class PushOutcome:
 class GroovePusher:
     """Pushes with a held stick in a physical-world :class:`~gnosys_drake.diagram.GnosysDiagram`."""
 
-    def __init__(self, gd, stick: str, ball: str, stand_y: float | None = None, joined=()):
+    def __init__(self, gd, stick: str, ball: str, stand_y: float | None = None, joined=(), facing: int = 1):
         """``stick`` the held stick; ``joined`` the names of sticks coupled end to end with it
         (skills/couple.py): the tool is then all of them, its tip the end farthest along the
-        held stick's axis, and the grip stays GRIP_FROM_TIP from that tip."""
+        held stick's axis, and the grip stays GRIP_FROM_TIP from that tip. ``facing``: the side
+        of the table it pushes from (:func:`pushing_facing`; +1 the −y side, where pushing was
+        learnt). The pushes are the same in either case: the side of the ball and the
+        displacement are along the groove's x, and the base slides along x facing the table."""
+        self.facing = -1 if facing < 0 else 1
         self.gd = gd
         self.scenario = gd.world.scenario
         self.stick = self.scenario.object(stick)
@@ -130,12 +151,12 @@ class GroovePusher:
         self.joined = {n: X_WS.inverse() @ object_pose(gd, self.scenario.object_names().index(n)) for n in joined}
         self.tip_offset = self._tip_offset()
         table = self.scenario.table
-        self.stand_y = stand_y if stand_y is not None else pushing_stand_y(self.scenario)
+        self.stand_y = stand_y if stand_y is not None else pushing_stand_y(self.scenario, self.facing)
+        self.heading = self.facing * np.pi / 2  # the base's θ at the stand: facing the table
         self.chain = katana_chain()
         self.groove_z = table.groove_floor_z
         self.tip_z = self.groove_z + TIP_ABOVE_GROOVE
-        d = np.array([0.0, np.cos(STICK_TILT), -np.sin(STICK_TILT)])  # hand → tip
-        self.direction = d
+        self.direction = push_slope(self.facing)
         self.q_low, self.q_high = self._postures()
         self.down_side = 0  # the side of the ball the stick is in the groove on; 0 = lifted
 
@@ -144,7 +165,7 @@ class GroovePusher:
     def _postures(self, tip_in_tcp=None):
         """The arm's joint angles with the tip in the groove, and lifted out of it
         (:func:`pushing_postures` at this pusher's stand)."""
-        return pushing_postures(self.gd, tip_in_tcp, self.stand_y)
+        return pushing_postures(self.gd, tip_in_tcp, self.stand_y, self.facing)
 
     # -- taking the stick -------------------------------------------------------------------
 
@@ -172,7 +193,7 @@ class GroovePusher:
             return
         ctx = world.plant_context(gd.world_context)
         why = "the pushing phase's start"
-        world.reset_robot(gd.world_context, why, base=[x, self.stand_y, np.pi / 2], arm=self.q_high)
+        world.reset_robot(gd.world_context, why, base=[x, self.stand_y, self.heading], arm=self.q_high)
         X_WS = pp.tcp_frame.CalcPoseInWorld(ctx) @ self._grip_in_tcp()
         world.reset_object(gd.world_context, self.stick.name, X_WS, why)
         for name, X_SJ in self.joined.items():  # a joined tool is put in the grip as one piece
@@ -220,7 +241,7 @@ class GroovePusher:
         """The stick's pose in the TCP frame in the pushing grip (from the low posture's FK)."""
         pp = self.gd.world.pp
         ctx = pp.plant.CreateDefaultContext()
-        pp.set_base_pose(ctx, [0.0, self.stand_y, np.pi / 2])
+        pp.set_base_pose(ctx, [0.0, self.stand_y, self.heading])
         pp.set_arm_positions(ctx, self.q_low)
         X_WT_low = pp.tcp_frame.CalcPoseInWorld(ctx)
         tip = np.array([0.0, self.scenario.table.center[1], self.tip_z])
@@ -263,8 +284,8 @@ class GroovePusher:
     # -- motion -----------------------------------------------------------------------------
 
     def _drive_to_stand(self, x: float, speed: float) -> None:
-        """Drive the base to (x, stand_y) facing the table (θ = π/2), in world-frame velocity."""
-        self._servo(np.array([x, self.stand_y, np.pi / 2]), np.ones(3), speed)
+        """Drive the base to (x, stand_y) facing the table (θ = ±π/2), in world-frame velocity."""
+        self._servo(np.array([x, self.stand_y, self.heading]), np.ones(3), speed)
 
     def _drive_to(self, x: float, speed: float) -> None:
         """Drive the base along x only (no sideways or turning command): a slide of the stick."""
