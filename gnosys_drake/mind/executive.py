@@ -153,12 +153,20 @@ class Executive:
         tools = survey.options
         if not tools:
             return Plan("impossible", self._no_tool_reason(ball, shortfall, survey))
-        # Where can the ball be pushed? The value field's choice first, then each end.
-        imagined = [self.im.imagine_push(ball_x, traps)]
-        for end in (-1, 1):
-            if imagined[0].end != end:
-                imagined.append(self.im.imagine_push(ball_x, traps, toward=end))
-        good = [p for p in imagined if p.end and not p.lost]
+        # Each tool is held on one side of the table, and the robot pushes from that side
+        # (skills/push.py ``pushing_facing``): walking round the table with the stick is never
+        # cheaper than not walking. Where can the ball be pushed from there? The value field's
+        # choice first, then each end.
+        facings = sorted({self.im.pushing_facing(t["stand"]) for t in tools})
+        imagined_by = {}
+        for facing in facings:
+            imagined = [self.im.imagine_push(ball_x, traps, facing=facing)]
+            for end in (-1, 1):
+                if imagined[0].end != end:
+                    imagined.append(self.im.imagine_push(ball_x, traps, toward=end, facing=facing))
+            imagined_by[facing] = imagined
+        imagined = [p for f in facings for p in imagined_by[f]]
+        good = [(f, p) for f in facings for p in imagined_by[f] if p.end and not p.lost]
         if not good:
             lost = sorted({p.lost_at for p in imagined if p.lost})
             if len(lost) >= 2:
@@ -173,7 +181,7 @@ class Executive:
                 f"pushing cannot bring the {ball.replace('_', ' ')} within reach at either end of the groove",
             )
         best = None
-        for push in good:
+        for facing, push in good:
             end_stand = self.im.stands_at_ends[push.end]
             final = np.array(
                 [
@@ -184,27 +192,39 @@ class Executive:
             )
             if self.im.hand_reach(end_stand, [final])[0] > REACH_TOLERANCE:
                 continue
+            # The walk to the end starts where the push leaves the robot: at the pushing stand
+            # beside the ball's last place, on the side it pushed from (the spatial map says
+            # what that walk costs from either side).
+            walk_end = self.im.walk(self.im.pushing_stand(push.path[-1], facing), end_stand)
+            if not walk_end.reachable:
+                continue
             for tool in tools:
-                walk_end = self.im.walk(tool["stand"], end_stand)
-                if not walk_end.reachable:
+                if self.im.pushing_facing(tool["stand"]) != facing:
                     continue
                 cost = (len(tool["steps"]) + 3, tool["walk"] + len(walk_end.neurons))
                 if best is None or cost < best[0]:
-                    best = (cost, push, tool, end_stand, final, len(walk_end.neurons))
+                    best = (cost, push, tool, end_stand, final, len(walk_end.neurons), facing)
         if best is None:
             return Plan(
                 "impossible",
                 f"after pushing, the robot can reach the {ball.replace('_', ' ')} from no end of the table it can "
                 "walk to",
             )
-        cost, push, tool, end_stand, final, walk = best
+        cost, push, tool, end_stand, final, walk, facing = best
         side = "left (−x)" if push.end < 0 else "right (+x)"
         steps = list(tool["steps"])
         steps.append(
             Step(
                 "push",
                 ball,
-                {"with": tool["name"], "to_end": push.end, "pushes": push.pushes, "anticipated_x": push.path[-1]},
+                {
+                    "with": tool["name"],
+                    "to_end": push.end,
+                    "pushes": push.pushes,
+                    "anticipated_x": push.path[-1],
+                    "facing": facing,
+                    "stand": self.im.pushing_stand(ball_x, facing),
+                },
             )
         )
         steps.append(Step("release", tool["name"]))
@@ -218,7 +238,8 @@ class Executive:
             trap_note = f"; pushing the other way would drop it into the trap at {at:.2f}"
         reason = (
             f"the {ball.replace('_', ' ')} is out of reach in the groove; the {tool['name'].replace('_', ' ')} "
-            f"({tool['length']:.2f} m) can push it {side} to where the hand reaches it{trap_note}"
+            f"({tool['length']:.2f} m) can push it {side} to where the hand reaches it, from the table's "
+            f"{'−y' if facing > 0 else '+y'} side{trap_note}"
         )
         return Plan("feasible", reason, steps, cost)
 

@@ -16,7 +16,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..learning.pushing import END_MARGIN, PushingMemory, end_stands, hand_reach_limits, stand_beside_table
+from ..learning.pushing import (
+    END_MARGIN,
+    ENERGY_SCALE,
+    PushingMemory,
+    end_stands,
+    hand_reach_limits,
+    stand_beside_table,
+)
 from ..pmp.katana import HOME, katana_chain
 from ..pmp.kinematics import Tool
 from ..pmp.relaxation import RelaxResult
@@ -138,8 +145,9 @@ class Imagination:
         self.free = BaseFreeSpace(self.scenario)
         self.stands_at_ends = end_stands(self.scenario)
         self.reach_limits = hand_reach_limits(self.scenario, self.stands_at_ends)
-        self.stand_y = stand_beside_table(self.scenario)
+        self.stand_y = stand_beside_table(self.scenario)  # the −y side's, where pushing was learnt
         self.spatial.see(floor_object_boxes(self.scenario))
+        self._walk_transfer = {}
 
     # -- the PMP ----------------------------------------------------------------------------
 
@@ -383,24 +391,76 @@ class Imagination:
         hw = self.pushing.experiences.capture_halfwidth()
         return None if hw is None else hw + 0.01
 
-    def push_reward(self, traps_x, toward: int | None = None) -> np.ndarray:
+    def pushing_facing(self, pose) -> int:
+        """The side of the table to push from for a robot at ``pose`` (skills/push.py
+        :func:`~gnosys_drake.skills.push.pushing_facing`): +1 the −y side, −1 the +y side."""
+        return push_skill.pushing_facing(self.scenario, float(pose[1]))
+
+    def pushing_stand(self, x: float, facing: int = 1) -> tuple:
+        """The base's pose at the pushing stand beside the groove's ``x``, on the side ``facing``
+        says (the −y one is where the pushing SMS was learnt; the +y one its half turn)."""
+        return (float(x), stand_beside_table(self.scenario, facing), facing * math.pi / 2)
+
+    def walk_transfer(self, facing: int) -> np.ndarray:
+        """Per pushing neuron, the factor that carries the learnt default reward (walks from the
+        −y stand) over to pushing from the side ``facing``: the energy of 17.21 is
+        R_net·exp(−Dist_iter/125), so a trial whose walk to the end on the neuron's side costs
+        Δ more neurons from that side's stand earns exp(−Δ/125) as much. Dist_iter from the
+        spatial map, from both sides' stands at the neuron's x (1 on the learnt side).
+
+        The pushes themselves transfer unchanged (docs/decisions.md, "Pushing from either
+        side"); only the walks after them depend on the side."""
+        model = self.pushing.model
+        if facing > 0:
+            return np.ones(len(model.sensory))
+        factor = self._walk_transfer.get(facing)
+        if factor is None:
+            cx = self.scenario.table.center[0]
+            lo, hi = self.scenario.table.groove_x_range
+            xs = np.linspace(lo, hi, 9)  # the walks change slowly along the table
+            diff = {}
+            for end in (-1, 1):
+                goal = self.stands_at_ends[end]
+                d = []
+                for x in xs:
+                    here = [self.walk(self.pushing_stand(x, f), goal) for f in (1, facing)]
+                    if not all(n.reachable for n in here):
+                        d.append(np.inf if here[0].reachable else -np.inf)
+                        continue
+                    d.append(len(here[1].neurons) - len(here[0].neurons))
+                diff[end] = np.interp(model.sensory, xs, np.clip(d, -1e6, 1e6))
+            end = np.where(model.sensory < cx, -1, 1)
+            delta = np.where(end < 0, diff[-1], diff[1])
+            factor = np.exp(-np.clip(delta, -4 * ENERGY_SCALE, 50 * ENERGY_SCALE) / ENERGY_SCALE)
+            self._walk_transfer[facing] = factor
+        return factor
+
+    def push_reward(self, traps_x, toward: int | None = None, facing: int = 1) -> np.ndarray:
         """The reward over the pushing SMS's neurons that drives its value field: the default
         reward with the experiences relevant to ``traps_x`` (17.22), or, ``toward`` an end,
         only that end's learnt (positive) default reward. The physical push uses the same
-        reward as the imagined one, so both go to the same end."""
+        reward as the imagined one, so both go to the same end. ``facing``: the side pushed
+        from; the positive (walk) part of the default reward is carried over to it by
+        :meth:`walk_transfer`."""
+        default = self.pushing.default_reward
+        if facing < 0:
+            default = np.where(default > 0.0, default * self.walk_transfer(facing), default)
         if toward is None:
-            return self.pushing.reward([self.scenario.table.groove_fraction(t) for t in traps_x])
+            fr = [self.scenario.table.groove_fraction(t) for t in traps_x]
+            return self.pushing.experiences.reward(default, fr)
         side = np.sign(self.pushing.model.sensory - self.scenario.table.center[0])
-        return np.where(side == toward, np.maximum(self.pushing.default_reward, 0.0), 0.0)
+        return np.where(side == toward, np.maximum(default, 0.0), 0.0)
 
-    def imagine_push(self, ball_x: float, traps_x, toward: int | None = None, max_pushes: int = 80) -> ImaginedPush:
+    def imagine_push(
+        self, ball_x: float, traps_x, toward: int | None = None, max_pushes: int = 80, facing: int = 1
+    ) -> ImaginedPush:
         """Push the ball in imagination by the value field (default reward + relevant trap
-        experiences), or toward one end (``toward``: only that end's learnt reward). The ball
-        moves where the pushing SMS anticipates; it is lost where it passes over a trap whose
-        effect the robot has experienced."""
+        experiences), or toward one end (``toward``: only that end's learnt reward), from the
+        side of the table ``facing`` says. The ball moves where the pushing SMS anticipates; it
+        is lost where it passes over a trap whose effect the robot has experienced."""
         self.trials += 1
         model = self.pushing.model
-        values = model.value_field(self.push_reward(traps_x, toward))
+        values = model.value_field(self.push_reward(traps_x, toward, facing))
         policy = model.planned_commands(values)
         hw = self.trap_knowledge()
         x = float(ball_x)

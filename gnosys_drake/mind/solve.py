@@ -481,17 +481,21 @@ class Actor:
         stick, joined = self.joined_tools.get(stick, (stick, ()))  # a coupled tool: the held part
         if self.held() != stick:
             raise ActionFailed(f"the hand does not hold the {stick}")
-        self.pusher = GroovePusher(self.gd, stick, step.object, joined=joined)
+        # From the side of the table the plan pushes from (the one the robot holds the stick on);
+        # a plan without it pushes from the −y side, where pushing was learnt.
+        facing = int(step.args.get("facing", 1))
+        self.pusher = GroovePusher(self.gd, stick, step.object, joined=joined, facing=facing)
         self.pusher.take_stick(in_hand=True)
         # The plan may push toward the end that costs less walking rather than the value field's
         # own choice; then the physical push is driven toward that end, as it was imagined.
         traps_x = self.scenario.trap_x()
         to_end = step.args.get("to_end")
         ball_x = float(self.positions()[step.object][0])
-        toward = None if to_end is None or self.im.imagine_push(ball_x, traps_x).end == to_end else to_end
+        same = to_end is None or self.im.imagine_push(ball_x, traps_x, facing=facing).end == to_end
+        toward = None if same else to_end
         pm = self.im.pushing
         ep = push_to_an_end(
-            self.pusher, pm.model, self.im.push_reward(traps_x, toward), self.im.graspable_end, self.rng
+            self.pusher, pm.model, self.im.push_reward(traps_x, toward, facing), self.im.graspable_end, self.rng
         )
         self.log.explorations += ep.explorations
         self.log.contradictions += ep.contradictions

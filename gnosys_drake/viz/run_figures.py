@@ -132,9 +132,10 @@ def imagine_plan(scenario, memory, plan: list) -> ImaginedPlan:
             marks.append((i, skill, pose[:2]))
         elif skill == "push" and "anticipated_x" in step:
             bx = scenario.object(step["object"]).pose[0]
-            p = im.imagine_push(bx, scenario.trap_x())
+            facing = step.get("facing", 1)
+            p = im.imagine_push(bx, scenario.trap_x(), facing=facing)
             if p.end != step.get("to_end", p.end):
-                p = im.imagine_push(bx, scenario.trap_x(), toward=step["to_end"])
+                p = im.imagine_push(bx, scenario.trap_x(), toward=step["to_end"], facing=facing)
             pushes.append((step["object"], list(p.path), p.end))
             marks.append((i, skill, (bx, scenario.table.center[1])))
         elif skill == "push" and "draw_to" in step:
