@@ -11,7 +11,7 @@ from arm_helpers import true_pose
 
 from gnosys_drake.diagram import build_diagram
 from gnosys_drake.mind.mind import Mind
-from gnosys_drake.mind.solve import solve
+from gnosys_drake.mind.solve import ARM_FOLD_SECONDS, solve
 from gnosys_drake.pmp.kinematics import Tool
 from gnosys_drake.skills.draw import (
     DRAW_AXIS_IN_TCP,
@@ -22,6 +22,7 @@ from gnosys_drake.skills.draw import (
 )
 from gnosys_drake.skills.grip import grasp_for_drawing, grasp_stick
 from gnosys_drake.skills.reach import held_tool, object_pose, reach, release, tcp_pose
+from gnosys_drake.world.plant import HOME_POSTURE
 from gnosys_drake.world.scenario import _check_robot, load_scenario
 
 
@@ -85,6 +86,8 @@ def test_the_short_stick_draws_the_long_one_within_reach(repo_root, long_pose):
     # The hand now grasps the long stick across, from above, where it lies, as the Actor grasps a
     # stick to push with (skills/grip.py: across its axis at its perceived yaw).
     reach(gd, tcp_pose(gd).translation() + [0.0, 0.0, 0.08], close_gripper=False, grasp=False)
+    gd.command(arm_position=np.array(HOME_POSTURE, float), gripper=[0.0])  # from the ready posture, as the Actor
+    gd.advance(ARM_FOLD_SECONDS)
     r, grasp = grasp_stick(gd, i_long, for_push=True)
     assert grasp is not None and r.held == i_long, "grasped the drawn stick"
 
