@@ -38,6 +38,7 @@ ACROSS_TOLERANCE = np.deg2rad(8.0)  # the fingers' closing line within this of p
 GRASP_ABOVE = 0.05  # m the hand comes down from
 GRASP_LIFT = 0.08  # m the hand lifts a grasped stick
 TURN_ABOVE = 0.20  # m the hand lifts a grasped stick before turning it into another grip
+TURN_CLEAR = 0.05  # m the hand rises above the grip's hand height before turning a stick into it
 TURN_STEPS = 5  # joint-space waypoints from the rolled grasp posture to the grip's posture
 TURN_STEP_SECONDS = 0.5
 UNTWIST_RAISE = 0.15  # m the hand rises before rolling a stick back level (untwist_held_stick)
@@ -188,23 +189,44 @@ def held_across(gd, index: int):
 def turn_held_stick(gd, q_grip) -> tuple[np.ndarray, np.ndarray]:
     """Turn a stick held across the fingers into the grip of the arm posture ``q_grip`` by moving
     the arm only: lift the hand TURN_ABOVE (the wrist as it is, the stick level) to swing it
-    clear of the table, roll the wrist to ``q_grip``'s roll (the stick then lies in the arm's
-    vertical plane), then pitch through TURN_STEPS joint waypoints into ``q_grip``. Returns the
-    lifted and the rolled postures (:func:`untwist_held_stick` goes back through them)."""
+    clear of the table (and TURN_CLEAR above the grip's hand), then roll the wrist to
+    ``q_grip``'s roll (the stick then lies in the arm's vertical plane) while pitching into
+    ``q_grip``, in one glide. Returns the lifted posture and the rolled one (the lifted with
+    ``q_grip``'s roll; :func:`untwist_held_stick` goes back through them)."""
     from .reach import tcp_pose
 
     z_world = tcp_pose(gd).rotation().matrix()[:, 2]
     up = tcp_pose(gd).translation() + [0.0, 0.0, TURN_ABOVE]
+    # At least TURN_CLEAR above the grip's own hand: from there the tool slopes down no more
+    # steeply than in the grip, so its far end stays above the table until it is in the groove.
+    # (A 0.60 m joined tool rolled from TURN_ABOVE alone hung to the table top; dragged, its
+    # far stick loaded the magnetic bond with 4.9 N and 1.45 N·m and the bond broke.)
+    up[2] = max(up[2], tcp_pose(gd, q_grip).translation()[2] + TURN_CLEAR)
     reach(gd, up, tool=None, orientation=((0.0, 0.0, 1.0), z_world), close_gripper=False, grasp=False)
     lifted = np.array(gd.output("arm_position_measured"))
     rolled = lifted.copy()
     rolled[4] = q_grip[4]
-    gd.command(arm_position=rolled)
-    gd.advance(2 * TURN_STEP_SECONDS)
-    for s in np.linspace(0.0, 1.0, TURN_STEPS + 1)[1:]:
-        gd.command(arm_position=(1.0 - s) * rolled + s * np.asarray(q_grip, float))
-        gd.advance(TURN_STEP_SECONDS)
+    # Roll and pitch together: rolled first, the stick would hang from the hand at ~75°.
+    glide(gd, lifted, q_grip, (2 + TURN_STEPS) * TURN_STEP_SECONDS)
     return lifted, rolled
+
+
+GLIDE_PERIOD = 0.02  # s between the joint commands of a glide
+
+
+def glide(gd, q_from, q_to, seconds: float) -> None:
+    """Command the arm from ``q_from`` to ``q_to`` along a minimum-jerk profile (17.4's TBG
+    shape, ξ = 6s⁵ − 15s⁴ + 10s³) sampled every GLIDE_PERIOD, then hold ``q_to``. Stepped
+    commands (the whole roll at once, the pitch in five jumps) swung a joined tool's far stick
+    with 4.3 N of shear and 1.46 N·m at the magnetic bond, which broke it (BREAK_MOMENT 1.2 N·m)."""
+    q_from, q_to = np.asarray(q_from, float), np.asarray(q_to, float)
+    n = max(1, int(round(seconds / GLIDE_PERIOD)))
+    for k in range(1, n + 1):
+        s = k / n
+        xi = s**3 * (10.0 - 15.0 * s + 6.0 * s**2)
+        gd.command(arm_position=(1.0 - xi) * q_from + xi * q_to)
+        gd.advance(GLIDE_PERIOD)
+    gd.advance(TURN_STEP_SECONDS / 2)  # the PD arm catches up
 
 
 def untwist_held_stick(gd, lifted, rolled, down_to: float) -> None:
@@ -226,9 +248,7 @@ def untwist_held_stick(gd, lifted, rolled, down_to: float) -> None:
         grasp=False,
     )
     q = np.array(gd.output("arm_position_measured"))
-    for s in np.linspace(0.0, 1.0, TURN_STEPS + 1)[1:]:
-        gd.command(arm_position=(1.0 - s) * q + s * np.asarray(rolled, float))
-        gd.advance(TURN_STEP_SECONDS)
+    glide(gd, q, rolled, TURN_STEPS * TURN_STEP_SECONDS)
     # Raised first: in the rolled posture the stick hangs steeply and its lower end is on the table.
     hand = tcp_pose(gd)
     z_world = tuple(hand.rotation().matrix()[:, 2])
@@ -241,9 +261,9 @@ def untwist_held_stick(gd, lifted, rolled, down_to: float) -> None:
         grasp=False,
     )
     q = np.array(gd.output("arm_position_measured"))
-    q[4] = lifted[4]
-    gd.command(arm_position=q)
-    gd.advance(2 * TURN_STEP_SECONDS)
+    q_back = q.copy()
+    q_back[4] = lifted[4]
+    glide(gd, q, q_back, 2 * TURN_STEP_SECONDS)
     hand = tcp_pose(gd)
     z_world = tuple(hand.rotation().matrix()[:, 2])
     at = hand.translation().copy()
