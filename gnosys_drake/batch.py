@@ -33,6 +33,12 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ._workers import process_pool
+from .mind.memory import Memory, MemoryFileError
+from .mind.solve import solve
+from .models import ensure_offline_parsing
+from .world.scenario import ScenarioError, load_scenario
+
 KEY_VERSION = 1
 
 
@@ -92,8 +98,6 @@ _READY = False
 
 
 def _memory(folder: str):
-    from .mind.memory import Memory
-
     memory = _MEMORIES.get(folder)
     if memory is None:
         memory = _MEMORIES[folder] = Memory.load(folder)
@@ -103,23 +107,17 @@ def _memory(folder: str):
 def run_job(job: dict) -> dict:
     """Solve one job; the JSON-lines record. Never raises for a bad scenario or memory."""
     global _READY
-    from .mind.memory import MemoryFileError
-    from .world.scenario import ScenarioError, load_scenario
-
     t0 = time.perf_counter()
     record = {"key": job["key"], "scenario": job["scenario"]}
     with _LOCK:
         try:
             if not _READY:
-                from .models import ensure_offline_parsing
-
                 ensure_offline_parsing()
                 _READY = True
             scenario = load_scenario(job["path"])
             if scenario.goal is None:
                 raise ScenarioError(f"{job['scenario']}: the scenario has no goal to solve")
             memory = _memory(job["memory"])
-            from .mind.solve import solve
 
             report = solve(scenario, memory, imagine_only=job["imagine_only"], seed=job["seed"])
             record.update(status="ok", report=report)
@@ -253,8 +251,6 @@ class InlineExecutor(Executor):
 
 def process_executor(workers: int) -> Executor:
     """``workers`` spawned processes that end with this one (:mod:`gnosys_drake._workers`)."""
-    from ._workers import process_pool
-
     return process_pool(workers)
 
 
@@ -312,8 +308,6 @@ def run_batch(
     ``executor`` (any :class:`concurrent.futures.Executor`) overrides ``workers``/``scheduler``;
     otherwise ``scheduler`` (a Dask address) or ``workers`` spawned processes (default: one
     per core; ``1`` runs in this process)."""
-    from .mind.memory import Memory
-
     t0 = time.perf_counter()
     if workers is not None and workers < 1:
         raise BatchError(f"--workers must be at least 1, got {workers}")

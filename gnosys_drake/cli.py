@@ -13,10 +13,18 @@ import os
 import sys
 from pathlib import Path
 
-from .mind.memory import MemoryFileError
-from .viz.scene import MeshcatUnavailable
+from .batch import BatchError, run_batch
+from .benchmarks.runner import AVAILABLE, MissingAnchor, run_benchmarks
+from .learning.phases import learn_memory, load_or_learn
+from .mind.memory import Memory, MemoryFileError
+from .mind.solve import solve
+from .models import ensure_offline_parsing
+from .viz.figures import push_move_reach_figure
+from .viz.gallery import GalleryError, write_gallery
+from .viz.scene import MeshcatUnavailable, _meshcat, record_scene, serve_scene
 from .world.examples import find_scenario, scenario_path
-from .world.scenario import ScenarioError
+from .world.generate import FAMILIES, GenerationError, write_families
+from .world.scenario import ScenarioError, load_scenario
 
 EXIT_USAGE = 2
 EXIT_CLOSED_PIPE = 128 + 13  # 141: a shell's status for a tool ended by SIGPIPE
@@ -129,7 +137,6 @@ def main(argv=None) -> int:
     try:
         parser = _make_parser()
         args = parser.parse_args(argv)
-        from .models import ensure_offline_parsing
 
         ensure_offline_parsing()
         try:
@@ -176,9 +183,6 @@ def _stdout_closed() -> bool:
 
 
 def _show(args) -> int:
-    from .viz.scene import record_scene, serve_scene
-    from .world.scenario import load_scenario
-
     scenario = load_scenario(find_scenario(args.scenario))
     if args.seconds <= 0 or args.seconds > 60:
         raise UsageError(f"--seconds must be in (0, 60], got {args.seconds:g}")
@@ -213,8 +217,6 @@ class _Progress:
 
 
 def _learn(args) -> int:
-    from .learning.phases import learn_memory
-
     if args.seed < 0:
         raise UsageError(f"--seed must be >= 0, got {args.seed}")
     out = Path(args.out)
@@ -231,9 +233,6 @@ def _learn(args) -> int:
 
 
 def _solve(args) -> int:
-    from .mind.memory import Memory
-    from .world.scenario import load_scenario
-
     scenario = load_scenario(find_scenario(args.scenario))
     if scenario.goal is None:
         raise UsageError(f"{args.scenario}: the scenario has no goal to solve")
@@ -256,12 +255,8 @@ def _solve(args) -> int:
 
 def run_solve(scenario, memory, imagine_only=False, html=None) -> dict:
     """Solve, optionally recording the physical run to a self-contained HTML page."""
-    from .mind.solve import solve
-
     meshcat = None
     if html is not None and not imagine_only:
-        from .viz.scene import _meshcat
-
         meshcat = _meshcat()
     report = solve(scenario, memory, imagine_only=imagine_only, meshcat=meshcat, record=meshcat is not None)
     if meshcat is not None:
@@ -271,8 +266,6 @@ def run_solve(scenario, memory, imagine_only=False, html=None) -> dict:
 
 
 def _bench(args) -> int:
-    from .benchmarks.runner import AVAILABLE, MissingAnchor, run_benchmarks
-
     names = args.names or list(AVAILABLE)
     unknown = [n for n in names if n not in AVAILABLE]
     if unknown:
@@ -291,8 +284,6 @@ def _bench(args) -> int:
 
 def _batch(args) -> int:
     """Many solves; exit 0 if every scenario has a report, 1 if some have an error record."""
-    from .batch import BatchError, run_batch
-
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers must be at least 1, got {args.workers}")
     if args.workers is not None and args.scheduler:
@@ -318,8 +309,6 @@ def _batch(args) -> int:
 
 def _generate(args) -> int:
     """Write generated scenarios and their manifest of expected outcomes."""
-    from .world.generate import FAMILIES, GenerationError, write_families
-
     families = list(FAMILIES) if args.family == "all" else [args.family]
     if args.family != "all" and args.family not in FAMILIES:
         raise UsageError(f"unknown scenario family {args.family!r} (families: {', '.join(FAMILIES)}, or all)")
@@ -357,8 +346,6 @@ def _demo(args) -> int:
     """The main job: learn the memory if none is cached, solve Push-Move-Reach, write it all."""
     import time
 
-    from .world.scenario import load_scenario
-
     t0 = time.perf_counter()
     out_dir = Path(args.out)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -368,8 +355,6 @@ def _demo(args) -> int:
     report = run_solve(scenario, memory, html=html)
     report_path = out_dir / "push_move_reach.json"
     _atomic_write_text(report_path, json.dumps(report, indent=2) + "\n")
-    from .viz.figures import push_move_reach_figure
-
     figure = out_dir / "push_move_reach.png"
     push_move_reach_figure(scenario, memory, report, figure)
     figures = [figure]
@@ -382,8 +367,6 @@ def _demo(args) -> int:
 
 def _figures(args) -> int:
     """The figure gallery (gnosys_drake/viz/gallery.py): learn the memory if there is none."""
-    from .viz.gallery import GalleryError, write_gallery
-
     out, memory_dir = Path(args.out), Path(args.memory)
     for path, what in ((out, "--out"), (memory_dir, "--memory")):
         if path.exists() and not path.is_dir():
@@ -407,8 +390,6 @@ def _figures(args) -> int:
 def _memory_learnt_if_missing(memory_dir: Path, relearn_stale: bool = False):
     """The memory in ``memory_dir``, learnt there first (small budget, seed 0, progress bars) if
     there is none, or (``relearn_stale``, the demo's cache) if other code learnt it."""
-    from .learning.phases import load_or_learn
-
     progress = _Progress()
     try:
         memory, learnt = load_or_learn(

@@ -19,6 +19,10 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from .mind.command_source import CommandSource
+from .mind.perception_filter import PerceptionFilter
+from .viz.meshcat import add_visualizer
+from .world.mental import MentalWorld
+from .world.physical import PhysicalWorld, StateWriteDuringTask
 from .world.ports import INPUTS, OUTPUTS
 from .world.scenario import Scenario
 
@@ -30,12 +34,8 @@ def make_world(scenario: Scenario, world: str = "physical", perception_seed: int
     """The world named ``world`` for ``scenario``; the physical one takes the scenario's physics
     and perception (its camera's noise seeded by ``perception_seed``, default the scenario's)."""
     if world == "physical":
-        from .world.physical import PhysicalWorld
-
         return PhysicalWorld(scenario, perception_seed)
     if world == "mental":
-        from .world.mental import MentalWorld
-
         return MentalWorld(scenario)
     raise ValueError(f"world must be 'physical' or 'mental', got {world!r}")
 
@@ -56,8 +56,6 @@ class GnosysDiagram:
     def reset(self):
         """A fresh context at the scenario's initial state (refused while a task runs)."""
         if self._task_state is not None:
-            from .world.physical import StateWriteDuringTask
-
             raise StateWriteDuringTask("a fresh context during a task: the world changes only by simulation")
         self.simulator = Simulator(self.diagram)
         if self.world.kind == "physical":
@@ -90,8 +88,6 @@ class GnosysDiagram:
             return
         now = self._plant_state()
         if not np.array_equal(now, self._task_state):
-            from .world.physical import StateWriteDuringTask
-
             moved = float(np.max(np.abs(now - self._task_state)))
             raise StateWriteDuringTask(
                 f"the physical world's state was written between two advances during {self.world.task} "
@@ -166,8 +162,6 @@ def build_diagram(
             builder.Connect(world_system.GetOutputPort(name), mind.GetInputPort(name))
     perception = None
     if w.kind == "physical":
-        from .mind.perception_filter import PerceptionFilter
-
         perception = builder.AddNamedSystem(
             "perception_filter",
             PerceptionFilter(len(w.scenario.objects), len(w.scenario.traps), w.scenario.perception),
@@ -176,8 +170,6 @@ def build_diagram(
             builder.Connect(world_system.GetOutputPort(name), perception.GetInputPort(name))
     visualizers = []
     if meshcat is not None:
-        from .viz.meshcat import add_visualizer
-
         visualizers.append(
             add_visualizer(
                 builder, world_system.GetOutputPort("query_object"), meshcat, prefix or w.kind, w.kind == "mental"

@@ -22,6 +22,8 @@ from functools import lru_cache
 from pathlib import Path
 
 from . import __version__
+from .models import models_dir
+from .world.examples import examples_dir
 
 PACKAGE = Path(__file__).resolve().parent
 # Parts of the package that never run while learning: planning and acting on a memory
@@ -44,9 +46,6 @@ _NOT_LEARNING = (
 
 def learning_sources() -> list[Path]:
     """The files whose content the fingerprint covers, in a fixed order."""
-    from .models import models_dir
-    from .world.examples import examples_dir
-
     files = []
     for f in sorted(PACKAGE.rglob("*.py")):
         rel = f.relative_to(PACKAGE)

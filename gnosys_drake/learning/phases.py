@@ -28,8 +28,13 @@ from pathlib import Path
 import numpy as np
 
 from ..mind.memory import Memory
+from ..skills.spatial_map import SpatialMap
 from ..world.examples import scenario_path
 from ..world.scenario import Scenario, load_scenario
+from .play import play as learn_play
+from .pushing import BUDGETS as PUSH_BUDGETS
+from .pushing import EXCLUSION_BAND, learn_pushing
+from .spatial_map import learn_spatial_map_phase
 
 BUDGET_NAMES = ("small", "paper")
 LEARNING_SCENARIO = "push_move_reach.yaml"
@@ -43,12 +48,6 @@ def learning_scenario() -> Scenario:
 
 def learn_memory(budget: str = "small", seed: int = 0, scenario: Scenario | None = None, progress=None) -> Memory:
     """Run every phase; ``progress(phase, done, total)`` reports as they go."""
-    from ..skills.spatial_map import SpatialMap
-    from .play import play as learn_play
-    from .pushing import BUDGETS as PUSH_BUDGETS
-    from .pushing import EXCLUSION_BAND, learn_pushing
-    from .spatial_map import learn_spatial_map_phase
-
     if budget not in BUDGET_NAMES:
         raise ValueError(f"budget must be one of {', '.join(BUDGET_NAMES)}, got {budget!r}")
     scenario = scenario or learning_scenario()

@@ -31,7 +31,11 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ..diagram import build_diagram
 from ..mind.affordance import PLAY, JoinAffordance
+from ..mind.mind import Mind
+from ..skills.couple import ENDS_MET, couple
+from ..skills.reach import grasp_stick_across
 from ..world.scenario import ObjectSpec, Scenario
 
 PALETTE = ("red", "blue", "green", "yellow")  # the magnetic sticks' colour, one per world
@@ -111,8 +115,6 @@ class PlayTrial:
 
 def informative(trial: PlayTrial) -> bool:
     """Whether a trial tells anything about joining: the grip held and the ends met."""
-    from ..skills.couple import ENDS_MET
-
     return bool(np.isfinite(trial.miss) and trial.miss <= ENDS_MET)
 
 
@@ -161,9 +163,6 @@ def _candidate_pairs(room: Scenario) -> list[tuple[str, str]]:
 def play_trial(gd, held: str, other: str, grip_offset: float) -> PlayTrial:
     """One trial in a fresh context: the experimenter puts the robot beside ``held``; the robot
     grips it ``grip_offset`` from its centre, brings its end to ``other``'s and watches."""
-    from ..skills.couple import couple
-    from ..skills.reach import grasp_stick_across
-
     room = gd.world.scenario
     gd.reset()
     h, o = room.object(held), room.object(other)
@@ -189,9 +188,6 @@ def play(
     """Play in the physical world of :func:`play_room` (``scenario``: the learning scenario;
     ``world``: its sticks, else drawn from ``rng``) and learn which perceived features predict
     that two objects join. ``progress(done, total)``."""
-    from ..diagram import build_diagram
-    from ..mind.mind import Mind
-
     t0 = time.perf_counter()
     world = world if world is not None else draw_play_world(rng)
     room = play_room(scenario, world)

@@ -26,8 +26,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._workers import process_pool
+from ..diagram import build_diagram
+from ..models import ensure_offline_parsing
+from ..pmp.katana import HOME, katana_chain
+from ..pmp.relaxation import reach
+from ..skills.push import GroovePusher
 from ..skills.push_by_value import push_to_an_end
 from ..skills.pushing_model import MAX_STEP, R_NET, PushingSMS  # R_NET: 17.21
+from ..world.examples import examples_dir
+from ..world.scenario import ARM_MOUNT_XYZ, BASE_LENGTH, Trap, load_scenario
 
 ENERGY_SCALE = 125.0  # 17.21
 REPRESENTATIONAL_DENSITY = 1.5  # 17.21
@@ -105,10 +113,6 @@ _WORKER_PUSHER = None
 def _worker_init(scenario, stick: str, ball: str) -> None:
     """A worker process's own physical world and pusher (Drake's systems do not cross processes)."""
     global _WORKER_PUSHER
-    from ..diagram import build_diagram
-    from ..models import ensure_offline_parsing
-    from ..skills.push import GroovePusher
-
     ensure_offline_parsing()
     _WORKER_PUSHER = GroovePusher(build_diagram(scenario, "physical"), stick, ball)
 
@@ -119,8 +123,6 @@ def _worker_episodes(seeds, pushes: int, persist: int) -> list:
 
 def _explore_in_workers(pusher, seeds, pushes: int, persist: int, workers: int, progress) -> list:
     from concurrent.futures import as_completed
-
-    from .._workers import process_pool
 
     # Small chunks (two episodes) so that the workers finish together; each chunk's results go
     # back to their episodes' places, so the order is the seeds' whatever finishes first.
@@ -190,7 +192,6 @@ def end_stands(scenario, gap: float = 0.02) -> dict:
     """Where the base stands to grasp at each end of the groove: on the groove's line, facing
     the table, ``gap`` from its end."""
     table = scenario.table
-    from ..world.scenario import BASE_LENGTH
 
     hx, _ = table.half_extents()
     cx, cy = table.center
@@ -200,10 +201,6 @@ def end_stands(scenario, gap: float = 0.02) -> dict:
 
 def hand_reach_limits(scenario, stands: dict, samples: int = 161) -> tuple[float, float]:
     """With the PMP, the groove positions the hand reaches from each end's stand (batched)."""
-    from ..pmp.katana import HOME, katana_chain
-    from ..pmp.relaxation import reach
-    from ..world.scenario import ARM_MOUNT_XYZ
-
     table = scenario.table
     chain = katana_chain()
     xs = np.linspace(*table.groove_x_range, samples)
@@ -523,9 +520,6 @@ def meetable(table, reach_limits, trap: float, ball: float) -> bool:
 def evaluation_trap_places() -> list[float]:
     """Every trap place the evaluation uses (groove fractions): the held-out grid's and the
     example scenarios' (``scenarios/*.yaml``; the playground's and the three trap cases')."""
-    from ..world.examples import examples_dir
-    from ..world.scenario import load_scenario
-
     places = set(HELD_OUT_TRAPS)
     for path in sorted(examples_dir().glob("*.yaml")):
         places.update(round(float(t.at), 4) for t in load_scenario(path).traps)
@@ -616,8 +610,6 @@ BUDGETS = {
 def stand_beside_table(scenario, facing: int = 1) -> float:
     """The y of the base beside the table, facing it, while it pushes: on the −y side
     (``facing`` +1, where the pushing phase runs) or on the +y side (−1)."""
-    from ..world.scenario import BASE_LENGTH
-
     table = scenario.table
     return table.center[1] - facing * (table.width / 2 + BASE_LENGTH / 2 + 0.025)
 
@@ -694,10 +686,6 @@ def learn_pushing(
     """
     import time
     from dataclasses import replace as _replace
-
-    from ..diagram import build_diagram
-    from ..skills.push import GroovePusher
-    from ..world.scenario import Trap
 
     def report(stage):
         return None if progress is None else (lambda done, total: progress(stage, done, total))

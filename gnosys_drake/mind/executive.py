@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..learning.play import GRIP_SIDE
 from ..world.scenario import Scenario
 from .affordance import JoinAffordance
 from .imagination import Imagination
@@ -424,8 +425,6 @@ class Executive:
         front (docs/decisions.md, Reach (b)); straight in front, the held end ended 17 mm from
         b's and the magnets did not catch. Falls back to ``stand`` when the body cannot stand or
         walk there or the hand does not reach ``a`` from there. Returns (pose, walk neurons)."""
-        from ..learning.play import GRIP_SIDE
-
         axis = np.array([np.cos(a.pose[2]), np.sin(a.pose[2])])
         d = 1.0 if axis @ (np.asarray(point_b[:2]) - np.asarray(point_a[:2])) >= 0 else -1.0
         x, y, heading = stand.pose

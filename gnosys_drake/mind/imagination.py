@@ -33,7 +33,8 @@ from ..skills import push as push_skill
 from ..skills.reach import GRASP_WITHIN
 from ..skills.spatial_map import SpatialMap
 from ..world.free_space import BaseFreeSpace
-from ..world.scenario import ARM_MOUNT_XYZ, BASE_LENGTH, Scenario
+from ..world.scenario import ARM_MOUNT_XYZ, BASE_LENGTH, BASE_WIDTH, Scenario, _footprint_corners, _rect_overlap
+from .memory import MemoryFileError
 
 DRAW_PAST_REACH = 0.20  # m a stick is drawn on past where the hand first reaches it (imagine_draw)
 HAND_ROOM = draw_skill.DRAW_GRIP_FROM_END  # m of stick a grip needs behind the hand
@@ -127,8 +128,6 @@ class Imagination:
 
     @classmethod
     def from_memory(cls, scenario: Scenario, memory) -> "Imagination":
-        from .memory import MemoryFileError
-
         try:
             spatial = SpatialMap.from_arrays(memory.get("spatial_map").arrays, scenario)
             pushing = PushingMemory.from_memory(memory)
@@ -348,8 +347,6 @@ class Imagination:
     def _clear_of_floor_objects(self, pose, margin: float = 0.04) -> bool:
         """The chassis at ``pose`` keeps ``margin`` from every object lying on the floor (the
         spatial map knows the fixed world; movable objects are seen, not mapped)."""
-        from ..world.scenario import BASE_WIDTH, _footprint_corners, _rect_overlap
-
         base = _footprint_corners(pose[0], pose[1], pose[2], BASE_LENGTH / 2 + margin, BASE_WIDTH / 2 + margin)
         for spec in self.scenario.objects:
             if spec.place != "floor":

@@ -26,6 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..provenance import code_provenance
+
 FORMAT = "gnosys_drake.memory"
 FORMAT_VERSION = 1
 FILENAME = "memory.npz"
@@ -51,8 +53,6 @@ class Memory:
     it)."""
 
     def __init__(self):
-        from ..provenance import code_provenance
-
         self.sections: dict[str, Section] = {}
         self.code: dict | None = code_provenance()
 
@@ -61,8 +61,6 @@ class Memory:
 
         It still loads and plans (the layout is checked on load); plans may differ from a
         memory learnt by this code."""
-        from ..provenance import code_provenance
-
         now = code_provenance()
         if self.code is None:
             return (

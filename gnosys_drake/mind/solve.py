@@ -23,12 +23,21 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from ..diagram import build_diagram
+from ..skills.couple import ENDS_MET, couple
+from ..skills.draw import DRAW_GRIP_FROM_END, draw_in
+from ..skills.grip import grasp_for_drawing, grasp_stick
+from ..skills.move import move
+from ..skills.push import GroovePusher
+from ..skills.push_by_value import push_to_an_end
+from ..skills.reach import object_pose, reach, ready_approach, release, tcp_pose
 from ..world.plant import HOME_POSTURE
-from ..world.ports import object_positions
-from ..world.scenario import Scenario
+from ..world.ports import object_positions, pose_to_vector
+from ..world.scenario import RobotStart, Scenario
 from .affordance import ACTING, JoinAffordance
-from .executive import DOWN, Executive, Plan, plan_to_dicts
+from .executive import DOWN, Executive, Plan, _object_point, plan_to_dicts
 from .imagination import Imagination, floor_object_boxes
+from .mind import Mind
 
 MAX_REPLANS = 3
 LIFT = 0.12  # m the hand lifts a grasped object to show it is held
@@ -88,8 +97,6 @@ def perceived_scenario(scenario: Scenario, gd) -> Scenario:
 def first_look(scenario: Scenario, perception_seed: int | None = None) -> Scenario:
     """What the robot sees of ``scenario`` standing at its start for LOOK_SECONDS (a physical
     world of its own: for imagining only)."""
-    from ..diagram import build_diagram
-
     gd = build_diagram(scenario, "physical", perception_seed=perception_seed)
     gd.advance(LOOK_SECONDS)
     return perceived_scenario(scenario, gd)
@@ -195,9 +202,6 @@ def show_imagined(scenario: Scenario, plan: Plan, im: Imagination, meshcat) -> N
     """Draw the imagined end of the plan as a see-through ghost under /drake/imagined."""
     from pydrake.math import RigidTransform
 
-    from ..diagram import build_diagram
-    from ..world.ports import pose_to_vector
-
     ghost = build_diagram(scenario, "mental", meshcat=meshcat, prefix="imagined")
     base, places = imagined_end_state(scenario, plan, im)
     objects = np.array(ghost.output("object_poses"), float)
@@ -209,8 +213,6 @@ def show_imagined(scenario: Scenario, plan: Plan, im: Imagination, meshcat) -> N
 
 
 def _initial_xyz(scenario, name):
-    from .executive import _object_point
-
     return _object_point(scenario, name)
 
 
@@ -249,9 +251,6 @@ class Actor:
         """Build the physical world of ``scenario`` (the truth: only the world is made from it)
         and look for LOOK_SECONDS: ``self.scenario`` is then the scene as perceived, which the
         caller imagines with and sets ``self.im`` from."""
-        from ..diagram import build_diagram
-        from .mind import Mind
-
         self.memory, self.rng, self.log = memory, rng, log
         self.im: Imagination | None = None
         self.gd = build_diagram(
@@ -305,8 +304,6 @@ class Actor:
 
     def replan(self) -> Plan | None:
         """Imagine again from what is perceived now (object places, traps, the robot's pose)."""
-        from ..world.scenario import RobotStart
-
         pos = self.positions()
         specs = []
         for s in self.scenario.objects:
@@ -351,8 +348,6 @@ class Actor:
             end = self.im.graspable_end(pos[goal.object][0])
             return end != 0, "" if end else "the ball is not within reach at an end"
         if goal.type == "reach":
-            from ..skills.reach import tcp_pose
-
             d = np.linalg.norm(tcp_pose(self.gd).translation() - pos[goal.object])
             return d < 0.05, "" if d < 0.05 else f"the hand ended {d:.2f} m from the {goal.object}"
         if goal.type == "fetch":
@@ -366,8 +361,6 @@ class Actor:
     # -- skills -------------------------------------------------------------------------------
 
     def _do_move(self, step) -> None:
-        from ..skills.move import move
-
         to = step.args["to"]
         if self.held() is None:
             # Walk with the arm folded: left out over the table where it let go of a tool, the
@@ -383,9 +376,6 @@ class Actor:
             raise ActionFailed(f"could not walk to ({to[0]:.2f}, {to[1]:.2f}): {result.reason}")
 
     def _do_grasp(self, step) -> None:
-        from ..skills.grip import grasp_stick
-        from ..skills.reach import reach, ready_approach
-
         name = step.object
         spec = self.scenario.object(name)
         p = self.positions()[name]
@@ -400,9 +390,6 @@ class Actor:
                 self.gd.command(arm_position=np.array(HOME_POSTURE, float), gripper=[0.0])
                 self.gd.advance(ARM_FOLD_SECONDS)
             if use == "draw":
-                from ..skills.draw import DRAW_GRIP_FROM_END
-                from ..skills.grip import grasp_for_drawing
-
                 r, grasp = grasp_for_drawing(self.gd, index, DRAW_GRIP_FROM_END)
             else:
                 r, grasp = grasp_stick(self.gd, index, use == "push", toward)
@@ -432,8 +419,6 @@ class Actor:
         name, toward = grasp_step.object, None
         for s in after:
             if s.skill == "couple" and s.object == name and toward is None:
-                from ..skills.reach import object_pose
-
                 other = s.args["with"]
                 k = self.scenario.object_names().index(other)
                 X = object_pose(self.gd, k)
@@ -449,16 +434,12 @@ class Actor:
         return None, None
 
     def _do_reach(self, step) -> None:
-        from ..skills.reach import reach
-
         p = self.positions()[step.object]
         r = reach(self.gd, p + [0.0, 0.0, 0.03], close_gripper=False, grasp=False)
         if not r.reached:
             raise ActionFailed(f"the hand did not get to the {step.object} ({r.error:.3f} m off)")
 
     def _do_place(self, step) -> None:
-        from ..skills.reach import reach
-
         spec = self.scenario.object(step.object)
         place = np.asarray(step.args["at"], float)
         grip = place + [0.0, 0.0, spec.rest_height() - 0.02 - spec.rest_height()] if spec.type == "cylinder" else place
@@ -469,15 +450,12 @@ class Actor:
             raise ActionFailed(f"could not bring the {step.object} to its place ({r.error:.3f} m off)")
 
     def _do_release(self, step) -> None:
-        from ..skills.reach import reach, release
-
         if self.pusher is not None and self.held() == self.joined_tools.get(step.object, (step.object,))[0]:
             self.pusher.put_down()  # lying flat on the table in front, as it was grasped
             self.pusher = None
         release(self.gd)
         self.gd.advance(0.3)
         # Lift the hand clear of what it let go.
-        from ..skills.reach import tcp_pose
 
         up = tcp_pose(self.gd).translation() + [0.0, 0.0, 0.08]
         reach(self.gd, up, close_gripper=False, grasp=False)
@@ -485,9 +463,6 @@ class Actor:
     def _do_couple(self, step) -> None:
         """Join the held stick to another lying on the table, end to end (skills/couple.py), and
         check by their poses that the other comes along: the hand then holds one long tool."""
-        from ..skills.couple import ENDS_MET, couple
-        from ..skills.reach import object_pose, tcp_pose
-
         held, other = step.object, step.args["with"]
         if self.held() != held:
             raise ActionFailed(f"the hand does not hold the {held}")
@@ -529,9 +504,6 @@ class Actor:
         self.joined_tools[f"{held}+{other}"] = (held, (other,))
 
     def _do_push(self, step) -> None:
-        from ..skills.push import GroovePusher
-        from ..skills.push_by_value import push_to_an_end
-
         if "draw_to" in step.args:
             self._do_draw(step)
             return
@@ -572,8 +544,6 @@ class Actor:
     def _do_draw(self, step) -> None:
         """The two-stick paradigm's middle: with the held stick, draw the far stick in until the
         hand reaches it (skills/draw.py), then lay the held stick aside for the release."""
-        from ..skills.draw import draw_in
-
         tool = step.args["with"]
         if self.held() != tool:
             raise ActionFailed(f"the hand does not hold the {tool}")

@@ -11,14 +11,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..models import add_package, ensure_offline_parsing, package_url
 from .katana import JOINT_NAMES
 
 
 def make_parser(plant):
     """A ``Parser`` for ``plant`` that knows the ``gnosys_drake`` package, offline."""
     from pydrake.multibody.parsing import Parser
-
-    from ..models import add_package, ensure_offline_parsing
 
     ensure_offline_parsing()  # the one offline mechanism (gnosys_drake.models)
     parser = Parser(plant)
@@ -46,8 +45,6 @@ class KatanaPlant:
 def katana_plant(extra_frames=None) -> KatanaPlant:
     """Build the KATANA plant. ``extra_frames(plant)`` may add frames before Finalize."""
     from pydrake.multibody.plant import MultibodyPlant
-
-    from ..models import package_url
 
     plant = MultibodyPlant(0.0)
     make_parser(plant).AddModelsFromUrl(package_url("katana.sdf"))

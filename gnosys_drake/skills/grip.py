@@ -31,7 +31,7 @@ import numpy as np
 
 from ..pmp.katana import HOME, HOME_FOLDED, katana_chain
 from ..pmp.relaxation import reach as pmp_reach
-from .reach import GRASP_WITHIN, ReachResult, arm_base_pose, object_pose, reach
+from .reach import GRASP_WITHIN, ReachResult, arm_base_pose, held_index, object_pose, reach, tcp_pose
 
 END_MARGIN = 0.06  # m: the grip point keeps this far from a stick's end (the fingers are 2 cm wide)
 ACROSS_TOLERANCE = np.deg2rad(8.0)  # the fingers' closing line within this of perpendicular to the stick
@@ -82,6 +82,7 @@ def candidate_grasps(gd, index: int) -> list[tuple[float, str, tuple]]:
     # First where an end is the learnt pushing grip's GRIP_FROM_TIP from the hand (a 0.70 m
     # stick's middle), if the stick is near enough tangential there for the fingers to close
     # across it (plan_stick_grasp checks); the pushing SMS learnt its pushes with that grip.
+    # deferred: a cycle, push.py imports this module
     from .push import GRIP_FROM_TIP
 
     learnt = float(np.clip(spec.length / 2 - GRIP_FROM_TIP, 0.0, half))
@@ -108,6 +109,7 @@ def plan_stick_grasp(gd, index: int, for_push: bool = False, toward=None, only=N
     tool will be made longer that way (a stick to be joined to this one's end): the tip is then
     the point ``toward``, which must be on the TCP's −z side. ``only``: the candidates to try
     instead of :func:`candidate_grasps`. None if there is no such grasp."""
+    # deferred: a cycle, push.py imports this module
     from .push import GRIP_FROM_TIP, pushing_postures_reachable
 
     spec = gd.world.scenario.objects[index]
@@ -171,8 +173,6 @@ def grasp_stick(
 def held_across(gd, index: int):
     """X_TS, the held stick ``index`` in the TCP frame (perceived), checked to lie across the
     fingers (its axis within 25° of the TCP's x–z plane); RuntimeError otherwise."""
-    from .reach import held_index, tcp_pose
-
     name = gd.world.scenario.objects[index].name
     if held_index(gd) != index:
         raise RuntimeError(f"the {name} is not in the hand")
@@ -193,8 +193,6 @@ def turn_held_stick(gd, q_grip) -> tuple[np.ndarray, np.ndarray]:
     ``q_grip``'s roll (the stick then lies in the arm's vertical plane) while pitching into
     ``q_grip``, in one glide. Returns the lifted posture and the rolled one (the lifted with
     ``q_grip``'s roll; :func:`untwist_held_stick` goes back through them)."""
-    from .reach import tcp_pose
-
     z_world = tcp_pose(gd).rotation().matrix()[:, 2]
     up = tcp_pose(gd).translation() + [0.0, 0.0, TURN_ABOVE]
     # At least TURN_CLEAR above the grip's own hand: from there the tool slopes down no more
@@ -234,8 +232,6 @@ def untwist_held_stick(gd, lifted, rolled, down_to: float) -> None:
     roll back to ``lifted`` (the stick level, across the arm's plane, as it was grasped), then
     lower the hand until the stick's axis is at ``down_to`` (world z): put down where it can be
     let go lying flat, instead of falling from the grip onto the arm or off the table."""
-    from .reach import tcp_pose
-
     # First straight up, the stick as it is: its tip was beside the pushed ball in the groove,
     # and the way back to the rolled posture would sweep it through the ball.
     hand = tcp_pose(gd)

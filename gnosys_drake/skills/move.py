@@ -54,6 +54,7 @@ import numpy as np
 
 from gnosys_drake.sms.dynamics import bifurcation
 from gnosys_drake.world.ports import BASE_MAX_SPEED, BASE_MAX_TURN_RATE
+from gnosys_drake.world.scenario import BASE_LENGTH, BASE_WIDTH
 
 from .spatial_map import MAX_MOVE, MAX_TURN, SpatialMap
 
@@ -353,8 +354,6 @@ def _plan(sm: SpatialMap, pose, goal, heading):
 
 def _blocked_box(pose, anticipated):
     """A thin box across the direction the base could not go, at its footprint's leading edge."""
-    from gnosys_drake.world.scenario import BASE_LENGTH, BASE_WIDTH
-
     d = np.asarray(anticipated, float) - pose[:2]
     phi = float(np.arctan2(d[1], d[0]))
     rel = phi - pose[2]

@@ -23,8 +23,10 @@ import numpy as np
 from pydrake.common.eigen_geometry import Quaternion
 from pydrake.math import RigidTransform, RotationMatrix
 
+from ..pmp.katana import HOME
 from ..pmp.kinematics import Tool
 from ..pmp.relaxation import OUT_OF_REACH, REACHED, RELAXING, STATUS_NAMES
+from ..pmp.relaxation import reach as relax
 from ..world.scenario import ARM_MOUNT_XYZ
 
 # Physical settling after the PMP's τ: the PD arm is "there" when its measured joints moved less
@@ -109,9 +111,6 @@ def ready_approach(gd, target) -> tuple[tuple, tuple] | None:
     ``hand_reach_limits``), which leans the approach down (18° at 0.35 m inside the end, more
     further in), so holding that lean makes the physical grasp the one the robot judged possible.
     """
-    from ..pmp.katana import HOME
-    from ..pmp.relaxation import reach as relax
-
     X_WA = arm_base_pose(gd.output("base_pose"))
     r = relax(gd.mind.chain, HOME, (X_WA.inverse() @ np.asarray(target, float))[None, :])
     if not bool(r.reached[0]):

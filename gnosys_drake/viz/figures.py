@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from gnosys_drake.mind.imagination import Imagination
+
 
 def push_move_reach_figure(scenario, memory, report: dict, path) -> None:
     """Fig. 17.14's internal side: the imagined ball path in the pushing SMS over its value field
@@ -12,8 +14,6 @@ def push_move_reach_figure(scenario, memory, report: dict, path) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
-    from gnosys_drake.mind.imagination import Imagination
 
     im = Imagination.from_memory(scenario, memory)
     model = im.pushing.model

@@ -17,6 +17,17 @@ from pathlib import Path
 
 import numpy as np
 
+from ..benchmarks import push as bench
+from ..diagram import build_diagram
+from ..mind.affordance import JoinAffordance
+from ..mind.solve import solve
+from ..mind.trace import PhysicalTrace
+from ..provenance import learning_fingerprint
+from ..skills.move import KinematicBase
+from ..skills.spatial_map import SpatialMap
+from ..world.examples import scenario_path, sticks_dressed_as
+from ..world.scenario import load_scenario
+
 #: Every figure's file, in the chapter's order (quick mode leaves out those marked physical).
 FIGURES = {
     "fig17_04_manipulations.png": "physical",
@@ -57,11 +68,6 @@ class Gallery:
         hook (``magnetic_sticks``) is laid out with its sticks looking like those the memory's
         play found join (:meth:`join_look`): which sticks join is what the robot learnt."""
         if name not in self.runs:
-            from ..mind.solve import solve
-            from ..mind.trace import PhysicalTrace
-            from ..world.examples import scenario_path, sticks_dressed_as
-            from ..world.scenario import load_scenario
-
             scenario = load_scenario(scenario_path(f"{name}.yaml"))
             if name == "magnetic_sticks":
                 scenario = sticks_dressed_as(scenario, self.join_look())
@@ -74,8 +80,6 @@ class Gallery:
 
     def join_look(self) -> list[str]:
         """The perceived features that the memory's play found predict joining (its rule)."""
-        from ..mind.affordance import JoinAffordance
-
         return JoinAffordance.from_memory(self.memory).rule()
 
 
@@ -100,7 +104,6 @@ def write_gallery(out, memory, quick: bool = False, log=print) -> dict:
         size = (out / name).stat().st_size
         if size > MAX_BYTES:
             raise RuntimeError(f"{name} is {size} bytes, more than {MAX_BYTES}: lower its size or dpi")
-    from ..provenance import learning_fingerprint
 
     summary = {
         "quick": quick,
@@ -126,6 +129,7 @@ def manipulations(g: Gallery, path) -> dict:
     """Fig. 17.4 (a)-(d): stacking, a stick grasped with a given wrist orientation, the stick
     used as a tool to reach the ball, two magnetic sticks coupled; each a moment of a physical
     solve, the arm drawn by the PMP chain's forward kinematics of its measured joints."""
+    # deferred: matplotlib's pyplot, after write_gallery chose the Agg backend
     from .run_figures import manipulations_figure
 
     moments, numbers = [], {}
@@ -139,6 +143,7 @@ def manipulations(g: Gallery, path) -> dict:
 
 
 def _moment(title: str, run: Run, k: int, k_from: int, note: str, ghosts: bool = True, focus=()):
+    # deferred: matplotlib's pyplot, after write_gallery chose the Agg backend
     from .run_figures import Moment
 
     return Moment(title, run.scenario, run.trace, k, k_from, _ghosts(k_from, k) if ghosts else (), note, focus)
@@ -173,6 +178,7 @@ def _stick_grasped(g: Gallery):
 
 def _stick_at_ball(g: Gallery):
     """(c) in Push-Move-Reach's push, the sample where the stick's nearer end is closest to the ball."""
+    # deferred: matplotlib's pyplot, after write_gallery chose the Agg backend
     from .run_figures import stick_ends
 
     run = g.run("push_move_reach")
@@ -209,6 +215,7 @@ def _sticks_coupled(g: Gallery):
 
 def spatial_map(g: Gallery, path) -> dict:
     """Fig. 17.7: the learnt spatial map's neurons and lateral connections."""
+    # deferred: matplotlib's pyplot, after write_gallery chose the Agg backend
     from .spatial_figures import topology
 
     sm, sc = _spatial(g)
@@ -223,7 +230,7 @@ def spatial_map(g: Gallery, path) -> dict:
 def value_fields(g: Gallery, path) -> dict:
     """Fig. 17.10: value fields toward four goals and the Move skill's walks there (in the
     mental world; quick: the kinematic stand-in)."""
-    from ..skills.move import KinematicBase
+    # deferred: matplotlib's pyplot, after write_gallery chose the Agg backend
     from .spatial_figures import GOALS, walk_to_goals
     from .spatial_figures import value_fields as draw
 
@@ -231,8 +238,6 @@ def value_fields(g: Gallery, path) -> dict:
     if g.quick:
         world, where = KinematicBase(sm.free, sc.robot.pose), "kinematic stand-in"
     else:
-        from ..diagram import build_diagram
-
         world = build_diagram(sc.with_objects([o for o in sc.objects if o.place != "floor"]), "mental")
         where = "mental world"
     runs = walk_to_goals(sm, world, GOALS, log=g.log)
@@ -249,6 +254,7 @@ def value_fields(g: Gallery, path) -> dict:
 def pushing_sms(g: Gallery, path) -> dict:
     """Fig. 17.11: the pushing SMS, its learnt default reward and value field, mental pushes
     and the walk to where the ball ends."""
+    # deferred: matplotlib's pyplot, after write_gallery chose the Agg backend
     from .pushing_figures import figure
 
     su, spatial = _pushing(g)
@@ -263,6 +269,7 @@ def pushing_sms(g: Gallery, path) -> dict:
 def trap_trials(g: Gallery, path) -> dict:
     """Fig. 17.12: the three trap cases pushed by the value field (case 1 also with the default
     reward alone), physically (quick: in the mental world)."""
+    # deferred: matplotlib's pyplot, after write_gallery chose the Agg backend
     from .pushing_figures import trials_figure
 
     su, _ = _pushing(g)
@@ -289,6 +296,7 @@ def trap_trials(g: Gallery, path) -> dict:
 
 def experience_fields(g: Gallery, path) -> dict:
     """Fig. 17.13: the stored experience fields and the value fields for traps at four places."""
+    # deferred: matplotlib's pyplot, after write_gallery chose the Agg backend
     from .pushing_figures import fields_figure
 
     su, _ = _pushing(g)
@@ -298,6 +306,7 @@ def experience_fields(g: Gallery, path) -> dict:
 
 
 def _plan_figure(g: Gallery, path, name: str, title: str) -> dict:
+    # deferred: matplotlib's pyplot, after write_gallery chose the Agg backend
     from .run_figures import plan_beside_run
 
     run = g.run(name)
@@ -358,23 +367,17 @@ def _ghosts(k0: int, k1: int, count: int = 3) -> tuple:
 
 def _end_gap(a, b, length_a: float, length_b: float) -> float:
     """The smallest distance between an end of stick ``a`` and an end of stick ``b`` (poses)."""
+    # deferred: matplotlib's pyplot, after write_gallery chose the Agg backend
     from .run_figures import stick_ends
 
     return float(min(np.linalg.norm(p - q) for p in stick_ends(a, length_a) for q in stick_ends(b, length_b)))
 
 
 def _spatial(g: Gallery):
-    from ..skills.spatial_map import SpatialMap
-    from ..world.examples import scenario_path
-    from ..world.scenario import load_scenario
-
     sc = load_scenario(scenario_path("playground.yaml"))
     return SpatialMap.from_arrays(g.memory.get("spatial_map").arrays, sc), sc
 
 
 def _pushing(g: Gallery):
-    from ..benchmarks import push as bench
-    from ..skills.spatial_map import SpatialMap
-
     su = bench.setup(g.memory)
     return su, SpatialMap.from_arrays(g.memory.get("spatial_map").arrays, su.scenario)

@@ -9,6 +9,12 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import FancyArrowPatch, Rectangle
 
+from gnosys_drake.benchmarks import push as bench
+from gnosys_drake.diagram import build_diagram
+from gnosys_drake.skills.push import GroovePusher
+from gnosys_drake.world.examples import scenario_path
+from gnosys_drake.world.scenario import load_scenario
+
 from .spatial_figures import TABLE_COLOR
 
 CASES = ("trap_case_1", "trap_case_2", "trap_case_3")
@@ -169,19 +175,12 @@ class PushRecorder:
 
 
 def case_episode(su, name, with_experiences, physical, seed=0):
-    from gnosys_drake.benchmarks import push as bench
-    from gnosys_drake.world.examples import scenario_path
-    from gnosys_drake.world.scenario import load_scenario
-
     sc = load_scenario(scenario_path(f"{name}.yaml"))
     trap, ball = (
         sc.traps[0].at,
         float(sc.table.groove_fraction(next(o for o in sc.objects if o.name == bench.BALL).pose[0])),
     )
     if physical:
-        from gnosys_drake.diagram import build_diagram
-        from gnosys_drake.skills.push import GroovePusher
-
         pusher = GroovePusher(build_diagram(sc, "physical"), bench.STICK, bench.BALL)
         pusher.take_stick()
     else:

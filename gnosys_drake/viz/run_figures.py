@@ -10,6 +10,10 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Rectangle
 
+from ..mind.executive import _object_point
+from ..mind.imagination import Imagination
+from ..pmp.katana import katana_chain
+from ..skills.spatial_map import SpatialMap
 from ..world.scenario import ARM_MOUNT_XYZ, BASE_HEIGHT, BASE_LENGTH, BASE_WIDTH
 from .spatial_figures import TABLE_COLOR
 
@@ -42,8 +46,6 @@ def stick_ends(pose7, length: float) -> np.ndarray:
 def arm_points(base_pose, q) -> np.ndarray:
     """(n+2,3) world points of the arm at base pose (x, y, θ) and joints ``q``: the arm's base,
     each joint's origin, the TCP (the PMP chain's forward kinematics)."""
-    from ..pmp.katana import katana_chain
-
     st = katana_chain().state(np.asarray(q, float))
     local = np.vstack([[0.0, 0.0, 0.0], st.origins[0], st.p_tcp[0]])
     x, y, th = np.asarray(base_pose, float)
@@ -93,8 +95,6 @@ def _objects_top(ax, scenario, poses, alpha=1.0, label=True) -> None:
 
 def _initial_poses(scenario) -> np.ndarray:
     """The objects' poses (K=1, n, 7) as the scenario lays them out (yaw about z)."""
-    from ..mind.executive import _object_point
-
     out = []
     for spec in scenario.objects:
         p = _object_point(scenario, spec.name)
@@ -117,8 +117,6 @@ class ImaginedPlan:
 def imagine_plan(scenario, memory, plan: list) -> ImaginedPlan:
     """Replay the report's plan in imagination: the walks the spatial map navigates and the
     pushes the pushing SMS anticipates (as :func:`~gnosys_drake.mind.solve.solve` imagined them)."""
-    from ..mind.imagination import Imagination
-
     im = Imagination.from_memory(scenario, memory)
     pose = tuple(scenario.robot.pose)
     walks, stands, pushes, marks = [], [], [], []
@@ -219,8 +217,6 @@ def plan_beside_run(scenario, memory, report: dict, trace, path, title: str, dpi
 
 
 def _spatial_neurons(scenario, memory) -> np.ndarray:
-    from ..skills.spatial_map import SpatialMap
-
     g = SpatialMap.from_arrays(memory.get("spatial_map").arrays, scenario).map
     return g.sensory[g.active]
 

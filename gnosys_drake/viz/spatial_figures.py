@@ -7,6 +7,8 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
+from ..skills.move import move
+
 #: The goals of Fig. 17.10's four panels: the playground's corners and sides, round the table.
 GOALS = [(1.1, 1.1), (-1.15, 0.3), (0.2, 1.05), (1.15, -0.6)]
 
@@ -101,8 +103,6 @@ class BaseRecorder:
 def walk_to_goals(sm, world, goals=GOALS, log=None) -> list:
     """Drive ``world`` with the Move skill to each goal in turn from where it stands; the
     (goal, run) pairs :func:`value_fields` draws (``run`` also has ``dist_iter`` and ``beta_min``)."""
-    from ..skills.move import move
-
     rec = BaseRecorder(world)
     runs = []
     for goal in goals:

@@ -43,6 +43,10 @@ from typing import Callable
 import numpy as np
 import yaml
 
+from ..learning.phases import learning_scenario
+from ..learning.pushing import end_stands, hand_reach_limits
+from ..learning.pushing import training_trap_intervals as intervals
+from .reach_oracle import shared_oracle
 from .scenario import (
     ARM_MOUNT_XYZ,
     BASE_LENGTH,
@@ -105,8 +109,6 @@ class Truth:
 
     def __init__(self, oracle=None):
         if oracle is None:
-            from .reach_oracle import shared_oracle
-
             oracle = shared_oracle()
         self.oracle = oracle
 
@@ -460,10 +462,6 @@ def training_trap_intervals() -> tuple:
     (:func:`gnosys_drake.learning.pushing.training_trap_intervals`, both sides of the ball, on
     the learning scenario's table): the generator's traps stay out of them, so that no
     generated scenario puts a trap where a memory may have trained (issue 14 item 5)."""
-    from ..learning.phases import learning_scenario
-    from ..learning.pushing import end_stands, hand_reach_limits
-    from ..learning.pushing import training_trap_intervals as intervals
-
     sc = learning_scenario()
     limits = hand_reach_limits(sc, end_stands(sc))
     return tuple(sorted(iv for side in (-1, 1) for iv in intervals(sc.table, limits, side)))
