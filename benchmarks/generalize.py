@@ -119,7 +119,7 @@ def run(quick: bool = False, imagined: int | None = None, physical: dict | None 
 
 def _colour_look(memory) -> str | None:
     """The colour that the memory's play found predicts joining, if its rule has one."""
-    from gnosys_drake.mind.affordance import JoinAffordance
+    from gnosys_drake.robot.affordance import JoinAffordance
 
     colours = [f.split("=", 1)[1] for f in JoinAffordance.from_memory(memory).rule() if f.startswith("color=")]
     return colours[0] if colours else None

@@ -42,8 +42,8 @@ def run(quick: bool = False) -> dict:
 
 
 def _one_memory(memory, memory_dir: Path, quick: bool) -> dict:
-    from gnosys_drake.mind.affordance import JoinAffordance
     from gnosys_drake.mind.solve import imagine, solve
+    from gnosys_drake.robot.affordance import JoinAffordance
     from gnosys_drake.world.examples import scenario_path, sticks_dressed_as
     from gnosys_drake.world.scenario import load_scenario
 

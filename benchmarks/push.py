@@ -367,7 +367,7 @@ def run(quick: bool = False) -> dict:
     for seed in QUICK_SEEDS if quick else SEEDS:
         t0 = time.perf_counter()
         if quick and seed == 0 and os.environ.get("GNOSYS_MEMORY"):
-            from gnosys_drake.mind.memory import Memory
+            from gnosys_drake.robot.memory import Memory
 
             memory = Memory.load(os.environ["GNOSYS_MEMORY"])
         else:

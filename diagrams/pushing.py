@@ -30,7 +30,7 @@ __all__ = ["figure", "load_memory", "mental_push", "reward_panel", "sms_panel", 
 
 def load_memory(folder=None, quick=False):
     """The memory from ``folder`` / ``GNOSYS_MEMORY``, or learnt now (tiny budget when quick)."""
-    from gnosys_drake.mind.memory import Memory
+    from gnosys_drake.robot.memory import Memory
 
     folder = folder or os.environ.get("GNOSYS_MEMORY")
     if folder:

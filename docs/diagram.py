@@ -24,8 +24,8 @@ def main(argv=None) -> None:
     args = parser.parse_args(argv)
 
     from gnosys_drake.diagram import build_diagram
-    from gnosys_drake.mind.mind import Mind
     from gnosys_drake.models import ensure_offline_parsing
+    from gnosys_drake.robot.mind import Mind
     from gnosys_drake.world.examples import scenario_path
     from gnosys_drake.world.scenario import load_scenario
 

@@ -27,7 +27,7 @@ __all__ = ["build_diagram", "load_scenario", "Memory", "learn_memory", "solve"]
 _WHERE = {
     "build_diagram": "gnosys_drake.diagram",
     "load_scenario": "gnosys_drake.world.scenario",
-    "Memory": "gnosys_drake.mind.memory",
+    "Memory": "gnosys_drake.robot.memory",
     "learn_memory": "gnosys_drake.learning.phases",
     "solve": "gnosys_drake.mind.solve",
 }
@@ -35,8 +35,8 @@ _WHERE = {
 if TYPE_CHECKING:
     from .diagram import build_diagram
     from .learning.phases import learn_memory
-    from .mind.memory import Memory
     from .mind.solve import solve
+    from .robot.memory import Memory
     from .world.scenario import load_scenario
 
 

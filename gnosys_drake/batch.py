@@ -34,9 +34,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ._workers import process_pool
-from .mind.memory import Memory, MemoryFileError
 from .mind.solve import solve
 from .models import ensure_offline_parsing
+from .robot.memory import Memory, MemoryFileError
 from .world.scenario import ScenarioError, load_scenario
 
 KEY_VERSION = 1

@@ -16,9 +16,9 @@ from pathlib import Path
 from .batch import BatchError, run_batch
 from .benchmarks.runner import AVAILABLE, MissingAnchor, run_benchmarks
 from .learning.phases import learn_memory, load_or_learn
-from .mind.memory import Memory, MemoryFileError
 from .mind.solve import solve
 from .models import ensure_offline_parsing
+from .robot.memory import Memory, MemoryFileError
 from .viz.figures import push_move_reach_figure
 from .viz.gallery import GalleryError, write_gallery
 from .viz.scene import MeshcatUnavailable, _meshcat, record_scene, serve_scene

@@ -18,8 +18,8 @@ import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from .mind.command_source import CommandSource
-from .mind.perception_filter import PerceptionFilter
+from .robot.command_source import CommandSource
+from .robot.perception_filter import PerceptionFilter
 from .viz.meshcat import add_visualizer
 from .world.mental import MentalWorld
 from .world.physical import PhysicalWorld, StateWriteDuringTask
@@ -130,7 +130,7 @@ class GnosysDiagram:
 
     def output(self, name: str) -> np.ndarray:
         """What the Mind perceives on the World's port ``name``; the object poses and traps of
-        the physical world through the Mind's perception filter (mind/perception_filter.py).
+        the physical world through the Mind's perception filter (robot/perception_filter.py).
         Tests and reports read the truth on ``object_poses_true``."""
         if self.perception is not None and self.perception.HasOutputPort(name):
             context = self.diagram.GetMutableSubsystemContext(self.perception, self.simulator.get_mutable_context())

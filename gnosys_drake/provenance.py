@@ -3,7 +3,7 @@
 A memory's arrays can have the right layout and still be the product of older learning code
 (an older pushing model, another exploration policy, edited models). Such a memory loads, but
 plans with it may differ from what this code would learn. The memory header therefore records
-:func:`code_provenance`; :meth:`gnosys_drake.mind.memory.Memory.stale_reason` compares it with
+:func:`code_provenance`; :meth:`gnosys_drake.robot.memory.Memory.stale_reason` compares it with
 the running code's, the demo (whose ``out/memory`` is a cache) relearns on a mismatch, and
 ``solve``, the notebooks and the scripts say so in one line.
 
@@ -27,7 +27,7 @@ from .world.examples import examples_dir
 
 PACKAGE = Path(__file__).resolve().parent
 # Parts of the package that never run while learning: planning and acting on a memory
-# (the rest of mind/ — the store, the PMP mind, the command source — does run).
+# (robot/ — the store, the PMP mind, the command source — does run).
 _NOT_LEARNING = (
     "viz",
     "benchmarks",

@@ -65,7 +65,7 @@ def learnt_memory_folder(pytestconfig):
     from pathlib import Path
 
     from gnosys_drake.learning.phases import learn_memory
-    from gnosys_drake.mind.memory import Memory, MemoryFileError
+    from gnosys_drake.robot.memory import Memory, MemoryFileError
 
     if os.environ.get("GNOSYS_TEST_MEMORY") and not os.environ.get("CI"):
         return Path(os.environ["GNOSYS_TEST_MEMORY"])
@@ -94,7 +94,7 @@ def learnt_memory_folder(pytestconfig):
 
 @pytest.fixture(scope="session")
 def learnt_memory(learnt_memory_folder):
-    """The learnt :class:`~gnosys_drake.mind.memory.Memory` (spatial map + pushing phase)."""
-    from gnosys_drake.mind.memory import Memory
+    """The learnt :class:`~gnosys_drake.robot.memory.Memory` (spatial map + pushing phase)."""
+    from gnosys_drake.robot.memory import Memory
 
     return Memory.load(learnt_memory_folder)

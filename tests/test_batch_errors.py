@@ -21,7 +21,7 @@ import pytest
 import yaml
 
 from gnosys_drake.batch import read_results
-from gnosys_drake.mind.memory import FILENAME, Memory
+from gnosys_drake.robot.memory import FILENAME, Memory
 from gnosys_drake.world.scenario import ScenarioError, load_scenario
 
 N_MUTANTS = 200

@@ -232,7 +232,7 @@ def test_killed_batch_resumes_and_does_each_scenario_once(mixed_scenarios, memor
 
 
 def _memory_sha(folder):
-    from gnosys_drake.mind.memory import Memory
+    from gnosys_drake.robot.memory import Memory
 
     return Memory.load(folder).header()["sha256"]
 

@@ -125,7 +125,7 @@ def test_a_memory_of_another_layout_is_one_clear_error(tmp_path, repo_root, lear
     import subprocess
     import sys
 
-    from gnosys_drake.mind.memory import Memory
+    from gnosys_drake.robot.memory import Memory
 
     old = Memory()
     for name, section in learnt_memory.sections.items():

@@ -10,7 +10,7 @@ import pytest
 from pydrake.math import RigidTransform
 
 from gnosys_drake.diagram import build_diagram
-from gnosys_drake.mind.mind import Mind
+from gnosys_drake.robot.mind import Mind
 from gnosys_drake.skills.grip import grasp_stick, plan_stick_grasp
 from gnosys_drake.skills.push import GroovePusher
 from gnosys_drake.skills.reach import object_pose, tcp_pose

@@ -6,7 +6,7 @@ import subprocess
 import sys
 import time
 
-from gnosys_drake.mind.memory import Memory
+from gnosys_drake.robot.memory import Memory
 
 
 def test_learn_killed_midway_leaves_the_previous_memory(tmp_path, learnt_memory):

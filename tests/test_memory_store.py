@@ -9,7 +9,7 @@ import time
 import numpy as np
 import pytest
 
-from gnosys_drake.mind.memory import FILENAME, Memory, MemoryFileError
+from gnosys_drake.robot.memory import FILENAME, Memory, MemoryFileError
 
 
 def _memory(seed=0, n=50):
@@ -143,8 +143,8 @@ def test_the_fingerprint_follows_the_learning_code_only(tmp_path):
     assert {
         "gnosys_drake/learning/pushing.py",
         "gnosys_drake/sms/growing_map.py",
-        "gnosys_drake/mind/memory.py",
-        "gnosys_drake/mind/mind.py",
+        "gnosys_drake/robot/memory.py",
+        "gnosys_drake/robot/mind.py",
         "models/sdf/katana.sdf",
         "scenarios/push_move_reach.yaml",
     } <= names

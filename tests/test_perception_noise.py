@@ -1,6 +1,6 @@
 """Perception with noise (issue 13 item 5): the physical world's camera reports object poses and
 trap positions with seeded Gaussian noise (σ 3 mm and 1° per axis, world/perception.py); the
-Mind's perception filter averages the frames (mind/perception_filter.py); the truth stays on
+Mind's perception filter averages the frames (robot/perception_filter.py); the truth stays on
 ``object_poses_true``; the imagination starts from the scene as perceived.
 
 Every check runs the Drake simulation of the physical world."""
@@ -12,8 +12,8 @@ import pytest
 from arm_helpers import true_pose
 
 from gnosys_drake.diagram import build_diagram
-from gnosys_drake.mind.mind import Mind
 from gnosys_drake.mind.solve import LOOK_SECONDS, first_look
+from gnosys_drake.robot.mind import Mind
 from gnosys_drake.skills.reach import object_pose, perceive_held, reach
 from gnosys_drake.world.perception import quat_angle, quat_from_rotation_vectors, quat_multiply
 from gnosys_drake.world.scenario import Perception, ScenarioError, load_scenario, parse_scenario

@@ -1,5 +1,5 @@
 """Play learns from what is perceivable (issue 14, item 2): the features the robot perceives of an
-object, the play worlds' seeded distribution, and the rule learnt from trials (mind/affordance.py),
+object, the play worlds' seeded distribution, and the rule learnt from trials (robot/affordance.py),
 kept in and read back from a saved memory. The physical play and Betty's hook are in
 test_tool_paradigms.py."""
 
@@ -11,9 +11,9 @@ from pydrake.math import RigidTransform, RollPitchYaw
 
 from gnosys_drake.learning.phases import learning_scenario
 from gnosys_drake.learning.play import LENGTHS, PALETTE, PlayWorld, draw_play_world, play_room
-from gnosys_drake.mind.affordance import ACTING, JoinAffordance
-from gnosys_drake.mind.memory import Memory
-from gnosys_drake.mind.perceived import features, perceive
+from gnosys_drake.robot.affordance import ACTING, JoinAffordance
+from gnosys_drake.robot.memory import Memory
+from gnosys_drake.robot.perceived import features, perceive
 from gnosys_drake.world.scenario import ObjectSpec
 
 

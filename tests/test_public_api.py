@@ -14,7 +14,7 @@ import gnosys_drake
 
 def test_public_api_names_resolve():
     assert set(gnosys_drake.__all__) == {"build_diagram", "load_scenario", "Memory", "learn_memory", "solve"}
-    from gnosys_drake.mind.memory import Memory
+    from gnosys_drake.robot.memory import Memory
 
     assert gnosys_drake.Memory is Memory
     assert all(callable(getattr(gnosys_drake, name)) for name in gnosys_drake.__all__)

@@ -62,7 +62,7 @@ def test_exploration_does_not_depend_on_the_number_of_workers(su):
 
 def test_memory_round_trip(learnt_memory, tmp_path):
     from gnosys_drake.learning.pushing import PushingMemory
-    from gnosys_drake.mind.memory import Memory
+    from gnosys_drake.robot.memory import Memory
 
     learnt_memory.save(tmp_path)
     a, b = PushingMemory.from_memory(learnt_memory), PushingMemory.from_memory(Memory.load(tmp_path))

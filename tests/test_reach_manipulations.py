@@ -12,7 +12,7 @@ from arm_helpers import true_pose
 from pydrake.math import RigidTransform
 
 from gnosys_drake.diagram import build_diagram
-from gnosys_drake.mind.mind import Mind
+from gnosys_drake.robot.mind import Mind
 from gnosys_drake.skills.reach import held_tool, object_pose, reach, release, stick_tip_position, tcp_pose
 from gnosys_drake.world.scenario import _check_robot, load_scenario
 

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from gnosys_drake.diagram import build_diagram
-from gnosys_drake.mind.mind import Mind
 from gnosys_drake.pmp.relaxation import REACHED
+from gnosys_drake.robot.mind import Mind
 from gnosys_drake.skills.reach import arm_base_pose, reach, tcp_pose
 from gnosys_drake.world.plant import HOME_POSTURE
 from gnosys_drake.world.scenario import load_scenario

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from gnosys_drake.learning.spatial_map import learn_spatial_map_phase
-from gnosys_drake.mind.memory import Memory
+from gnosys_drake.robot.memory import Memory
 from gnosys_drake.skills.spatial_map import SpatialMap
 from gnosys_drake.world.free_space import BaseFreeSpace
 from gnosys_drake.world.scenario import ScenarioError, load_scenario, parse_scenario

@@ -18,9 +18,9 @@ import pytest
 
 from gnosys_drake.learning.phases import learning_scenario
 from gnosys_drake.learning.play import PlayWorld, informative, play, play_room
-from gnosys_drake.mind.affordance import JoinAffordance
-from gnosys_drake.mind.memory import Memory
 from gnosys_drake.mind.solve import solve
+from gnosys_drake.robot.affordance import JoinAffordance
+from gnosys_drake.robot.memory import Memory
 from gnosys_drake.world.examples import sticks_dressed_as
 from gnosys_drake.world.scenario import load_scenario
 

@@ -128,7 +128,7 @@ def _seed_memories():
 
 @pytest.mark.parametrize("folder", _seed_memories(), ids=str)
 def test_learnt_memories_of_other_seeds_trained_apart(folder, table_and_limits):
-    from gnosys_drake.mind.memory import Memory
+    from gnosys_drake.robot.memory import Memory
 
     table, limits = table_and_limits
     _assert_apart_and_by_the_rule(table, limits, bench.training_placements(Memory.load(folder)))

@@ -10,9 +10,9 @@ import pytest
 from arm_helpers import true_pose
 
 from gnosys_drake.diagram import build_diagram
-from gnosys_drake.mind.mind import Mind
 from gnosys_drake.mind.solve import ARM_FOLD_SECONDS, solve
 from gnosys_drake.pmp.kinematics import Tool
+from gnosys_drake.robot.mind import Mind
 from gnosys_drake.skills.draw import (
     DRAW_AXIS_IN_TCP,
     DRAW_GRIP_FROM_END,

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..mind.memory import Memory
+from ..robot.memory import Memory
 from ..skills.spatial_map import SpatialMap
 from ..world.examples import scenario_path
 from ..world.scenario import Scenario, load_scenario

@@ -9,8 +9,8 @@ tries and where along the stick it grips are random choices of a seeded generato
 experimenter puts the sticks back between trials.
 
 Each informative trial (the grip held and the ends met) is kept with the perceived features of
-both sticks (:mod:`gnosys_drake.mind.perceived`: shape, colour, binned length and thickness);
-:class:`~gnosys_drake.mind.affordance.JoinAffordance` learns from them which features predict
+both sticks (:mod:`gnosys_drake.robot.perceived`: shape, colour, binned length and thickness);
+:class:`~gnosys_drake.robot.affordance.JoinAffordance` learns from them which features predict
 joining (or that none does), with its evidence, into the memory's ``affordances`` section.
 
 The play room (:func:`play_room`) is the learning scenario's playground and table with its
@@ -32,8 +32,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..diagram import build_diagram
-from ..mind.affordance import PLAY, JoinAffordance
-from ..mind.mind import Mind
+from ..robot.affordance import PLAY, JoinAffordance
+from ..robot.mind import Mind
 from ..skills.couple import ENDS_MET, couple
 from ..skills.reach import grasp_stick_across
 from ..world.scenario import ObjectSpec, Scenario
@@ -134,7 +134,7 @@ class PlayResult:
 
     def section(self) -> tuple[dict, dict]:
         """The memory section ``affordances``: the affordance's trials and evidence
-        (mind/affordance.py) with every play trial's observations, and plain-JSON parameters."""
+        (robot/affordance.py) with every play trial's observations, and plain-JSON parameters."""
         arrays, params = self.affordance.section()
         arrays |= {
             "play_joined": np.array([t.joined for t in self.trials], np.int8),

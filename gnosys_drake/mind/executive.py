@@ -25,8 +25,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..learning.play import GRIP_SIDE
+from ..robot.affordance import JoinAffordance
 from ..world.scenario import Scenario
-from .affordance import JoinAffordance
 from .imagination import Imagination
 
 DOWN = ((1.0, 0.0, 0.0), (0.0, 0.0, -1.0))  # the hand's approach axis (TCP x) pointing down
@@ -415,7 +415,7 @@ class Executive:
 
     def _join_known(self, a, b) -> bool:
         """Whether the robot expects ``a`` and ``b`` to join end to end: both have every perceived
-        feature its play found predicts joining (the memory's ``affordances``, mind/affordance.py)."""
+        feature its play found predicts joining (the memory's ``affordances``, robot/affordance.py)."""
         return self.affordance.expects_join(a, b)
 
     def _couple_stand(self, start, stand, a, point_a, point_b) -> tuple[tuple, int]:

@@ -28,13 +28,13 @@ from ..pmp.katana import HOME, katana_chain
 from ..pmp.kinematics import Tool
 from ..pmp.relaxation import RelaxResult
 from ..pmp.relaxation import reach as pmp_reach
+from ..robot.memory import MemoryFileError
 from ..skills import draw as draw_skill
 from ..skills import push as push_skill
 from ..skills.reach import GRASP_WITHIN
 from ..skills.spatial_map import SpatialMap
 from ..world.free_space import BaseFreeSpace
 from ..world.scenario import ARM_MOUNT_XYZ, BASE_LENGTH, BASE_WIDTH, Scenario, _footprint_corners, _rect_overlap
-from .memory import MemoryFileError
 
 DRAW_PAST_REACH = 0.20  # m a stick is drawn on past where the hand first reaches it (imagine_draw)
 HAND_ROOM = draw_skill.DRAW_GRIP_FROM_END  # m of stick a grip needs behind the hand

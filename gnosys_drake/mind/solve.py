@@ -24,6 +24,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..diagram import build_diagram
+from ..robot.affordance import ACTING, JoinAffordance
+from ..robot.mind import Mind
 from ..skills.couple import ENDS_MET, couple
 from ..skills.draw import DRAW_GRIP_FROM_END, draw_in
 from ..skills.grip import grasp_for_drawing, grasp_stick
@@ -34,10 +36,8 @@ from ..skills.reach import object_pose, reach, ready_approach, release, tcp_pose
 from ..world.plant import HOME_POSTURE
 from ..world.ports import object_positions, pose_to_vector
 from ..world.scenario import RobotStart, Scenario
-from .affordance import ACTING, JoinAffordance
 from .executive import DOWN, Executive, Plan, _object_point, plan_to_dicts
 from .imagination import Imagination, floor_object_boxes
-from .mind import Mind
 
 MAX_REPLANS = 3
 LIFT = 0.12  # m the hand lifts a grasped object to show it is held
@@ -77,7 +77,7 @@ def imagine(scenario: Scenario, memory) -> tuple[Plan, Imagination]:
 def perceived_scenario(scenario: Scenario, gd) -> Scenario:
     """The scenario as the robot perceives it in ``gd`` now: each object's place (x, y) and yaw,
     and each trap's place along the groove, from the Mind's perception (the camera's noisy
-    frames, averaged: mind/perception_filter.py); kinds, sizes and colours as the scenario says
+    frames, averaged: robot/perception_filter.py); kinds, sizes and colours as the scenario says
     (perceived exactly, for now). The imagination starts from this, never from the true poses."""
     poses = np.asarray(gd.output("object_poses"), float).reshape(-1, 7)
     specs = []

@@ -46,7 +46,7 @@ SETTLE = 0.2  # s to let the arm settle after a posture change
 # push's result once the ball is at rest, so that a push's outcome does not depend on how long
 # the next push's repositioning happens to take, and the next push starts from a ball at rest.
 # The ball is seen through the camera's noisy frames (σ 3 mm, 25 Hz) as the perception filter
-# averages them (mind/perception_filter.py): the estimate of a ball lying still moves by about
+# averages them (robot/perception_filter.py): the estimate of a ball lying still moves by about
 # 1 mm between two looks three frames apart, so two looks REST_CHECK apart that differ by less
 # than REST_MOVE say the ball is at rest (slower than ~15 mm/s: it stops within ~4 mm).
 REST_MOVE = 0.002  # m between two looks

@@ -19,10 +19,10 @@ import numpy as np
 
 from ..benchmarks import push as bench
 from ..diagram import build_diagram
-from ..mind.affordance import JoinAffordance
 from ..mind.solve import solve
 from ..mind.trace import PhysicalTrace
 from ..provenance import learning_fingerprint
+from ..robot.affordance import JoinAffordance
 from ..skills.move import KinematicBase
 from ..skills.spatial_map import SpatialMap
 from ..world.examples import scenario_path, sticks_dressed_as

@@ -58,7 +58,7 @@ def find_scenario(argument: str | Path) -> Path:
 
 def dressed_as(spec, wanted) -> object:
     """``spec`` (an ObjectSpec) changed to show the ``wanted`` features (``key=value`` as the
-    robot's perception names them, mind/perceived.py: ``color=green``, ``length=0.30``): the
+    robot's perception names them, robot/perceived.py: ``color=green``, ``length=0.30``): the
     experimenter's way to lay out objects that look like those a memory's play found join (its
     rule). ``shape`` cannot change; only the look (colour, length, thickness) is set."""
     from dataclasses import replace

@@ -18,7 +18,7 @@ on nothing before it and worker processes reproduce the serial run exactly (an e
 made the pushing exploration depend on the number of workers). Frame 0 is taken at
 initialization, frame k at t = k / rate.
 
-The Mind gets only these frames (and averages them: mind/perception_filter.py); the exact poses
+The Mind gets only these frames (and averages them: robot/perception_filter.py); the exact poses
 stay on the world's ``object_poses_true`` port, for tests, reports and the supervisor.
 """
 

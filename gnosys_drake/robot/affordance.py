@@ -1,7 +1,7 @@
 """The coupling affordance: which perceived features predict that two objects join end to end.
 
 The robot keeps every informative trial of putting two objects' ends together — the perceived
-features of both (:mod:`gnosys_drake.mind.perceived`) and whether they came up together — from
+features of both (:mod:`gnosys_drake.robot.perceived`) and whether they came up together — from
 play (learning/play.py) and from acting (a couple the executive planned, mind/solve.py). From
 them it learns:
 
