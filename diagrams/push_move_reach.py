@@ -27,10 +27,10 @@ def main(argv=None) -> int:
     parser.add_argument("--quick", action="store_true", help="imagine only")
     args = parser.parse_args(argv)
 
-    from gnosys_drake.cli import run_solve
     from gnosys_drake.learning.phases import load_or_learn
     from gnosys_drake.models import ensure_offline_parsing
     from gnosys_drake.viz.figures import push_move_reach_figure
+    from gnosys_drake.viz.scene import run_solve
     from gnosys_drake.world.scenario import load_scenario
 
     ensure_offline_parsing()

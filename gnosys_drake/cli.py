@@ -13,15 +13,15 @@ import os
 import sys
 from pathlib import Path
 
+from ._files import atomic_write_text
 from .batch import BatchError, run_batch
 from .benchmarks.runner import AVAILABLE, MissingAnchor, run_benchmarks
 from .learning.phases import learn_memory, load_or_learn
-from .mind.solve import solve
 from .models import ensure_offline_parsing
 from .robot.memory import Memory, MemoryFileError
 from .viz.figures import push_move_reach_figure
 from .viz.gallery import GalleryError, write_gallery
-from .viz.scene import MeshcatUnavailable, _meshcat, record_scene, serve_scene
+from .viz.scene import MeshcatUnavailable, record_scene, run_solve, serve_scene
 from .world.examples import find_scenario, scenario_path
 from .world.generate import FAMILIES, GenerationError, write_families
 from .world.scenario import ScenarioError, load_scenario
@@ -248,21 +248,9 @@ def _solve(args) -> int:
     report = run_solve(scenario, memory, imagine_only=args.imagine_only, html=html_out)
     text = json.dumps(report, indent=2)
     if json_out is not None:
-        _atomic_write_text(json_out, text + "\n")
+        atomic_write_text(json_out, text + "\n")
     print(text)
     return 0
-
-
-def run_solve(scenario, memory, imagine_only=False, html=None) -> dict:
-    """Solve, optionally recording the physical run to a self-contained HTML page."""
-    meshcat = None
-    if html is not None and not imagine_only:
-        meshcat = _meshcat()
-    report = solve(scenario, memory, imagine_only=imagine_only, meshcat=meshcat, record=meshcat is not None)
-    if meshcat is not None:
-        _atomic_write_text(Path(html), meshcat.StaticHtml())
-        report["html"] = str(html)
-    return report
 
 
 def _bench(args) -> int:
@@ -278,7 +266,7 @@ def _bench(args) -> int:
     text = json.dumps(results, indent=2)
     print(text)
     if out is not None:
-        _atomic_write_text(out, text + "\n")
+        atomic_write_text(out, text + "\n")
     return 0
 
 
@@ -354,7 +342,7 @@ def _demo(args) -> int:
     html = out_dir / "push_move_reach.html"
     report = run_solve(scenario, memory, html=html)
     report_path = out_dir / "push_move_reach.json"
-    _atomic_write_text(report_path, json.dumps(report, indent=2) + "\n")
+    atomic_write_text(report_path, json.dumps(report, indent=2) + "\n")
     figure = out_dir / "push_move_reach.png"
     push_move_reach_figure(scenario, memory, report, figure)
     figures = [figure]
@@ -414,12 +402,6 @@ def _writable(path: str) -> Path:
     if not os.access(parent, os.W_OK):
         raise UsageError(f"cannot write into {parent}")
     return out
-
-
-def _atomic_write_text(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
 
 
 if __name__ == "__main__":  # pragma: no cover

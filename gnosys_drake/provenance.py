@@ -37,6 +37,7 @@ _NOT_LEARNING = (
     "mind/trace.py",
     "batch.py",
     "cli.py",
+    "_files.py",
     "provenance.py",
     # the experimenter's instruments: generated scenarios and their ground truth
     "world/generate.py",

@@ -5,7 +5,9 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+from .._files import atomic_write_text
 from ..diagram import build_diagram
+from ..mind.solve import solve
 from ..world.scenario import Scenario
 
 
@@ -54,3 +56,15 @@ def serve_scene(scenario: Scenario) -> None:  # pragma: no cover - interactive
     while True:
         gd.advance(0.1)
         time.sleep(0.0)
+
+
+def run_solve(scenario, memory, imagine_only=False, html=None) -> dict:
+    """Solve, optionally recording the physical run to a self-contained HTML page."""
+    meshcat = None
+    if html is not None and not imagine_only:
+        meshcat = _meshcat()
+    report = solve(scenario, memory, imagine_only=imagine_only, meshcat=meshcat, record=meshcat is not None)
+    if meshcat is not None:
+        atomic_write_text(Path(html), meshcat.StaticHtml())
+        report["html"] = str(html)
+    return report
