@@ -1,6 +1,6 @@
 """Generalisation: generated scenario families, imagined and solved in batch, against the truth.
 
-Scenarios nobody tuned for are drawn by :mod:`gnosys_drake.world.generate` from a fixed seed,
+Scenarios nobody tuned for are drawn by :mod:`gnosys_drake.generate` from a fixed seed,
 with the expected outcome of each decided from the true geometry (``expected.json``). With each
 memory, every scenario is imagined (``run_batch(imagine_only=True)``, 2 workers) and a smaller
 number solved physically (the first ``physical`` expected-solvable ones of each family and as many
@@ -50,8 +50,8 @@ TARGETS = {
 def run(quick: bool = False, imagined: int | None = None, physical: dict | None = None, memories=None) -> dict:
     """The ``generalize`` section. ``imagined`` (per family and memory), ``physical`` ({memory
     seed: per family}) and ``memories`` (their seeds) override the mode's sizes."""
+    from gnosys_drake.generate import FAMILIES, read_manifest, write_families
     from gnosys_drake.learning.phases import load_or_learn
-    from gnosys_drake.world.generate import FAMILIES, read_manifest, write_families
 
     sizes = QUICK if quick else FULL
     imagined = sizes["imagined"] if imagined is None else imagined

@@ -16,6 +16,7 @@ from pathlib import Path
 from ._files import atomic_write_text
 from .batch import BatchError, run_batch
 from .benchmarks.runner import AVAILABLE, MissingAnchor, run_benchmarks
+from .generate import FAMILIES, GenerationError, write_families
 from .learning.phases import learn_memory, load_or_learn
 from .models import ensure_offline_parsing
 from .robot.memory import Memory, MemoryFileError
@@ -23,7 +24,6 @@ from .viz.figures import push_move_reach_figure
 from .viz.gallery import GalleryError, write_gallery
 from .viz.scene import MeshcatUnavailable, record_scene, run_solve, serve_scene
 from .world.examples import find_scenario, scenario_path
-from .world.generate import FAMILIES, GenerationError, write_families
 from .world.scenario import ScenarioError, load_scenario
 
 EXIT_USAGE = 2

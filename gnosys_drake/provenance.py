@@ -40,7 +40,7 @@ _NOT_LEARNING = (
     "_files.py",
     "provenance.py",
     # the experimenter's instruments: generated scenarios and their ground truth
-    "world/generate.py",
+    "generate.py",
     "world/reach_oracle.py",
 )
 

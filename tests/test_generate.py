@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from gnosys_drake.world.generate import (
+from gnosys_drake.generate import (
     FAMILIES,
     MANIFEST,
     Redraw,
@@ -173,12 +173,12 @@ def _ball():
 
 
 def test_the_generators_restated_skill_constants_are_the_skills_own():
-    """The generator decides outcomes from geometry alone (world/ knows nothing of the mind), so it
+    """The generator decides outcomes from geometry alone (not from the skills or the mind), so it
     restates the few skill constants that geometry depends on; a skill that changes one must change
     the generator's too, or its expected outcomes go wrong silently."""
+    from gnosys_drake import generate
     from gnosys_drake.mind import imagination
     from gnosys_drake.skills import draw, push
-    from gnosys_drake.world import generate
 
     assert generate.PUSH_GRIP == push.GRIP_FROM_TIP
     assert generate.PUSH_MIN_LENGTH == pytest.approx(push.GRIP_FROM_TIP + imagination.HAND_ROOM)

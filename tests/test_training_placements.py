@@ -135,7 +135,7 @@ def test_learnt_memories_of_other_seeds_trained_apart(folder, table_and_limits):
 
 
 def test_generated_traps_stay_out_of_the_training_intervals():
-    from gnosys_drake.world.generate import FAMILIES, training_trap_intervals
+    from gnosys_drake.generate import FAMILIES, training_trap_intervals
 
     intervals = training_trap_intervals()
     assert len(intervals) >= 4

@@ -1,7 +1,7 @@
 """Ground truth for reach: closest-approach IK on the shipped KATANA model, by least squares.
 
 This is the experimenter's instrument, never the robot's: tests, benchmarks and the scenario
-generator (``world/generate.py``) use it to say what the arm can physically reach, computed
+generator (``generate.py``) use it to say what the arm can physically reach, computed
 from Drake's own forward kinematics of ``katana.sdf`` and its joint limits, independently of the
 PMP that the Mind reaches with. The Mind must never import it.
 

@@ -43,11 +43,11 @@ from typing import Callable
 import numpy as np
 import yaml
 
-from ..learning.phases import learning_scenario
-from ..learning.pushing import end_stands, hand_reach_limits
-from ..learning.pushing import training_trap_intervals as intervals
-from .reach_oracle import shared_oracle
-from .scenario import (
+from .learning.phases import learning_scenario
+from .learning.pushing import end_stands, hand_reach_limits
+from .learning.pushing import training_trap_intervals as intervals
+from .world.reach_oracle import shared_oracle
+from .world.scenario import (
     ARM_MOUNT_XYZ,
     BASE_LENGTH,
     BASE_WIDTH,
@@ -736,7 +736,7 @@ def write_families(families, count: int, seed: int, out: str | Path, truth: Trut
                     "why": g.expected.why,
                 }
             )
-    manifest = {"generator": "gnosys_drake.world.generate", "seed": seed, "count": count, "scenarios": entries}
+    manifest = {"generator": "gnosys_drake.generate", "seed": seed, "count": count, "scenarios": entries}
     (out / MANIFEST).write_text(json.dumps(manifest, indent=2, ensure_ascii=False) + "\n", encoding="utf-8")
     return manifest
 
