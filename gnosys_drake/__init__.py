@@ -2,8 +2,9 @@
 
 Layers (one folder each): ``world`` (scenario, models, physical and mental worlds),
 ``pmp`` (Passive Motion Paradigm), ``sms`` (sensorimotor spaces and value fields),
-``skills`` (reach, move, push bound to the robot), ``mind`` (memory, executive),
-``learning`` (developmental phases), ``viz`` (Meshcat and figures).
+``skills`` (reach, move, push bound to the robot), ``robot`` (memory store, perception, the Mind
+diagram), ``learning`` (developmental phases), ``mind`` (imagination, executive, solve), ``viz``
+(Meshcat and figures); docs/architecture.md, "The layers".
 
 The public API, in the order a script uses it::
 
