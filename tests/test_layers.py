@@ -218,8 +218,8 @@ def test_the_parser_sees_the_imports():
     """Not vacuous: known imports of each kind are found and resolved to modules."""
     diagram = {(i.target, i.where) for i in imports_of(f"{PACKAGE}.diagram")}
     assert (f"{PACKAGE}.robot.command_source", "top") in diagram
-    grip = [i for i in imports_of(f"{PACKAGE}.skills.grip") if i.target == f"{PACKAGE}.skills.push"]
-    assert grip and all(i.where == "function" and i.marked for i in grip)
+    gallery = [i for i in imports_of(f"{PACKAGE}.viz.gallery") if i.target == f"{PACKAGE}.viz.run_figures"]
+    assert gallery and all(i.where == "function" and i.marked for i in gallery)
     geometry = {(i.target, i.where) for i in imports_of(f"{PACKAGE}.world.scenario_geometry")}
     assert (f"{PACKAGE}.world.scenario_schema", "type_checking") in geometry
     assert len(MODULES) > 70 and len(ALL) > 200

@@ -31,6 +31,7 @@ import numpy as np
 
 from ..pmp.katana import HOME, HOME_FOLDED, katana_chain
 from ..pmp.relaxation import reach as pmp_reach
+from .push_posture import GRIP_FROM_TIP, pushing_postures_reachable
 from .reach import GRASP_WITHIN, ReachResult, arm_base_pose, held_index, object_pose, reach, tcp_pose
 
 END_MARGIN = 0.06  # m: the grip point keeps this far from a stick's end (the fingers are 2 cm wide)
@@ -82,9 +83,6 @@ def candidate_grasps(gd, index: int) -> list[tuple[float, str, tuple]]:
     # First where an end is the learnt pushing grip's GRIP_FROM_TIP from the hand (a 0.70 m
     # stick's middle), if the stick is near enough tangential there for the fingers to close
     # across it (plan_stick_grasp checks); the pushing SMS learnt its pushes with that grip.
-    # deferred: a cycle, push.py imports this module
-    from .push import GRIP_FROM_TIP
-
     learnt = float(np.clip(spec.length / 2 - GRIP_FROM_TIP, 0.0, half))
     for s in sorted({learnt, -learnt}, key=lambda v: abs(v - s_foot)):
         if abs(s - s_foot) > 1e-6:
@@ -109,9 +107,6 @@ def plan_stick_grasp(gd, index: int, for_push: bool = False, toward=None, only=N
     tool will be made longer that way (a stick to be joined to this one's end): the tip is then
     the point ``toward``, which must be on the TCP's −z side. ``only``: the candidates to try
     instead of :func:`candidate_grasps`. None if there is no such grasp."""
-    # deferred: a cycle, push.py imports this module
-    from .push import GRIP_FROM_TIP, pushing_postures_reachable
-
     spec = gd.world.scenario.objects[index]
     c, u = stick_axis(gd, index)
     X_WA = arm_base_pose(gd.output("base_pose"))
