@@ -9,11 +9,19 @@ from solve_helpers import strip_timing as _strip_timing
 
 from gnosys_drake.mind.solve import solve
 
+PENETRATION_BOUND_MM = 2.0  # issue 13 item 3: no object deeper into the table, groove or floor
 
-def test_push_move_reach_physically(repo_root, learnt_memory):
-    """Fig. 17.14 in the physical world: the ball ends in the closed gripper, above the table."""
+
+@pytest.fixture(scope="module")
+def push_move_reach(repo_root, learnt_memory):
+    """One physical solve of Push–Move–Reach for every check of it here (~40 s)."""
     s = _scenario(repo_root, "push_move_reach")
-    report = solve(s, learnt_memory)
+    return s, solve(s, learnt_memory)
+
+
+def test_push_move_reach_physically(push_move_reach):
+    """Fig. 17.14 in the physical world: the ball ends in the closed gripper, above the table."""
+    s, report = push_move_reach
     assert report["outcome"] == "success", report["reason"]
     final = report["final"]
     assert final["held"] == "green_ball"
@@ -23,6 +31,20 @@ def test_push_move_reach_physically(repo_root, learnt_memory):
     # The pushing grip is reached by manipulation (docs/decisions.md, "Grips by manipulation"):
     # nothing is written into the world's state during the solve (the guard would raise).
     assert report["physical"]["resets"] == 0, report["physical"]["reset_what"]
+
+
+def test_push_move_reach_reports_its_deepest_penetration(push_move_reach):
+    """The penetration measure (world/penetration.py, tests/test_penetration.py) over the solve."""
+    physical = push_move_reach[1]["physical"]
+    assert physical["max_penetration_mm"] > 0.0 and physical["max_penetration_object"] in ("blue_stick", "green_ball")
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="sticks touch static surfaces only by their support spheres: the pushing stick cuts the groove's lip",
+)
+def test_push_move_reach_keeps_objects_within_2mm(push_move_reach):
+    assert push_move_reach[1]["physical"]["max_penetration_mm"] <= PENETRATION_BOUND_MM
 
 
 def test_playground_reach_physically(repo_root, learnt_memory):

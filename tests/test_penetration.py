@@ -6,7 +6,9 @@ penetrations of objects into the table, groove, floor and walls, and, by signed 
 pairs the world filters out of contact (a stick's or cylinder's main shape against the static
 surfaces: today only its support spheres touch them). The solve report carries the deepest as
 ``physical.max_penetration_mm``. These tests put objects into the table to show the measure is
-real, and read it where today's contact geometry holds and where it does not.
+real, and read it where today's contact geometry holds and where it does not; the bound over
+a whole solve is read off Push–Move–Reach's physical run in test_executive_physical.py (one
+solve for all its checks).
 """
 
 import numpy as np
@@ -15,10 +17,7 @@ from pydrake.math import RigidTransform, RollPitchYaw
 from solve_helpers import example_scenario
 
 from gnosys_drake.diagram import build_diagram
-from gnosys_drake.mind.solve import solve
 from gnosys_drake.world.penetration import PENETRATION_PERIOD, PenetrationMonitor
-
-BOUND_MM = 2.0
 
 
 def _query(gd):
@@ -96,27 +95,3 @@ def test_the_measure_sees_a_stick_pass_into_the_tables_edge(repo_root):
     gd.advance(1.5)
     depth, _, name = gd.world.max_penetration(gd.world_context)
     assert name == "short_stick" and depth > 0.02
-
-
-_REPORTS = {}
-
-
-def _report(repo_root, memory, name):
-    if name not in _REPORTS:  # one solve for both tests
-        _REPORTS[name] = solve(example_scenario(repo_root, name), memory)
-    return _REPORTS[name]
-
-
-def test_push_move_reach_reports_its_deepest_penetration(repo_root, learnt_memory):
-    report = _report(repo_root, learnt_memory, "push_move_reach")
-    assert report["outcome"] == "success", report["reason"]
-    physical = report["physical"]
-    assert physical["max_penetration_mm"] > 0.0 and physical["max_penetration_object"] in ("blue_stick", "green_ball")
-
-
-@pytest.mark.xfail(
-    strict=True,
-    reason="sticks touch static surfaces only by their support spheres: the pushing stick cuts the groove's lip",
-)
-def test_push_move_reach_keeps_objects_within_2mm(repo_root, learnt_memory):
-    assert _report(repo_root, learnt_memory, "push_move_reach")["physical"]["max_penetration_mm"] <= BOUND_MM
