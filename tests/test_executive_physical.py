@@ -33,6 +33,21 @@ def test_push_move_reach_physically(push_move_reach):
     assert report["physical"]["resets"] == 0, report["physical"]["reset_what"]
 
 
+def test_push_move_reach_reports_imagined_beside_real(push_move_reach):
+    """Each step acted, its imagined outcome beside the physical one (mind/outcomes.py): the
+    walks end where the map said, the push leaves the ball near where the pushing SMS
+    anticipated, and the hand holds what the plan imagined after every step."""
+    report = push_move_reach[1]
+    steps = report["steps"]
+    assert [s["skill"] for s in steps] == [s["skill"] for s in report["plan"]]
+    assert all(s["attempt"] == 0 and "failed" not in s for s in steps)
+    assert all(s["difference"]["held_as_imagined"] for s in steps if "held_as_imagined" in s["difference"])
+    walks = [s["difference"] for s in steps if s["skill"] == "move"]
+    assert walks and all(d["base_m"] < 0.02 and d["heading_deg"] < 3.0 for d in walks), walks
+    (push,) = [s for s in steps if s["skill"] == "push"]
+    assert push["difference"]["object_x_m"] < 0.05, push  # the anticipation error of one push episode
+
+
 def test_push_move_reach_reports_its_deepest_penetration(push_move_reach):
     """The penetration measure (world/penetration.py, tests/test_penetration.py) over the solve."""
     physical = push_move_reach[1]["physical"]

@@ -104,6 +104,12 @@ def test_a_world_that_breaks_the_rule_contradicts_it_and_is_learnt_from(repo_roo
     said = report["physical"]["failures"][0]
     assert "did not join" in said and "learns that such sticks need not join" in said, said
     assert "since the world refused a join it had planned" in report["reason"], report["reason"]
+    # Imagined beside real: the couple step imagined a joined tool in the hand; the world left
+    # the other stick behind, and the step carries the failure.
+    couple = next(s for s in report["steps"] if s["skill"] == "couple")
+    assert couple["failed"] == said and couple["attempt"] == 0
+    assert couple["imagined"]["held"].startswith(couple["object"] + "+")
+    assert not couple["difference"]["held_as_imagined"]
     # The caller's memory is not changed: what the robot learnt lived in this solve.
     assert JoinAffordance.from_memory(blue_memory).rule() == ["color=blue"]
 

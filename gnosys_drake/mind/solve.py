@@ -29,6 +29,7 @@ from ..world.scenario import Scenario
 from .affordance import ACTING, JoinAffordance
 from .executive import DOWN, Executive, Plan, plan_to_dicts
 from .imagination import Imagination, floor_object_boxes
+from .outcomes import physical_outcome, step_record
 
 MAX_REPLANS = 3
 LIFT = 0.12  # m the hand lifts a grasped object to show it is held
@@ -52,6 +53,8 @@ class PhysicalLog:
     # (world/penetration.py): m, and which object.
     max_penetration: float = 0.0
     max_penetration_object: str | None = None
+    # Each step acted: its imagined outcome beside the physical one (mind/outcomes.py).
+    steps: list = field(default_factory=list)
 
 
 class ActionFailed(RuntimeError):
@@ -142,7 +145,7 @@ def solve(
     wall0 = time.perf_counter()
     for attempt in range(MAX_REPLANS):
         try:
-            actor.run(current)
+            actor.run(current, attempt)
             ok, why = actor.check_goal()
             outcome, reason = ("success", plan.reason) if ok else ("failed", why)
             break
@@ -235,6 +238,8 @@ def _report(outcome, reason, plan: Plan, mental, log: PhysicalLog, final, imagin
             "max_penetration_mm": round(1000.0 * log.max_penetration, 3),
             "max_penetration_object": log.max_penetration_object,
         },
+        # Per step acted, imagined beside real and their difference (issue 12 item 4).
+        "steps": list(log.steps),
         "final": final,
         **({"imagined_only": True} if imagined else {}),
     }
@@ -292,16 +297,36 @@ class Actor:
 
     # -- the plan ---------------------------------------------------------------------------
 
-    def run(self, plan: Plan) -> None:
+    def run(self, plan: Plan, attempt: int = 0) -> None:
         self.last_plan = plan
         for step in plan.steps:
             start = self.gd.context.get_time()
+            failed = None
             try:
                 getattr(self, f"_do_{step.skill}")(step)
+            except ActionFailed as exc:
+                failed = str(exc)
+                raise
             finally:
                 if self.trace is not None:
                     self.trace.mark(step.skill, step.object, start, self.gd.context.get_time())
+                self.log.steps.append(self._outcome(step, attempt, failed))
             self.log.actions += 1
+
+    def _outcome(self, step, attempt: int, failed: str | None) -> dict:
+        """The step's imagined outcome beside the physical one (mind/outcomes.py): the report's
+        side, read from the true poses."""
+        names = self.scenario.object_names()
+        kind = self.scenario.object(step.object).type if step.object in names else None
+        physical = physical_outcome(
+            step,
+            names,
+            self.gd.output("object_poses_true"),
+            self.gd.output("base_pose"),
+            self.held(),
+            self.joined_tools,
+        )
+        return step_record(step, attempt, physical, kind, failed)
 
     def replan(self) -> Plan | None:
         """Imagine again from what is perceived now (object places, traps, the robot's pose)."""
