@@ -20,15 +20,17 @@ read off what the models said, decided before any physical action.
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..world.scenario import Scenario
 from .affordance import JoinAffordance
-from .imagination import Imagination
+from .imagination import Imagination, ImaginedDraw, Stand
 
 DOWN = ((1.0, 0.0, 0.0), (0.0, 0.0, -1.0))  # the hand's approach axis (TCP x) pointing down
+GRIP_BELOW_TOP = 0.02  # m: a cylinder is held from above this far below its top (the fingers' middle)
 REACH_TOLERANCE = 0.005  # m: a PMP that ends this close counts as a reach (the grasp closes over 2 cm)
 
 
@@ -75,6 +77,17 @@ def _object_point(scenario: Scenario, name: str, positions=None) -> np.ndarray:
     return np.array([x, y, support + spec.rest_height()])
 
 
+def hand_point(spec, centre) -> np.ndarray:
+    """Where the hand (TCP) is when it holds the object ``spec`` with its centre at ``centre``:
+    a cylinder is gripped from above GRIP_BELOW_TOP under its top, a ball at its centre. The
+    imagined reaches and the Actor's grasps and placements use the same point, so a place the
+    imagination reaches is the place the hand goes to."""
+    centre = np.asarray(centre, float)
+    if spec.type == "cylinder":
+        return centre + [0.0, 0.0, spec.rest_height() - GRIP_BELOW_TOP]
+    return centre
+
+
 def _outside(scenario: Scenario, name: str) -> bool:
     x, y, _ = scenario.object(name).pose
     half = scenario.playground.size / 2
@@ -118,7 +131,7 @@ class Executive:
 
     def _direct(self, name: str, start, orientation=None):
         point = _object_point(self.scenario, name)
-        stand = self.im.best_stand(start, point, orientation=orientation)
+        stand = self.im.best_stand(start, hand_point(self.scenario.object(name), point), orientation=orientation)
         return stand, point
 
     def _get(self, name: str, start, close: bool = True, push_only: bool = False) -> Plan:
@@ -303,26 +316,54 @@ class Executive:
                 continue  # nothing to draw with, nothing worth drawing, or no need: the single stick covers it
             stand, _ = survey.reach[short.name]
             point = _object_point(self.scenario, long_.name)
-            draw = self.im.imagine_draw(stand.pose, short.length, point, long_.thickness)
+            draw_stand, draw = self._draw_stand(stand, short, long_, point)
             if draw.drawn is None:
                 survey.draws.append((short, long_, draw))
                 continue
+            steps = [
+                Step("move", None, {"to": stand.pose, "walk_neurons": stand.walk_neurons}),
+                Step("grasp", short.name, {"at": survey.reach[short.name][1]}),
+            ]
+            walk = stand.walk_neurons
+            if draw_stand is not stand:  # along the table's side, the short stick in the hand
+                steps.append(Step("move", None, {"to": draw_stand.pose, "walk_neurons": draw_stand.walk_neurons}))
+                walk += draw_stand.walk_neurons
+            steps += [
+                Step("push", long_.name, {"with": short.name, "draw_to": draw.drawn}),
+                Step("release", short.name),
+                Step("grasp", long_.name, {"at": draw.drawn}),
+            ]
             options.append(
-                {
-                    "name": long_.name,
-                    "length": long_.length,
-                    "stand": stand.pose,
-                    "walk": stand.walk_neurons,
-                    "steps": [
-                        Step("move", None, {"to": stand.pose, "walk_neurons": stand.walk_neurons}),
-                        Step("grasp", short.name, {"at": survey.reach[short.name][1]}),
-                        Step("push", long_.name, {"with": short.name, "draw_to": draw.drawn}),
-                        Step("release", short.name),
-                        Step("grasp", long_.name, {"at": draw.drawn}),
-                    ],
-                }
+                {"name": long_.name, "length": long_.length, "stand": draw_stand.pose, "walk": walk, "steps": steps}
             )
         return survey
+
+    def _draw_stand(self, stand: Stand, short, long_, point) -> tuple[Stand, ImaginedDraw]:
+        """Where to draw the long stick from, and the imagined draw: from where the robot grasps
+        the short stick if the draw works from there (no walk); else from the nearest stand
+        beside the table in front of the long stick, on the same side and facing the same way (a
+        walk along the table's side with the short stick held: never round an end, where the
+        held stick would sweep the table's corner). Returns the stand tried first and its draw
+        when none works (its shortfall is the reason's)."""
+        first = self.im.imagine_draw(stand.pose, short.length, point, long_.thickness)
+        if first.drawn is not None:
+            return stand, first
+        heading = stand.pose[2]
+        along = 0 if abs(math.sin(heading)) > 0.5 else 1  # a side stand walks along x, an end stand along y
+        ahead = [
+            p
+            for p in self.im.candidate_stands(point)
+            if abs(math.remainder(p[2] - heading, 2 * math.pi)) < 1e-6
+            and abs(p[1 - along] - stand.pose[1 - along]) < 1e-6
+        ]
+        for pose in sorted(ahead, key=lambda p: abs(p[along] - point[along])):
+            draw = self.im.imagine_draw(pose, short.length, point, long_.thickness)
+            if draw.drawn is None:
+                continue
+            nav = self.im.walk(stand.pose, pose)
+            if nav.reachable:
+                return Stand(tuple(pose), int(len(nav.neurons)), float(nav.length), 0.0), draw
+        return stand, first
 
     def _no_tool_reason(self, ball: str, shortfall: float, survey: "ToolSurvey") -> str:
         """Why no stick can push the ball, in what the PMP said: how far short of the pushing
@@ -460,11 +501,12 @@ class Executive:
         ]
         # Carrying: the object moves with the hand. Place it from where the robot stands if the
         # hand reaches above the target from there; else walk to a stand that does.
-        if self.im.hand_reach(stand.pose, [place], orientation=DOWN)[0] <= REACH_TOLERANCE:
+        hand = hand_point(spec_o, place)
+        if self.im.hand_reach(stand.pose, [hand], orientation=DOWN)[0] <= REACH_TOLERANCE:
             place_stand = stand
             place_stand_walk = 0
         else:
-            place_stand = self.im.best_stand(stand.pose, place, orientation=DOWN)
+            place_stand = self.im.best_stand(stand.pose, hand, orientation=DOWN)
             if place_stand is None or place_stand.reach_distance > REACH_TOLERANCE:
                 return Plan(
                     "impossible",
@@ -488,7 +530,7 @@ class Executive:
         spec = self.scenario.object(name)
         place = np.array([place_xy[0], place_xy[1], spec.rest_height() + 0.02])
         last_stand = next((s.args["to"] for s in reversed(got.steps) if s.skill == "move"), start)
-        stand = self.im.best_stand(last_stand, place)
+        stand = self.im.best_stand(last_stand, hand_point(spec, place))
         if stand is None or stand.reach_distance > REACH_TOLERANCE:
             return Plan(
                 "impossible",

@@ -27,7 +27,7 @@ from ..world.plant import HOME_POSTURE
 from ..world.ports import object_positions
 from ..world.scenario import Scenario
 from .affordance import ACTING, JoinAffordance
-from .executive import DOWN, Executive, Plan, plan_to_dicts
+from .executive import DOWN, Executive, Plan, hand_point, plan_to_dicts
 from .imagination import Imagination, floor_object_boxes
 from .outcomes import physical_outcome, step_record
 
@@ -394,11 +394,19 @@ class Actor:
         from ..skills.move import move
 
         to = step.args["to"]
-        if self.held() is None:
+        held = self.held()
+        if held is None:
             # Walk with the arm folded: left out over the table where it let go of a tool, the
             # hand sweeps the groove as the base turns round the table's end and knocks the
             # ball out of the place the push brought it to.
             self.gd.command(arm_position=np.array(HOME_POSTURE, float), gripper=[0.0])
+            self.gd.advance(ARM_FOLD_SECONDS)
+        elif self.scenario.object(held).type != "stick":
+            # Carry a ball or a cylinder folded in, the fingers kept closed on it: held out at the
+            # grasp's lift, 0.3–0.4 m ahead of the chassis, it struck the walls and the table as
+            # the base turned in the passages (a stack across the playground: 13 contradictions
+            # and no arrival). A stick cannot be folded in; it is carried as it was grasped.
+            self.gd.command(arm_position=np.array(HOME_POSTURE, float))
             self.gd.advance(ARM_FOLD_SECONDS)
         self.see_floor()
         result = move(self.gd, self.im.spatial, to[:2], heading=to[2], rng=self.rng)
@@ -441,8 +449,7 @@ class Actor:
             # With the lean the PMP takes from the ready posture, where the graspable zone was
             # judged (skills/reach.py ``ready_approach``); None keeps the free wrist.
             orient = ready_approach(self.gd, p)
-        top = spec.rest_height()
-        grip = p + ([0.0, 0.0, top - 0.02] if spec.type == "cylinder" else [0.0, 0.0, 0.0])
+        grip = hand_point(spec, p)
         reach(self.gd, grip + [0.0, 0.0, 0.06], orientation=orient, close_gripper=False, grasp=False)
         r = reach(self.gd, grip, orientation=orient, corrections=1)
         if self.held() != name:
@@ -486,7 +493,7 @@ class Actor:
 
         spec = self.scenario.object(step.object)
         place = np.asarray(step.args["at"], float)
-        grip = place + [0.0, 0.0, spec.rest_height() - 0.02 - spec.rest_height()] if spec.type == "cylinder" else place
+        grip = hand_point(spec, place)  # the hand where it holds the object with its centre at the place
         orient = DOWN if spec.type == "cylinder" else None
         reach(self.gd, grip + [0.0, 0.0, 0.06], orientation=orient, close_gripper=False, grasp=False)
         r = reach(self.gd, grip, orientation=orient, close_gripper=False, grasp=False)

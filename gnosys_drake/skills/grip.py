@@ -84,7 +84,10 @@ def candidate_grasps(gd, index: int) -> list[tuple[float, str, tuple]]:
     # across it (plan_stick_grasp checks); the pushing SMS learnt its pushes with that grip.
     from .push import GRIP_FROM_TIP
 
-    learnt = float(np.clip(spec.length / 2 - GRIP_FROM_TIP, 0.0, half))
+    # |L/2 − G| either side of the middle: a stick shorter than 2G is gripped beyond its middle,
+    # away from the tip (at the middle a 0.51 m stick's tip was 0.26 m out, too short a lever
+    # for the pushing grip, and no grasp across was found for pushing with it).
+    learnt = float(np.clip(abs(spec.length / 2 - GRIP_FROM_TIP), 0.0, half))
     for s in sorted({learnt, -learnt}, key=lambda v: abs(v - s_foot)):
         if abs(s - s_foot) > 1e-6:
             out += [(s, "across", ((0.0, 0.0, 1.0), tuple(sign * u))) for sign in (1.0, -1.0)]
