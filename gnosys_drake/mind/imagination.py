@@ -29,6 +29,7 @@ from ..pmp.kinematics import Tool
 from ..pmp.relaxation import RelaxResult
 from ..pmp.relaxation import reach as pmp_reach
 from ..skills import draw as draw_skill
+from ..skills import move as move_skill
 from ..skills import push as push_skill
 from ..skills.reach import GRASP_WITHIN
 from ..skills.spatial_map import SpatialMap
@@ -43,6 +44,8 @@ HAND_HOLD = 100.0
 DRAW_STEP = 0.02  # m between the imagined positions of a stick being drawn in
 STAND_GAP = 0.025  # the chassis this far from the table when standing beside it
 FLOOR_OBJECT_CLEARANCE = 0.02  # m a walk keeps from the objects it sees lying on the floor
+REACH_FAR = 1.0  # m: the gap given to a posture that strikes the table (never a reach)
+ARM_TABLE_CLEARANCE = 0.05  # m the arm's link axes keep from the table it sees (the links are 2.8-3 cm in radius)
 
 
 def floor_object_boxes(
@@ -178,6 +181,30 @@ class Imagination:
         if weights is not None:
             fields["weights"] = weights
         return pmp_reach(self.chain, HOME, local(points), tool=tool, **fields)
+
+    def arm_strikes_table(self, base_pose, q) -> np.ndarray:
+        """(N,) whether the arm in postures ``q`` (N, n), with the base at ``base_pose``, passes
+        through the table as perceived (its top and the space under it, grown by
+        ARM_TABLE_CLEARANCE): the PMP's kinematic chain knows no obstacles, so a floor object
+        beside the table is "reached" by a posture whose forearm is in the table top (the
+        physical arm then pushes the base back and misses). Sampled along each link's axis,
+        from the shoulder's joint origins to the TCP."""
+        st = self.chain.state(np.atleast_2d(q))
+        joints = np.concatenate([st.origins, st.p_tcp[:, None, :]], axis=1)  # (N, n+1, 3), arm frame
+        t = np.linspace(0.0, 1.0, 6)[None, None, :, None]
+        pts = (joints[:, :-1, None, :] * (1.0 - t) + joints[:, 1:, None, :] * t).reshape(len(joints), -1, 3)
+        x, y, th = base_pose
+        c, s = math.cos(th), math.sin(th)
+        wx = x + c * ARM_MOUNT_XYZ[0] + c * pts[..., 0] - s * pts[..., 1]
+        wy = y + s * ARM_MOUNT_XYZ[0] + s * pts[..., 0] + c * pts[..., 1]
+        wz = pts[..., 2] + ARM_MOUNT_XYZ[2]
+        table = self.scenario.table
+        hx, hy = table.half_extents()
+        m = ARM_TABLE_CLEARANCE
+        inside = (
+            (np.abs(wx - table.center[0]) < hx + m) & (np.abs(wy - table.center[1]) < hy + m) & (wz < table.height + m)
+        )
+        return inside.any(axis=1)
 
     def hand_reach(self, base_pose, points, tool: Tool | None = None, orientation=None) -> np.ndarray:
         """PMP relaxations (batched) toward ``points`` (N, 3) from the base at ``base_pose``;
@@ -359,6 +386,22 @@ class Imagination:
                 return False
         return True
 
+    def _off_table(self, point) -> bool:
+        """Whether ``point`` lies outside the table's footprint as perceived (on the floor)."""
+        table = self.scenario.table
+        hx, hy = table.half_extents()
+        return abs(point[0] - table.center[0]) > hx or abs(point[1] - table.center[1]) > hy
+
+    def _stand_gap(self, pose, point, tool, orientation) -> float:
+        """How far short of ``point`` the PMP leaves the hand from ``pose``; for a point off the
+        table (on the floor), a posture that passes through the table does not count as reaching
+        it (its distance then is at least REACH_FAR)."""
+        result = self.relax_from(pose, np.asarray([point], float), tool=tool, orientation=orientation)
+        gap = 0.0 if result.reached[0] else float(result.distance[0])
+        if self._off_table(point) and self.arm_strikes_table(pose, result.q)[0]:
+            return max(gap, REACH_FAR)
+        return gap
+
     def best_stand(self, from_pose, point, tool: Tool | None = None, orientation=None) -> Stand | None:
         """Where to stand to reach ``point``: among the stands the body can walk to, one from
         which the PMP reaches it with the shortest walk; if none reaches, the one whose PMP ends
@@ -366,18 +409,25 @@ class Imagination:
         poses = self.candidate_stands(point)
         if not poses:
             return None
-        gaps = np.array([self.hand_reach(p, [point], tool, orientation)[0] for p in poses])
+        gaps = np.array([self._stand_gap(p, point, tool, orientation) for p in poses])
         reached = np.nonzero(gaps == 0)[0]
         order = reached if len(reached) else np.argsort(gaps)[:3]
-        best = None
+        stands = []
         for k in order:
             nav = self.walk(from_pose, poses[k])
-            if not nav.reachable:
-                continue
-            stand = Stand(poses[k], int(len(nav.neurons)), float(nav.length), float(gaps[k]))
-            if best is None or (stand.reach_distance, stand.walk_neurons) < (best.reach_distance, best.walk_neurons):
-                best = stand
-        return best
+            if nav.reachable:
+                stands.append(Stand(poses[k], int(len(nav.neurons)), float(nav.length), float(gaps[k])))
+        stands.sort(key=lambda st: (st.reach_distance, st.walk_neurons))  # stable: the candidates' order
+        if not self._off_table(point):
+            return stands[0] if stands else None
+        # A stand on the floor faces its point from anywhere round it, near walls and objects too:
+        # the best one the base can arrive at facing that way (the Move skill's own plan of legs;
+        # beside the table it always can). Asked best first: the plan of legs costs a walk or more.
+        for stand in stands:
+            why = move_skill.arrival_blocked(self.spatial, from_pose, stand.pose[:2], stand.pose[2])
+            if why is None:
+                return stand
+        return None
 
     # -- pushing ----------------------------------------------------------------------------
 

@@ -34,6 +34,7 @@ from .outcomes import physical_outcome, step_record
 MAX_REPLANS = 3
 LIFT = 0.12  # m the hand lifts a grasped object to show it is held
 ARM_FOLD_SECONDS = 1.0  # to fold the empty arm home before a walk
+PLACE_TARGET_MOVED = 0.02  # m: an object to stack on seen this far from where the plan put it has moved
 # The robot looks at the scene this long before it imagines: 17 camera frames at 25 Hz, which
 # the perception filter averages to σ/4 (0.75 mm, 0.25°; docs/decisions.md "Perception with noise").
 LOOK_SECONDS = 0.7
@@ -493,6 +494,13 @@ class Actor:
 
         spec = self.scenario.object(step.object)
         place = np.asarray(step.args["at"], float)
+        target = step.args.get("on")
+        if target is not None:
+            # Re-perceived before putting anything on it: a walk may have knocked it away (the
+            # place was imagined where it lay then), and the object would be let go onto the floor.
+            moved = float(np.hypot(*(self.positions()[target][:2] - place[:2])))
+            if moved > PLACE_TARGET_MOVED:
+                raise ActionFailed(f"the {target} is not where the plan put the {step.object} ({moved:.2f} m away now)")
         grip = hand_point(spec, place)  # the hand where it holds the object with its centre at the place
         orient = DOWN if spec.type == "cylinder" else None
         reach(self.gd, grip + [0.0, 0.0, 0.06], orientation=orient, close_gripper=False, grasp=False)

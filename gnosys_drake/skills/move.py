@@ -295,8 +295,25 @@ def _turn_free(free, xy, a, b) -> bool:
     return free.segment_free(np.r_[xy, a], np.r_[xy, a + _wrap(b - a)])
 
 
-def _plan(sm: SpatialMap, pose, goal, heading):
-    """Legs [("turn", θ) | ("path", waypoints, θ)], the neurons, and a reason if none."""
+def arrival_blocked(sm: SpatialMap, pose, goal, heading) -> str | None:
+    """Why the base, walking from ``pose``, could not arrive at ``goal`` facing ``heading``, or
+    None if it can: the cheap case first (it turns at the goal from the heading it travels at),
+    else the whole :func:`plan_legs` (a turning place elsewhere). Used by the imagination."""
+    pose = np.asarray(pose, float)
+    goal = np.asarray(goal, float)[:2]
+    aligned = float(_wrap(np.round(pose[2] / (np.pi / 2)) * (np.pi / 2)))
+    travel = aligned if _turn_free(sm.known, pose[:2], pose[2], aligned) else float(pose[2])
+    final = float(_wrap(heading))
+    if sm.known.is_free(np.r_[goal, final][None])[0] and _turn_free(sm.known, goal, travel, final):
+        return None
+    legs, _, why = plan_legs(sm, pose, goal, heading)
+    return why if legs is None else None
+
+
+def plan_legs(sm: SpatialMap, pose, goal, heading):
+    """Legs [("turn", θ) | ("path", waypoints, θ)], the neurons, and a reason if none. The
+    imagination asks it too (mind/imagination.py ``walk``): a stand the base cannot arrive at
+    facing its heading is not one to plan with."""
     known = sm.known
     here = pose[:2]
     aligned = float(_wrap(np.round(pose[2] / (np.pi / 2)) * (np.pi / 2)))
@@ -453,7 +470,7 @@ def move(
     neurons = []
     while True:
         pose = drv.pose()
-        legs, nav, why = _plan(spatial_map, pose, goal, heading)
+        legs, nav, why = plan_legs(spatial_map, pose, goal, heading)
         if legs is None:
             result.reason = (
                 why if result.contradictions == 0 else (f"{why} (after {result.contradictions} contradictions)")

@@ -62,6 +62,11 @@ STAND_CLEARANCE = 0.025  # m the chassis keeps from the table's edge when standi
 # From a table edge to the arm's pan axis, for a base facing the table STAND_CLEARANCE from it.
 EDGE_TO_PAN = BASE_LENGTH / 2 + STAND_CLEARANCE - ARM_MOUNT_XYZ[0]
 FLOOR_CLEARANCE = 0.02  # m a standing chassis keeps from walls, table, obstacles and objects on the floor
+# m: a floor target nearer the table's side than this is ambiguous (redrawn): the hand comes down
+# over it with the wrist (2.8-3 cm in radius) beside the table's edge, and whether the arm clears
+# the edge depends on the posture (the imagination keeps the links' axes 5 cm from the table it
+# sees: mind/imagination.py ARM_TABLE_CLEARANCE).
+TABLE_ARM_MARGIN = 0.08
 PUSH_GRIP = 0.35  # m: the pushing grip holds the stick this far from its tip (tip in the groove, hand over the table)
 PUSH_MIN_LENGTH = PUSH_GRIP + 0.05  # m: a stick shorter leaves no room for the hand
 DRAW_BEYOND = 0.035  # m past the long stick's far face where the drawing tip goes down
@@ -281,6 +286,12 @@ class Truth:
         STAND_OFF_HEADING to one side (the arm pans), with the target (``size`` m across from its
         centre) clear of the chassis' own footprint, and the chassis clear of walls, table,
         obstacles and the objects on the floor (all but ``carried``)."""
+        t = scenario.table
+        if height < t.height:
+            hx, hy = t.half_extents()
+            off = max(abs(xy[0] - t.center[0]) - hx, abs(xy[1] - t.center[1]) - hy)
+            if off < TABLE_ARM_MARGIN:
+                raise Redraw(f"the target on the floor lies {off:.3f} m from the table (would the arm clear its edge?)")
         inner, outer = self.band(height, approach=approach)
         if outer <= 0.0:
             return False
