@@ -583,7 +583,10 @@ class Actor:
         # a plan without it pushes from the −y side, where pushing was learnt.
         facing = int(step.args.get("facing", 1))
         self.pusher = GroovePusher(self.gd, stick, step.object, joined=joined, facing=facing)
-        self.pusher.take_stick(in_hand=True)
+        try:
+            self.pusher.take_stick(in_hand=True)
+        except RuntimeError as exc:  # the PMP refused the grip (pushing_postures): a reason, not a crash
+            raise ActionFailed(f"the {stick} could not be brought into the pushing grip: {exc}") from None
         # The plan may push toward the end that costs less walking rather than the value field's
         # own choice; then the physical push is driven toward that end, as it was imagined.
         traps_x = self.scenario.trap_x()
