@@ -36,12 +36,14 @@ from ..skills.reach import object_pose, reach, ready_approach, release, tcp_pose
 from ..world.plant import HOME_POSTURE
 from ..world.ports import object_positions, pose_to_vector
 from ..world.scenario import RobotStart, Scenario
-from .executive import DOWN, Executive, Plan, _object_point, plan_to_dicts
+from .executive import DOWN, Executive, Plan, _object_point, hand_point, plan_to_dicts
 from .imagination import Imagination, floor_object_boxes
+from .outcomes import physical_outcome, step_record
 
 MAX_REPLANS = 3
 LIFT = 0.12  # m the hand lifts a grasped object to show it is held
 ARM_FOLD_SECONDS = 1.0  # to fold the empty arm home before a walk
+PLACE_TARGET_MOVED = 0.02  # m: an object to stack on seen this far from where the plan put it has moved
 # The robot looks at the scene this long before it imagines: 17 camera frames at 25 Hz, which
 # the perception filter averages to σ/4 (0.75 mm, 0.25°; docs/decisions.md "Perception with noise").
 LOOK_SECONDS = 0.7
@@ -61,6 +63,8 @@ class PhysicalLog:
     # (world/penetration.py): m, and which object.
     max_penetration: float = 0.0
     max_penetration_object: str | None = None
+    # Each step acted: its imagined outcome beside the physical one (mind/outcomes.py).
+    steps: list = field(default_factory=list)
 
 
 class ActionFailed(RuntimeError):
@@ -149,7 +153,7 @@ def solve(
     wall0 = time.perf_counter()
     for attempt in range(MAX_REPLANS):
         try:
-            actor.run(current)
+            actor.run(current, attempt)
             ok, why = actor.check_goal()
             outcome, reason = ("success", plan.reason) if ok else ("failed", why)
             break
@@ -237,6 +241,8 @@ def _report(outcome, reason, plan: Plan, mental, log: PhysicalLog, final, imagin
             "max_penetration_mm": round(1000.0 * log.max_penetration, 3),
             "max_penetration_object": log.max_penetration_object,
         },
+        # Per step acted, imagined beside real and their difference (issue 12 item 4).
+        "steps": list(log.steps),
         "final": final,
         **({"imagined_only": True} if imagined else {}),
     }
@@ -291,16 +297,36 @@ class Actor:
 
     # -- the plan ---------------------------------------------------------------------------
 
-    def run(self, plan: Plan) -> None:
+    def run(self, plan: Plan, attempt: int = 0) -> None:
         self.last_plan = plan
         for step in plan.steps:
             start = self.gd.context.get_time()
+            failed = None
             try:
                 getattr(self, f"_do_{step.skill}")(step)
+            except ActionFailed as exc:
+                failed = str(exc)
+                raise
             finally:
                 if self.trace is not None:
                     self.trace.mark(step.skill, step.object, start, self.gd.context.get_time())
+                self.log.steps.append(self._outcome(step, attempt, failed))
             self.log.actions += 1
+
+    def _outcome(self, step, attempt: int, failed: str | None) -> dict:
+        """The step's imagined outcome beside the physical one (mind/outcomes.py): the report's
+        side, read from the true poses."""
+        names = self.scenario.object_names()
+        kind = self.scenario.object(step.object).type if step.object in names else None
+        physical = physical_outcome(
+            step,
+            names,
+            self.gd.output("object_poses_true"),
+            self.gd.output("base_pose"),
+            self.held(),
+            self.joined_tools,
+        )
+        return step_record(step, attempt, physical, kind, failed)
 
     def replan(self) -> Plan | None:
         """Imagine again from what is perceived now (object places, traps, the robot's pose)."""
@@ -362,11 +388,19 @@ class Actor:
 
     def _do_move(self, step) -> None:
         to = step.args["to"]
-        if self.held() is None:
+        held = self.held()
+        if held is None:
             # Walk with the arm folded: left out over the table where it let go of a tool, the
             # hand sweeps the groove as the base turns round the table's end and knocks the
             # ball out of the place the push brought it to.
             self.gd.command(arm_position=np.array(HOME_POSTURE, float), gripper=[0.0])
+            self.gd.advance(ARM_FOLD_SECONDS)
+        elif self.scenario.object(held).type != "stick":
+            # Carry a ball or a cylinder folded in, the fingers kept closed on it: held out at the
+            # grasp's lift, 0.3–0.4 m ahead of the chassis, it struck the walls and the table as
+            # the base turned in the passages (a stack across the playground: 13 contradictions
+            # and no arrival). A stick cannot be folded in; it is carried as it was grasped.
+            self.gd.command(arm_position=np.array(HOME_POSTURE, float))
             self.gd.advance(ARM_FOLD_SECONDS)
         self.see_floor()
         result = move(self.gd, self.im.spatial, to[:2], heading=to[2], rng=self.rng)
@@ -403,8 +437,7 @@ class Actor:
             # With the lean the PMP takes from the ready posture, where the graspable zone was
             # judged (skills/reach.py ``ready_approach``); None keeps the free wrist.
             orient = ready_approach(self.gd, p)
-        top = spec.rest_height()
-        grip = p + ([0.0, 0.0, top - 0.02] if spec.type == "cylinder" else [0.0, 0.0, 0.0])
+        grip = hand_point(spec, p)
         reach(self.gd, grip + [0.0, 0.0, 0.06], orientation=orient, close_gripper=False, grasp=False)
         r = reach(self.gd, grip, orientation=orient, corrections=1)
         if self.held() != name:
@@ -442,7 +475,14 @@ class Actor:
     def _do_place(self, step) -> None:
         spec = self.scenario.object(step.object)
         place = np.asarray(step.args["at"], float)
-        grip = place + [0.0, 0.0, spec.rest_height() - 0.02 - spec.rest_height()] if spec.type == "cylinder" else place
+        target = step.args.get("on")
+        if target is not None:
+            # Re-perceived before putting anything on it: a walk may have knocked it away (the
+            # place was imagined where it lay then), and the object would be let go onto the floor.
+            moved = float(np.hypot(*(self.positions()[target][:2] - place[:2])))
+            if moved > PLACE_TARGET_MOVED:
+                raise ActionFailed(f"the {target} is not where the plan put the {step.object} ({moved:.2f} m away now)")
+        grip = hand_point(spec, place)  # the hand where it holds the object with its centre at the place
         orient = DOWN if spec.type == "cylinder" else None
         reach(self.gd, grip + [0.0, 0.0, 0.06], orientation=orient, close_gripper=False, grasp=False)
         r = reach(self.gd, grip, orientation=orient, close_gripper=False, grasp=False)
@@ -515,7 +555,10 @@ class Actor:
         # a plan without it pushes from the −y side, where pushing was learnt.
         facing = int(step.args.get("facing", 1))
         self.pusher = GroovePusher(self.gd, stick, step.object, joined=joined, facing=facing)
-        self.pusher.take_stick(in_hand=True)
+        try:
+            self.pusher.take_stick(in_hand=True)
+        except RuntimeError as exc:  # the PMP refused the grip (pushing_postures): a reason, not a crash
+            raise ActionFailed(f"the {stick} could not be brought into the pushing grip: {exc}") from None
         # The plan may push toward the end that costs less walking rather than the value field's
         # own choice; then the physical push is driven toward that end, as it was imagined.
         traps_x = self.scenario.trap_x()
