@@ -88,7 +88,7 @@ def _walk(task):
 
     start, goal = task
     gd = _WORKER["gd"]
-    sm = SpatialMap.from_arrays(_WORKER["map"], _WORKER["scenario"])  # a fresh copy a goal
+    sm = SpatialMap.from_arrays(_WORKER["map"])  # a fresh copy a goal
     gd.reset()
     gd.world.plant.SetPositions(gd.world.plant_context(gd.world_context), gd.world.pp.base, np.r_[start, 0.0])
     return move(gd, sm, goal)
@@ -164,8 +164,7 @@ def run(quick: bool = False) -> dict:
         arrays = sm0.to_arrays()
         t = time.perf_counter()
         kin = [
-            move(KinematicBase(free, np.r_[s, 0.0]), SpatialMap.from_arrays(arrays, sc), g)
-            for s, g in zip(starts, goals)
+            move(KinematicBase(free, np.r_[s, 0.0]), SpatialMap.from_arrays(arrays), g) for s, g in zip(starts, goals)
         ]
         kin_wall = time.perf_counter() - t
         entry = {"neurons": info["neurons"], "kinematic": {**_score(kin, goals, oracle), "wall_seconds": kin_wall}}

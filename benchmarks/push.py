@@ -125,7 +125,7 @@ def setup(memory, scenario=None) -> PushingSetup:
     from gnosys_drake.skills.spatial_map import SpatialMap
 
     scenario = scenario or learning_scenario()
-    spatial = SpatialMap.from_arrays(memory.get("spatial_map").arrays, scenario)
+    spatial = SpatialMap.from_arrays(memory.get("spatial_map").arrays)
     return PushingSetup(
         scenario,
         PushingMemory.from_memory(memory),

@@ -50,7 +50,7 @@ def load_memory(folder=None, quick=False):
     memory = Memory()
     memory.put("spatial_map", arrays, params, 0)
     tiny = PushingBudget(explore_episodes=12, explore_pushes=8, reward_trials=30, trap_configs=2)
-    pushing = learn_pushing(sc, SpatialMap.from_arrays(arrays, sc), rng, tiny)
+    pushing = learn_pushing(sc, SpatialMap.from_arrays(arrays), rng, tiny)
     for name, section in pushing.sections().items():
         memory.put(name, section, {"budget": "tiny"}, 0)
     memory.put("run", pushing.run_record(), {"budget": "tiny"}, 0)
@@ -73,7 +73,7 @@ def main(argv=None):
     out.mkdir(parents=True, exist_ok=True)
     memory = load_memory(a.memory, a.quick)
     su = bench.setup(memory)
-    spatial = SpatialMap.from_arrays(memory.get("spatial_map").arrays, su.scenario)
+    spatial = SpatialMap.from_arrays(memory.get("spatial_map").arrays)
     for x0, n, end, path in figure(su, spatial, out / "pushing_sms.png"):
         print(f"mental push from {x0:+.3f}: {n} pushes, end {end:+d}, ball at {path[-1]:+.3f}")
     print(f"pushing SMS: {int(su.model.active.sum())} neurons; figure in {out}")

@@ -48,10 +48,11 @@ def _score(results, goals, oracle):
 
 
 def test_200_goals_through_the_controller_kinematic(setting):
-    _, sm, starts, goals, oracle = setting
+    sc, sm, starts, goals, oracle = setting
+    free = BaseFreeSpace(sc)  # the stand-in world's truth; the map plans in the free space it learnt
     results = []
     for s, g in zip(starts, goals):
-        world = KinematicBase(sm.free, np.r_[s, 0.0])
+        world = KinematicBase(free, np.r_[s, 0.0])
         results.append(move(world, sm, g))
     reached, ratios = _score(results, goals, oracle)
     assert reached >= 198, reached
@@ -77,7 +78,7 @@ def test_200_goals_physical_world(setting):
 
 def test_mental_world_goes_where_the_map_anticipates(setting):
     sc, sm, *_ = setting
-    sm = SpatialMap.from_arrays(sm.to_arrays(), sc)
+    sm = SpatialMap.from_arrays(sm.to_arrays())
     gd = build_diagram(sc, "mental")
     r = move(gd, sm, [1.1, 1.1])
     assert r.reached and r.error < 0.01 and r.beta.min() > 0.95
@@ -86,7 +87,9 @@ def test_mental_world_goes_where_the_map_anticipates(setting):
 
 def test_goal_inside_the_table_is_unreachable_without_moving(setting):
     sc, sm, *_ = setting
-    world = KinematicBase(sm.free, sc.robot.pose)
+    sm = SpatialMap.from_arrays(sm.to_arrays())
+    sm.perceive_table(sc.table)
+    world = KinematicBase(BaseFreeSpace(sc), sc.robot.pose)
     r = move(world, sm, sc.table.center)
     assert not r.reached and "unreachable" in r.reason and "inside the table" in r.reason
     assert r.path_length == 0.0 and r.sim_seconds == 0.0 and len(r.beta) == 0
@@ -94,15 +97,16 @@ def test_goal_inside_the_table_is_unreachable_without_moving(setting):
 
 def test_arrive_facing_a_heading(setting):
     sc, sm, *_ = setting
-    sm = SpatialMap.from_arrays(sm.to_arrays(), sc)
+    sm = SpatialMap.from_arrays(sm.to_arrays())
     hx, hy = sc.table.half_extents()
+    free = BaseFreeSpace(sc)
     # Beside the table's long side, facing it (+y): room to turn there.
-    world = KinematicBase(sm.free, sc.robot.pose)
+    world = KinematicBase(free, sc.robot.pose)
     r = move(world, sm, [0.3, -(hy + 0.27)], heading=np.pi / 2)
     assert r.reached and abs(r.final_pose[2] - np.pi / 2) < 0.05
     # In the passage at the table's +x end, facing the table (−x) from 2 cm off it: no room
     # to turn there (0.65 m gap, 0.357 m half-diagonal): it turns elsewhere and drives in.
-    world = KinematicBase(sm.free, np.r_[0.0, -(hy + 0.4), 0.3])
+    world = KinematicBase(free, np.r_[0.0, -(hy + 0.4), 0.3])
     goal = [hx + 0.255 + 0.02, 0.1]
     r = move(world, sm, goal, heading=np.pi)
     assert r.reached and abs(abs(r.final_pose[2]) - np.pi) < 0.05, r.reason
@@ -114,7 +118,7 @@ def test_arrive_facing_a_heading(setting):
 @pytest.mark.parametrize("world", ["kinematic", "physical"])
 def test_world_change_beta_drops_explores_and_adapts(setting, world):
     sc, sm0, *_ = setting
-    sm = SpatialMap.from_arrays(sm0.to_arrays(), sc)
+    sm = SpatialMap.from_arrays(sm0.to_arrays())
     # A box that closes the passage at the table's −x end.
     changed = replace(sc, robot=RobotStart(pose=(-1.1, -1.0, 0.0))).with_obstacles(
         [Obstacle("box", (-1.12, 0.0), (0.55, 0.3, 0.3))]
@@ -125,6 +129,10 @@ def test_world_change_beta_drops_explores_and_adapts(setting, world):
         else build_diagram(changed, "physical")
     )
     steps_before, edges_before = sm.map.n_steps, len(sm.map.edges())
+    # The map never met the box (it learnt the free space exploring without it): the plan goes
+    # through the −x passage, where the box now stands.
+    first = sm.navigate(changed.robot.pose[:2], [-1.1, 1.0])
+    assert first.reachable and first.waypoints[:, 0].max() < -0.5, "planned through the box"
     r = move(gd, sm, [-1.1, 1.0], rng=np.random.default_rng(0))
     assert r.reached, r.reason
     assert r.contradictions >= 1 and r.beta.min() < 0.2  # β dropped on the blocked move
@@ -141,6 +149,6 @@ def test_world_change_beta_drops_explores_and_adapts(setting, world):
     back = move(gd, sm, [-1.1, -1.0], rng=np.random.default_rng(1))
     assert back.reached and back.contradictions == 0 and back.beta.min() > 0.8
     # The learnt map survives a save and load.
-    again = SpatialMap.from_arrays(sm.to_arrays(), sc)
+    again = SpatialMap.from_arrays(sm.to_arrays())
     assert len(again.learnt_boxes) == len(sm.learnt_boxes)
     assert not again.navigate([-1.1, -1.0], [-1.1, 1.0]).waypoints[:, 0].max() < -0.5

@@ -1,4 +1,6 @@
-"""The spatial map (issue 4): exploration, map of the playground, navigation vs an oracle."""
+"""The spatial map (issue 4, issue 14 item 1): exploration by bumping in the physical base world,
+map of the playground, the free space learnt with it, navigation vs an oracle (the true free
+space, which only the tests read)."""
 
 from pathlib import Path
 
@@ -56,7 +58,7 @@ def test_map_size_and_no_neuron_or_connection_on_the_table(learnt):
 
 def test_navigation_to_200_random_goals(learnt):
     sc, sm, _ = learnt
-    free = sm.free
+    free = BaseFreeSpace(sc)  # the oracle: goals and the rollout in the true free space
     rng = np.random.default_rng(2026)
     pts = rng.uniform(-free.inner_half, free.inner_half, (4000, 2))
     pts = pts[free.is_free(np.c_[pts, np.zeros(len(pts))])]
@@ -79,6 +81,7 @@ def test_navigation_to_200_random_goals(learnt):
 
 def test_goal_inside_the_table_is_unreachable(learnt):
     sc, sm, _ = learnt
+    sm.perceive_table(sc.table)  # the table seen: a goal on it is named so
     nav = sm.navigate([-1.0, -1.1], sc.table.center)
     assert not nav.reachable and "inside the table" in nav.reason
     nav = sm.navigate([-1.0, -1.1], [0.0, 0.5 * sc.table.width + 0.1])  # base does not fit
@@ -99,7 +102,7 @@ def test_walks_go_round_seen_objects_and_through_only_where_nothing_else_goes(le
     """Objects seen on the floor (``SpatialMap.see``) are walked round; where they close every
     way, the walk goes through the one farthest from the goal and keeps clear of the nearer."""
     sc, sm, _ = learnt
-    free = sm.free
+    free = BaseFreeSpace(sc)
     start, goal = np.array([-0.2, -0.93]), np.array([0.63, 1.0])
     ball = [1.0, 1.0, 0.045, 0.045, 0.0]  # beside the goal, in the way of the east route
     east = [1.1, -1.0, 0.055, 0.055, 0.0]  # in the passage at the table's +x end
@@ -132,3 +135,60 @@ def test_walks_go_round_seen_objects_and_through_only_where_nothing_else_goes(le
     finally:
         sm.see([])
     assert sm.navigate(start, goal).reachable
+
+
+def test_the_base_world_feels_a_bump_at_the_table_and_stops():
+    """Driven at the table's long side, the base is stopped by contact: the bumper's force rises
+    above BUMP_FORCE, the contact points lie on the table's face, and the base ends at it."""
+    from gnosys_drake.learning.spatial_map import drive
+    from gnosys_drake.world.base_world import BUMP_FORCE, BaseWorld
+
+    sc = load_scenario(SCENARIO)
+    world = BaseWorld(sc)
+    hy = 0.5 * sc.table.width
+    world.reset([0.0, -(hy + 0.25 + 0.10), 0.0])  # 10 cm from the table's −y face
+    poses, forces, bumped = world.drive([0.0, 0.4, 0.0], 20)
+    assert bumped and forces[-1] > BUMP_FORCE and len(poses) < 20
+    points = world.contact_points()
+    assert len(points) and np.allclose(points[:, 1], -hy, atol=0.01)
+    assert np.all(forces[:-1] <= BUMP_FORCE)
+    truth = BaseFreeSpace(sc)
+    assert truth.grown(-0.025).is_free(poses[-1][None])[0], "at most a step's travel into the table"
+    # The exploration's move: it stops on the bump (and says so); the base is left at the table.
+    world.reset([0.0, -(hy + 0.25 + 0.10), 0.0])
+    assert drive(world, [0.0, 0.14, 0.0]) is True
+    y = world.pose()[1]
+    assert -(hy + 0.25 + 0.01) < y < -(hy + 0.25) + 0.005
+    world.reset([0.0, -(hy + 0.25 + 0.10), 0.0])
+    assert drive(world, [0.1, -0.05, 0.2]) is False  # away from it: no bump
+    assert np.allclose(world.pose(), [0.1, -(hy + 0.25 + 0.15), 0.2], atol=0.01)
+
+
+def test_exploration_bumps_at_the_table_never_enters_it_and_covers_the_playground(learnt):
+    sc, sm, info = learnt
+    grid = sm.free.grid
+    assert info["bumps"] > 2000 and info["felt_cells"] > 500 and info["plant_steps"] > info["steps"]
+    c = grid.origin + (np.argwhere(grid.swept > 0) + 0.5) * grid.cell
+    table = np.array(sc.table.center)
+    half = np.array([sc.table.length, sc.table.width]) / 2
+    # No swept cell centre lies inside the table (the footprint was never there).
+    assert not np.any(np.all(np.abs(c - table) < half, axis=1))
+    # Felt cells lie on the table's or the walls' faces (the bumps were felt there).
+    f = grid.origin + (np.argwhere(grid.felt > 0) + 0.5) * grid.cell
+    inner = 0.5 * sc.playground.size - sc.playground.wall_thickness
+    to_table = np.max(np.abs(f - table) - half, axis=1)
+    to_wall = inner - np.max(np.abs(f), axis=1)
+    assert np.all((np.abs(to_table) < 0.02) | (np.abs(to_wall) < 0.02))
+    near_table = np.abs(to_table) < 0.02
+    assert near_table.sum() > 100, "it bumped at the table"
+    # Coverage: the learnt free space holds almost every truly free pose (θ = 0 and 90°), and
+    # nowhere overlaps the truth by more than a millimetre.
+    truth = BaseFreeSpace(sc)
+    rng = np.random.default_rng(7)
+    pts = rng.uniform(-truth.inner_half, truth.inner_half, (20000, 2))
+    for th in (0.0, np.pi / 2):
+        P = np.c_[pts, np.full(len(pts), th)]
+        true_free = truth.is_free(P)
+        learnt_free = sm.free.is_free(P)
+        assert learnt_free[true_free].mean() > 0.99
+        assert truth.grown(-0.001).is_free(P[learnt_free & ~true_free]).all()

@@ -55,13 +55,13 @@ def learn_memory(budget: str = "small", seed: int = 0, scenario: Scenario | None
     rng = np.random.default_rng(seed)
     memory = Memory()
     t0 = time.perf_counter()
-    # The spatial map always gets the chapter's 23,350 steps: they take about a second, and a
-    # smaller map cannot navigate round the table's ends (docs/decisions.md).
+    # The spatial map always gets the chapter's 23,350 steps (driven in the physical base world,
+    # ~25-40 s): a smaller map cannot navigate round the table's ends (docs/decisions.md).
     arrays, params = learn_spatial_map_phase(
         scenario, "paper", rng=rng, progress=None if progress is None else (lambda d, t: progress("spatial map", d, t))
     )
     memory.put("spatial_map", arrays, params, seed)
-    spatial = SpatialMap.from_arrays(arrays, scenario)
+    spatial = SpatialMap.from_arrays(arrays)
     trap_rng = np.random.default_rng((seed, TRAP_STREAM))
     pushing = learn_pushing(scenario, spatial, rng, PUSH_BUDGETS[budget], progress=progress, trap_rng=trap_rng)
     stats = {k: v for k, v in pushing.stats.items() if k != "lessons"}

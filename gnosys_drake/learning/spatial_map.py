@@ -32,9 +32,11 @@ import time
 
 import numpy as np
 
+from ..skills.occupancy import LearntFreeSpace, OccupancyGrid
 from ..skills.spatial_map import MAX_MOVE, MAX_TURN, SpatialMap
 from ..sms.growing_map import GNGParams, GrowingMap
-from ..world.free_space import BaseFreeSpace
+from ..world.base_world import BUMP_FORCE, BaseWorld
+from ..world.ports import BASE_MAX_SPEED, BASE_MAX_TURN_RATE
 
 CHAPTER_STEPS = 23_350
 CHAPTER_NEURONS = 933
@@ -57,23 +59,26 @@ is taken less often."""
 
 
 def explore(
-    free_space: BaseFreeSpace,
+    world,
     start_pose,
     steps: int,
     rng: np.random.Generator,
+    grid: OccupancyGrid | None = None,
+    base_half=None,
     max_move: float = MAX_MOVE,
     max_turn: float = MAX_TURN,
 ):
-    """Random exploration: returns poses (steps, 3), commands (steps, 2), bumped (steps,).
+    """Random exploration in ``world`` (a :class:`~gnosys_drake.world.base_world.BaseWorld`):
+    returns poses (steps, 3), commands (steps, 2), bumped (steps,).
 
     The base is holonomic (two prismatic joints and a revolute one), so the direction it
     travels in and the way it faces are two random walks: each step the travel direction
     turns by a random angle in ±max_turn and the base drives a random distance in
     [0, max_move] along it, while its body turns by another random angle in ±max_turn.
-    A move whose swept footprint is not free is tried again without the body's turn (the
-    translation alone); if that is not free either, the base bumps and stays, heading
-    included, and the travel direction is drawn anew, uniformly: the bump-and-turn walk of a
-    robot vacuum.
+    The move is driven in the world (:func:`drive`); when the bumper feels contact the base
+    stops. A move that bumped is tried again without the body's turn (the rest of the
+    translation alone, from where it stopped); if that bumps too, the travel direction is
+    drawn anew, uniformly: the bump-and-turn walk of a robot vacuum.
 
     Why (docs/decisions.md, "Move"): the first version tied the travel direction to the
     body's heading (a differential drive). In the passages at the table's ends (0.65 m for a
@@ -88,12 +93,14 @@ def explore(
     Bias toward rarely visited cells after a bump was tried and was worse (it pulled the
     walk into corners). Every seed tried (0–9) covers the playground (docs/decisions.md).
 
-    ``commands[t]`` is the translation (dx, dy) tried after sensing ``poses[t]``, in the world
-    frame: the spatial SMS's 2-D translation motor command.
+    ``commands[t]`` is the translation (dx, dy) commanded after sensing ``poses[t]``, in the
+    world frame: the spatial SMS's 2-D translation motor command. ``poses[t + 1]`` is where
+    the base was sensed after it (short of the command where it bumped). With ``grid``, the
+    footprint (``base_half``) at every sensed pose without a bump is swept into it, and the
+    contact points of every bump are felt into it.
     """
-    pose = np.asarray(start_pose, dtype=float).copy()
-    if not free_space.is_free(pose[None])[0]:
-        raise ValueError(f"the start pose {pose.tolist()} is not free")
+    world.reset(start_pose)  # the experimenter puts the robot at its start
+    half = np.asarray(base_half if base_half is not None else 0.5 * np.asarray(world.scenario.robot.base_size), float)
     turn = rng.uniform(-max_turn, max_turn, steps)
     spin = rng.uniform(-max_turn, max_turn, steps)
     length = rng.uniform(0.0, max_move, steps)
@@ -101,25 +108,100 @@ def explore(
     poses = np.empty((steps, 3))
     cmd = np.empty((steps, 2))
     bumped = np.zeros(steps, dtype=bool)
+    swept = _Sweeps(grid, half)
+    pose = world.pose()
+    swept.add(pose)
     direction = pose[2]
-    # Sub-poses of each move: every ~1 cm of a 14 cm move and every ~1.4° of turning.
-    sub = np.linspace(0.0, 1.0, 16)[1:, None]
     for t in range(steps):
         poses[t] = pose
         direction += turn[t]
         cmd[t] = length[t] * np.cos(direction), length[t] * np.sin(direction)
-        target = np.array([pose[0] + cmd[t, 0], pose[1] + cmd[t, 1], pose[2] + spin[t]])
-        ok = free_space.is_free(pose + sub * (target - pose)).all()
-        if not ok:  # the turn does not fit: drive the same translation without turning
-            target[2] = pose[2]
-            ok = free_space.is_free(pose + sub * (target - pose)).all()
-        if ok:
-            pose = target
-            pose[2] = (pose[2] + np.pi) % (2 * np.pi) - np.pi
-        else:
+        target = np.array([pose[0] + cmd[t, 0], pose[1] + cmd[t, 1]])
+        hit = drive(world, np.r_[cmd[t], spin[t]], swept)
+        if hit:  # the move did not fit: the rest of the translation, without turning
+            now = world.pose()
+            hit = drive(world, np.r_[target - now[:2], 0.0], swept)
+        if hit:
             bumped[t] = True
             direction = redraw[t]
+        pose = world.pose()
+        pose[2] = (pose[2] + np.pi) % (2 * np.pi) - np.pi
+    swept.flush()
     return poses, cmd, bumped
+
+
+STOP_STEPS = 2  # time steps of zero command after a bump: the base comes to rest
+
+
+def drive(world, delta, swept=None) -> bool:
+    """Drive the base by ``delta`` (dx, dy, dθ) in the world frame: the velocity servo commanded
+    delta / T for T = the move at the base's top speed or turn rate (whole time steps), the
+    bumper read every step. On a bump (contact force above ``BUMP_FORCE``) the command drops to
+    zero for ``STOP_STEPS`` steps and the contact points are felt. Returns True on a bump.
+    ``swept`` (a :class:`_Sweeps`) gets each sensed pose that felt no bump."""
+    delta = np.asarray(delta, float)
+    h = world.time_step
+    T = max(float(np.hypot(delta[0], delta[1])) / BASE_MAX_SPEED, abs(float(delta[2])) / BASE_MAX_TURN_RATE)
+    n = max(int(np.ceil(T / h - 1e-9)), 1)
+    v = delta / (n * h)
+    poses, forces, bumped = world.drive(v, n)
+    if swept is not None:
+        for pose in poses[:-1] if bumped else poses:
+            swept.add(pose)
+    if not bumped:
+        return False
+    if swept is not None:
+        swept.discard()  # the pose before the bump already touched: not known free
+        swept.feel(world.contact_points())
+    poses, forces, _ = world.drive(np.zeros(3), STOP_STEPS, stop_on_bump=False)
+    if swept is not None and forces[-1] <= BUMP_FORCE:
+        swept.add(poses[-1])
+    return True
+
+
+class _Sweeps:
+    """Sensed poses and contact points, written into the grid in batches.
+
+    A pose is known free only once the next time step felt no bump: the contact force of a
+    step comes from where the base was at its start, so the pose just before a bump may
+    already overlap the obstacle (by up to a step's travel) and is discarded."""
+
+    def __init__(self, grid, half, batch: int = 4096):
+        self.grid, self.half = grid, half
+        self.poses = np.empty((batch, 3))
+        self.k = 0
+        self.pending = None
+        self.felt = []
+
+    def add(self, pose) -> None:
+        if self.grid is None:
+            return
+        if self.pending is not None:
+            self.poses[self.k] = self.pending
+            self.k += 1
+            if self.k == len(self.poses):
+                self._write()
+        self.pending = np.array(pose, float)
+
+    def discard(self) -> None:
+        self.pending = None
+
+    def feel(self, points) -> None:
+        if self.grid is not None and len(points):
+            self.felt.append(points)
+
+    def _write(self) -> None:
+        self.grid.sweep(self.poses[: self.k], self.half)
+        self.k = 0
+
+    def flush(self) -> None:
+        if self.grid is None:
+            return
+        if self.k:
+            self._write()
+        if self.felt:
+            self.grid.feel(np.vstack(self.felt))
+            self.felt = []
 
 
 def learn_spatial_map(
@@ -129,6 +211,7 @@ def learn_spatial_map(
     params: GNGParams = SPATIAL_GNG,
     capacity: int = 2048,
     start_pose=None,
+    world: BaseWorld | None = None,
 ):
     """Explore ``steps`` random moves from the scenario's start pose and learn the map.
 
@@ -137,10 +220,12 @@ def learn_spatial_map(
     """
     if rng is None:
         raise ValueError("pass a seeded numpy.random.Generator (rng=...)")
-    free = BaseFreeSpace(scenario)
+    world = BaseWorld(scenario) if world is None else world
+    half = 0.5 * np.asarray(scenario.robot.base_size, float)  # the base's own size: self-knowledge
+    grid = OccupancyGrid()
     start = scenario.robot.pose if start_pose is None else start_pose
     t0 = time.perf_counter()
-    poses, cmd, bumped = explore(free, start, steps, rng)
+    poses, cmd, bumped = explore(world, start, steps, rng, grid, half)
     t1 = time.perf_counter()
     g = GrowingMap(2, 2, capacity, params).fit(poses[:, :2], cmd)
     # A move is at most 14 cm; with both ends quantized, a true move-connection is
@@ -161,10 +246,14 @@ def learn_spatial_map(
         "bumps": int(bumped.sum()),
         "long_connections_pruned": pruned,
         "dead_neurons_pruned": int(len(dead)),
+        "plant_steps": int(world.steps),
         "explore_seconds": t1 - t0,
+        "steps_per_second": steps / max(t1 - t0, 1e-9),
         "learn_seconds": t2 - t1,
+        "swept_cells": int(np.count_nonzero(grid.swept)),
+        "felt_cells": int(np.count_nonzero(grid.felt)),
     }
-    return SpatialMap(g, free), info
+    return SpatialMap(g, LearntFreeSpace(grid, half)), info
 
 
 BUDGETS = {"small": 3_000, "paper": CHAPTER_STEPS}

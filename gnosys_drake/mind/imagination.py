@@ -32,7 +32,6 @@ from ..skills import draw as draw_skill
 from ..skills import push as push_skill
 from ..skills.reach import GRASP_WITHIN
 from ..skills.spatial_map import SpatialMap
-from ..world.free_space import BaseFreeSpace
 from ..world.scenario import ARM_MOUNT_XYZ, BASE_LENGTH, Scenario
 
 DRAW_PAST_REACH = 0.20  # m a stick is drawn on past where the hand first reaches it (imagine_draw)
@@ -130,7 +129,7 @@ class Imagination:
         from .memory import MemoryFileError
 
         try:
-            spatial = SpatialMap.from_arrays(memory.get("spatial_map").arrays, scenario)
+            spatial = SpatialMap.from_arrays(memory.get("spatial_map").arrays)
             pushing = PushingMemory.from_memory(memory)
         except (KeyError, ValueError, IndexError) as exc:
             # A memory of another layout (an older gnosys_drake, or a phase never run).
@@ -142,7 +141,11 @@ class Imagination:
 
     def __post_init__(self):
         self.chain = katana_chain()
-        self.free = BaseFreeSpace(self.scenario)
+        # Where the base fits: the free space learnt by exploring (skills/occupancy.py), never
+        # the scenario's geometry; the table is perceived, and names a goal on it in reasons.
+        self.free = self.spatial.free
+        self.spatial.perceive_table(self.scenario.table)
+        self.spatial.stands_at(self.scenario.robot.pose)  # where the robot stands (sensed) is free
         self.stands_at_ends = end_stands(self.scenario)
         self.reach_limits = hand_reach_limits(self.scenario, self.stands_at_ends)
         self.stand_y = stand_beside_table(self.scenario)  # the −y side's, where pushing was learnt

@@ -450,6 +450,7 @@ def move(
     start = np.asarray(gd.output("base_pose"), float).copy()
     result = MoveResult(False, "", goal, heading, start, start.copy())
     drv = _Driver(gd, result, stop_on_goal)
+    spatial_map.stands_at(start)  # where the base stands is free: it is there
     neurons = []
     while True:
         pose = drv.pose()

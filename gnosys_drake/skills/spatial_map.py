@@ -2,7 +2,12 @@
 been, and navigation over it (the value field of 17.19/17.20, a greedy path, smoothing).
 
 The map itself is learnt by the developmental phase in :mod:`gnosys_drake.learning.spatial_map`
-(random exploration, section 17.4.1); this module is what acting and imagining use of it.
+(random exploration in the physical base world, section 17.4.1); this module is what acting and
+imagining use of it. The free space it plans in is the one learnt in the same exploration
+(:class:`~gnosys_drake.skills.occupancy.LearntFreeSpace`: the cells the base swept and the
+contacts it felt), never the scenario's geometry; the table is known as free space only as far
+as the base bumped into it (its perceived outline, :meth:`SpatialMap.perceive_table`, only
+words the reason a goal on it is unreachable).
 
 Navigation uses 17.19/17.20 with distance-discounted weights W_ij = γ^(‖s_i − s_j‖/ℓ) (ℓ = 2 cm)
 instead of the learnt W_ij = 1: the value then falls with the length of a path, not its number
@@ -21,12 +26,13 @@ import numpy as np
 
 from ..sms.growing_map import GrowingMap
 from ..sms.value_field import DEFAULT_GAMMA, ValueGraph, extract_path, goal_reward
-from ..world.free_space import BaseFreeSpace
+from .occupancy import LearntFreeSpace, OccupancyGrid
 
 # The base's motor primitive: one move is at most 14 cm and 20° (the exploration's steps, and
 # the Move skill's references along a path).
 MAX_MOVE = 0.14
 MAX_TURN = np.deg2rad(20.0)
+SPATIAL_FORMAT = 2  # 2: with the learnt free space (occupancy grid); 1 (older): the scenario's geometry
 
 
 @dataclass
@@ -51,7 +57,7 @@ class SpatialMap:
     def __init__(
         self,
         growing_map: GrowingMap,
-        free_space: BaseFreeSpace,
+        free_space: LearntFreeSpace,
         gamma: float = DEFAULT_GAMMA,
         length_scale: float = 0.02,
         sigma_r: float | None = None,
@@ -76,6 +82,20 @@ class SpatialMap:
         # floor): boxes like the learnt ones, avoided by the plans but neither learnt nor saved.
         self.seen_boxes = np.zeros((0, 5))
         self.known = free_space
+        # The table as perceived (center (2,), half extents (2,)), for the reasons only: what
+        # is free round it is what the exploration learnt.
+        self.table = None
+
+    def stands_at(self, pose) -> None:
+        """The base is sensed at ``pose`` (x, y, θ) touching nothing: the place under its
+        footprint is free, and is learnt so (a start in a corner the exploration never swept
+        at that heading)."""
+        if self.free.grid is not None:
+            self.free.grid.sweep(np.asarray(pose, float)[None], self.free.base_half)
+
+    def perceive_table(self, table) -> None:
+        """The table as the robot sees it (``scenario.table``): names a goal on it in reasons."""
+        self.table = (np.array(table.center, float), 0.5 * np.array([table.length, table.width]))
 
     def learn_blocked(self, box) -> None:
         """Record a box (cx, cy, hx, hy, yaw) where the base was blocked; plans avoid it."""
@@ -102,21 +122,33 @@ class SpatialMap:
         out = {f"map_{k}": v for k, v in self.map.to_arrays().items()}
         out["learnt_boxes"] = self.learnt_boxes.copy()
         out["navigation"] = np.array([self.gamma, self.length_scale, self.sigma_r])
+        out["spatial_format"] = np.array([SPATIAL_FORMAT])
+        out.update(self.free.grid.to_arrays())
+        out["free_base_half"] = self.free.base_half.copy()
+        out["free_margin"] = np.array([self.free.margin])
         return out
 
     @classmethod
-    def from_arrays(cls, arrays, scenario) -> "SpatialMap":
-        """Rebuild a map saved by :meth:`to_arrays` (or :func:`learn_spatial_map_phase`) for
-        ``scenario`` (its geometry is the map's prior knowledge of the free space)."""
+    def from_arrays(cls, arrays) -> "SpatialMap":
+        """Rebuild a map saved by :meth:`to_arrays` (or :func:`learn_spatial_map_phase`): the
+        growing map, the free space learnt with it and the places learnt blocked since."""
+        fmt = int(np.asarray(arrays["spatial_format"]).ravel()[0]) if "spatial_format" in arrays else 1
+        if fmt != SPATIAL_FORMAT:
+            raise ValueError(
+                f"a saved spatial map of format {fmt} (this gnosys_drake reads {SPATIAL_FORMAT}: the free space "
+                "learnt by exploring); run `gnosys-drake learn` again"
+            )
         try:
             g = GrowingMap.from_arrays({k[4:]: arrays[k] for k in arrays.keys() if k.startswith("map_")})
             gamma, length_scale, sigma_r = (float(v) for v in np.asarray(arrays["navigation"]))
             boxes = np.asarray(arrays["learnt_boxes"], dtype=float)
+            grid = OccupancyGrid.from_arrays(arrays)
+            free = LearntFreeSpace(grid, np.asarray(arrays["free_base_half"], float), float(arrays["free_margin"][0]))
         except KeyError as e:
             raise ValueError(f"not a saved spatial map: missing {e.args[0]!r}") from None
         if boxes.ndim != 2 or boxes.shape[1] != 5:
             raise ValueError(f"saved spatial map: learnt_boxes has shape {boxes.shape}, expected (n, 5)")
-        sm = cls(g, BaseFreeSpace(scenario), gamma=gamma, length_scale=length_scale, sigma_r=sigma_r)
+        sm = cls(g, free, gamma=gamma, length_scale=length_scale, sigma_r=sigma_r)
         for b in boxes:
             sm.learn_blocked(b)
         return sm
@@ -177,11 +209,10 @@ class SpatialMap:
         goal = np.asarray(goal_xy, dtype=float)[:2]
         free = self.free
         if not self.known.is_free(np.r_[goal, heading][None])[0]:
-            rel = np.abs(goal - free.table_center)
-            if np.all(rel <= free.table_half):
+            if self.table is not None and np.all(np.abs(goal - self.table[0]) <= self.table[1]):
                 why = f"the goal ({goal[0]:.2f}, {goal[1]:.2f}) is inside the table"
             elif np.any(np.abs(goal) > free.inner_half):
-                why = f"the goal ({goal[0]:.2f}, {goal[1]:.2f}) is outside the playground"
+                why = f"the goal ({goal[0]:.2f}, {goal[1]:.2f}) is outside the playground (beyond where the base went)"
             elif not self._seen_only().is_free(np.r_[goal, heading][None])[0]:
                 why = f"an object is seen lying at the goal ({goal[0]:.2f}, {goal[1]:.2f})"
             elif free.is_free(np.r_[goal, heading][None])[0]:
@@ -189,7 +220,7 @@ class SpatialMap:
             else:
                 why = (
                     f"the base does not fit at the goal ({goal[0]:.2f}, {goal[1]:.2f}): "
-                    "too close to the table or a wall"
+                    "it never went there (too close to the table, a wall or an obstacle it bumped into)"
                 )
             return Navigation(False, "unreachable: " + why)
         g = self.map
@@ -228,7 +259,7 @@ class SpatialMap:
             False, "unreachable: every path of the map is blocked for the base at this heading", neurons, motors
         )
 
-    def _seen_only(self) -> BaseFreeSpace:
+    def _seen_only(self) -> LearntFreeSpace:
         return self.free.only(self.seen_boxes)  # what the seen objects alone block
 
     def _without_seen(self, base: ValueGraph, heading: float) -> np.ndarray:
@@ -324,8 +355,9 @@ class SpatialMap:
         return None
 
 
-def rollout(free_space: BaseFreeSpace, waypoints, heading: float = 0.0, max_move: float = MAX_MOVE):
-    """Kinematic execution of a waypoint path in moves of at most ``max_move``.
+def rollout(free_space, waypoints, heading: float = 0.0, max_move: float = MAX_MOVE):
+    """Kinematic execution of a waypoint path in moves of at most ``max_move`` in ``free_space``
+    (a test's or benchmark's oracle, :class:`~gnosys_drake.world.free_space.BaseFreeSpace`).
 
     A move whose swept footprint is not free is not taken (the base bumps and stays) and
     the rollout stops there. Returns (final position, travelled length, bumped).

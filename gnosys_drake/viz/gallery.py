@@ -229,7 +229,9 @@ def value_fields(g: Gallery, path) -> dict:
 
     sm, sc = _spatial(g)
     if g.quick:
-        world, where = KinematicBase(sm.free, sc.robot.pose), "kinematic stand-in"
+        from ..world.free_space import BaseFreeSpace  # the stand-in world's truth (a figure, not the Mind)
+
+        world, where = KinematicBase(BaseFreeSpace(sc), sc.robot.pose), "kinematic stand-in"
     else:
         from ..diagram import build_diagram
 
@@ -369,7 +371,7 @@ def _spatial(g: Gallery):
     from ..world.scenario import load_scenario
 
     sc = load_scenario(scenario_path("playground.yaml"))
-    return SpatialMap.from_arrays(g.memory.get("spatial_map").arrays, sc), sc
+    return SpatialMap.from_arrays(g.memory.get("spatial_map").arrays), sc
 
 
 def _pushing(g: Gallery):
@@ -377,4 +379,4 @@ def _pushing(g: Gallery):
     from ..skills.spatial_map import SpatialMap
 
     su = bench.setup(g.memory)
-    return su, SpatialMap.from_arrays(g.memory.get("spatial_map").arrays, su.scenario)
+    return su, SpatialMap.from_arrays(g.memory.get("spatial_map").arrays)

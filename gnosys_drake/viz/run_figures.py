@@ -221,7 +221,7 @@ def plan_beside_run(scenario, memory, report: dict, trace, path, title: str, dpi
 def _spatial_neurons(scenario, memory) -> np.ndarray:
     from ..skills.spatial_map import SpatialMap
 
-    g = SpatialMap.from_arrays(memory.get("spatial_map").arrays, scenario).map
+    g = SpatialMap.from_arrays(memory.get("spatial_map").arrays).map
     return g.sensory[g.active]
 
 
