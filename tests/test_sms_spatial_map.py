@@ -153,14 +153,17 @@ def test_the_base_world_feels_a_bump_at_the_table_and_stops():
     assert len(points) and np.allclose(points[:, 1], -hy, atol=0.01)
     assert np.all(forces[:-1] <= BUMP_FORCE)
     truth = BaseFreeSpace(sc)
-    assert truth.grown(-0.025).is_free(poses[-1][None])[0], "at most a step's travel into the table"
+    # Felt late (the reading is two steps old): at 0.4 m/s at most ~3 cm into the compliant contact.
+    assert truth.grown(-0.035).is_free(poses[-1][None])[0]
     # The exploration's move: it stops on the bump (and says so); the base is left at the table.
     world.reset([0.0, -(hy + 0.25 + 0.10), 0.0])
-    assert drive(world, [0.0, 0.14, 0.0]) is True
+    assert drive(world, [0.0, 0.2, 0.0]) is True
+    assert world.plant.GetVelocities(world.plant_context, world.base)[1] < 0.01, "stopped: not pressing on"
     y = world.pose()[1]
-    assert -(hy + 0.25 + 0.01) < y < -(hy + 0.25) + 0.005
+    assert -(hy + 0.25 + 0.01) < y < -(hy + 0.25) + 0.035
     world.reset([0.0, -(hy + 0.25 + 0.10), 0.0])
     assert drive(world, [0.1, -0.05, 0.2]) is False  # away from it: no bump
+    world.drive([0.0, 0.0, 0.0], 5)  # the servo's lag: the base is still moving when the move ends
     assert np.allclose(world.pose(), [0.1, -(hy + 0.25 + 0.15), 0.2], atol=0.01)
 
 

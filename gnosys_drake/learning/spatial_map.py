@@ -35,7 +35,7 @@ import numpy as np
 from ..skills.occupancy import LearntFreeSpace, OccupancyGrid
 from ..skills.spatial_map import MAX_MOVE, MAX_TURN, SpatialMap
 from ..sms.growing_map import GNGParams, GrowingMap
-from ..world.base_world import BUMP_FORCE, BaseWorld
+from ..world.base_world import BaseWorld
 from ..world.ports import BASE_MAX_SPEED, BASE_MAX_TURN_RATE
 
 CHAPTER_STEPS = 23_350
@@ -110,7 +110,6 @@ def explore(
     bumped = np.zeros(steps, dtype=bool)
     swept = _Sweeps(grid, half)
     pose = world.pose()
-    swept.add(pose)
     direction = pose[2]
     for t in range(steps):
         poses[t] = pose
@@ -131,6 +130,7 @@ def explore(
 
 
 STOP_STEPS = 2  # time steps of zero command after a bump: the base comes to rest
+FORCE_DELAY = 2  # the bumper's reading after a step is the contact of the pose two steps before
 
 
 def drive(world, delta, swept=None) -> bool:
@@ -138,7 +138,7 @@ def drive(world, delta, swept=None) -> bool:
     delta / T for T = the move at the base's top speed or turn rate (whole time steps), the
     bumper read every step. On a bump (contact force above ``BUMP_FORCE``) the command drops to
     zero for ``STOP_STEPS`` steps and the contact points are felt. Returns True on a bump.
-    ``swept`` (a :class:`_Sweeps`) gets each sensed pose that felt no bump."""
+    ``swept`` (a :class:`_Sweeps`) gets every sensed pose with its bumper reading."""
     delta = np.asarray(delta, float)
     h = world.time_step
     T = max(float(np.hypot(delta[0], delta[1])) / BASE_MAX_SPEED, abs(float(delta[2])) / BASE_MAX_TURN_RATE)
@@ -146,45 +146,45 @@ def drive(world, delta, swept=None) -> bool:
     v = delta / (n * h)
     poses, forces, bumped = world.drive(v, n)
     if swept is not None:
-        for pose in poses[:-1] if bumped else poses:
-            swept.add(pose)
+        swept.observe(poses, forces)
     if not bumped:
         return False
     if swept is not None:
-        swept.discard()  # the pose before the bump already touched: not known free
         swept.feel(world.contact_points())
     poses, forces, _ = world.drive(np.zeros(3), STOP_STEPS, stop_on_bump=False)
-    if swept is not None and forces[-1] <= BUMP_FORCE:
-        swept.add(poses[-1])
+    if swept is not None:
+        swept.observe(poses, forces)
     return True
 
 
 class _Sweeps:
     """Sensed poses and contact points, written into the grid in batches.
 
-    A pose is known free only once the next time step felt no bump: the contact force of a
-    step comes from where the base was at its start, so the pose just before a bump may
-    already overlap the obstacle (by up to a step's travel) and is discarded."""
+    A pose is known free once the bumper's reading for it came back zero: the plant's contact
+    results are sampled, and the reading after a step is the contact where the base was two
+    steps before (``FORCE_DELAY`` steps; measured: a base driven at the table at 0.5 m/s read
+    0 N one step after it overlapped by 5 mm, and 318 N the next). A pose whose reading felt
+    any contact force overlapped something, and is not swept."""
 
     def __init__(self, grid, half, batch: int = 4096):
         self.grid, self.half = grid, half
         self.poses = np.empty((batch, 3))
         self.k = 0
-        self.pending = None
+        self.pending: list = []
         self.felt = []
 
-    def add(self, pose) -> None:
+    def observe(self, poses, forces) -> None:
         if self.grid is None:
             return
-        if self.pending is not None:
-            self.poses[self.k] = self.pending
-            self.k += 1
-            if self.k == len(self.poses):
-                self._write()
-        self.pending = np.array(pose, float)
-
-    def discard(self) -> None:
-        self.pending = None
+        for pose, force in zip(poses, forces):
+            self.pending.append(pose)
+            if len(self.pending) > FORCE_DELAY:
+                judged = self.pending.pop(0)
+                if force <= 0.0:
+                    self.poses[self.k] = judged
+                    self.k += 1
+                    if self.k == len(self.poses):
+                        self._write()
 
     def feel(self, points) -> None:
         if self.grid is not None and len(points):
