@@ -19,7 +19,13 @@ value field's solve time against Dijkstra, and the spatial map at the chapter's 
 - Value field: :meth:`ValueGraph.solve` (17.20, exact) against
   ``scipy.sparse.csgraph.dijkstra(graph, indices=goal)`` on the same learnt spatial map, graph
   structures built once for both, median of repeated solves.
-- Spatial map: exploration + learning at the chapter's 23,350 steps on the playground scenario.
+- Spatial map: exploration + learning at the chapter's 23,350 steps on the playground scenario,
+  the exploration driven in the physical base world (:mod:`gnosys_drake.world.base_world`: the
+  base on its joints, the walls and the table, bumps felt as contact forces): its neurons,
+  topographic error (on positions drawn uniformly in the true free space), steps, bumps, plant
+  steps, seconds and steps/s, the learnt free space's cover of the true one, beside the
+  chapter's figures (Fig. 17.7/17.10: 933 neurons after 23,350 steps; the chapter gives no
+  topographic error).
 """
 
 from __future__ import annotations
@@ -122,15 +128,35 @@ def _value_vs_dijkstra(sm, repeats):
 
 
 def _spatial_map():
-    from gnosys_drake.learning.spatial_map import CHAPTER_STEPS, learn_spatial_map
+    from gnosys_drake.learning.spatial_map import CHAPTER_NEURONS, CHAPTER_STEPS, learn_spatial_map
     from gnosys_drake.world.examples import scenario_path
+    from gnosys_drake.world.free_space import BaseFreeSpace
     from gnosys_drake.world.scenario import load_scenario
 
+    sc = load_scenario(scenario_path("playground.yaml"))
     t = time.perf_counter()
-    sm, info = learn_spatial_map(
-        load_scenario(scenario_path("playground.yaml")), CHAPTER_STEPS, rng=np.random.default_rng(1)
-    )
-    return sm, info["neurons"], time.perf_counter() - t
+    sm, info = learn_spatial_map(sc, CHAPTER_STEPS, rng=np.random.default_rng(1))
+    seconds = time.perf_counter() - t
+    truth = BaseFreeSpace(sc)  # the benchmark's oracle (the robot never reads it)
+    rng = np.random.default_rng(2026)
+    pts = rng.uniform(-truth.inner_half, truth.inner_half, (20_000, 2))
+    P = np.c_[pts, np.zeros(len(pts))]
+    true_free = truth.is_free(P)
+    learnt_free = sm.free.is_free(P)
+    report = {
+        "steps": info["steps"],
+        "neurons": info["neurons"],
+        "topographic_error": sm.map.topographic_error(pts[true_free]),
+        "bumps": info["bumps"],
+        "plant_steps": info["plant_steps"],
+        "explore_seconds": info["explore_seconds"],
+        "steps_per_second": info["steps_per_second"],
+        "seconds": seconds,
+        "learnt_free_of_true_free": float(learnt_free[true_free].mean()),
+        "learnt_free_not_true_free": int(np.sum(learnt_free & ~true_free)),
+        "chapter": {"steps": CHAPTER_STEPS, "neurons": CHAPTER_NEURONS},
+    }
+    return sm, report
 
 
 def run(quick: bool = False) -> dict:
@@ -144,7 +170,7 @@ def run(quick: bool = False) -> dict:
     g.fit(rng.random((n // 2, 2)), anneal_to=0.01)
     held = rng.random((20_000, 2))
     qe = g.quantization_error(held) / (HEX * np.sqrt(1.0 / g.n_nodes))
-    sm, neurons, seconds = _spatial_map()
+    sm, spatial = _spatial_map()
     vf_ms, dj_ms = _value_vs_dijkstra(sm, 50 if quick else 500)
     return {
         "sms": {
@@ -160,8 +186,9 @@ def run(quick: bool = False) -> dict:
             "value_field_ms": vf_ms,
             "dijkstra_ms": dj_ms,
             "value_field_over_dijkstra": vf_ms / dj_ms,
-            "spatial_map_neurons": neurons,
-            "spatial_map_seconds": seconds,
+            "spatial_map_neurons": spatial["neurons"],
+            "spatial_map_seconds": spatial["seconds"],
+            "spatial_map": spatial,
         }
     }
 
