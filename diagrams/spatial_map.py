@@ -27,6 +27,7 @@ __all__ = ["GOALS", "_Recorder", "topology", "value_fields", "main"]
 def main(argv=None):
     from gnosys_drake.learning.spatial_map import CHAPTER_STEPS, learn_spatial_map
     from gnosys_drake.skills.move import KinematicBase
+    from gnosys_drake.world.free_space import BaseFreeSpace
     from gnosys_drake.world.scenario import load_scenario
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -41,7 +42,7 @@ def main(argv=None):
     sm, info = learn_spatial_map(sc, 6000 if a.quick else CHAPTER_STEPS, rng=np.random.default_rng(a.seed))
     topology(sm, sc, out / "spatial_map_topology.png")
     if a.quick:
-        world = KinematicBase(sm.free, sc.robot.pose)
+        world = KinematicBase(BaseFreeSpace(sc), sc.robot.pose)  # the stand-in world's truth
     else:
         from gnosys_drake.diagram import build_diagram
 

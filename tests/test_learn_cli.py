@@ -17,8 +17,9 @@ def test_learn_killed_midway_leaves_the_previous_memory(tmp_path, learnt_memory)
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
     )
-    # Well into the pushing exploration (the spatial map phase takes about a second).
-    deadline = time.time() + 60
+    # Well into the pushing exploration (the spatial map phase, driven in the physical base
+    # world, takes ~25-70 s on a loaded 2-core machine).
+    deadline = time.time() + 300
     seen = b""
     while time.time() < deadline and b"pushing exploration" not in seen:
         seen += proc.stderr.read1(4096) if hasattr(proc.stderr, "read1") else proc.stderr.read(64)
