@@ -153,7 +153,7 @@ def test_the_base_world_feels_a_bump_at_the_table_and_stops():
     assert len(points) and np.allclose(points[:, 1], -hy, atol=0.01)
     assert np.all(forces[:-1] <= BUMP_FORCE)
     truth = BaseFreeSpace(sc)
-    # Felt late (the reading is two steps old): at 0.4 m/s at most ~3 cm into the compliant contact.
+    # Felt a step late (the reading is a step old): at 0.4 m/s at most ~3 cm into the compliant contact.
     assert truth.grown(-0.035).is_free(poses[-1][None])[0]
     # The exploration's move: it stops on the bump (and says so); the base is left at the table.
     world.reset([0.0, -(hy + 0.25 + 0.10), 0.0])

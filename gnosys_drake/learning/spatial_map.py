@@ -130,7 +130,7 @@ def explore(
 
 
 STOP_STEPS = 2  # time steps of zero command after a bump: the base comes to rest
-FORCE_DELAY = 2  # the bumper's reading after a step is the contact of the pose two steps before
+FORCE_DELAY = 1  # the bumper's reading after a step is the contact of the pose a step before
 
 
 def drive(world, delta, swept=None) -> bool:
@@ -161,10 +161,11 @@ class _Sweeps:
     """Sensed poses and contact points, written into the grid in batches.
 
     A pose is known free once the bumper's reading for it came back zero: the plant's contact
-    results are sampled, and the reading after a step is the contact where the base was two
-    steps before (``FORCE_DELAY`` steps; measured: a base driven at the table at 0.5 m/s read
-    0 N one step after it overlapped by 5 mm, and 318 N the next). A pose whose reading felt
-    any contact force overlapped something, and is not swept."""
+    results are sampled, and the reading after a step is the contact where the base was when
+    the step began, i.e. at the pose sensed a step before (``FORCE_DELAY``; measured: a base
+    driven at the table at 0.5 m/s read 0 N after the step that took it 9 mm into the table, and
+    289 N the step after). A pose whose reading felt any contact force overlapped something,
+    and is not swept."""
 
     def __init__(self, grid, half, batch: int = 4096):
         self.grid, self.half = grid, half

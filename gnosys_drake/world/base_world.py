@@ -19,8 +19,8 @@ exploration is 23,350 moves long and a step of this plant costs ~0.1–0.25 ms w
 (Drake's per-step overhead: about the same with no geometry at all). SAP's implicit servo and
 contact are stable there (the base's velocity lag m/d ≈ 0.05 s is about a step); a bump is felt
 one step after the chassis first overlaps (the contact of a step is found where the step
-starts), by at most a step's travel (2 cm at the top speed), and the overlap is pushed out in
-the next steps.
+starts, and the sampled reading comes after it), up to two steps' travel in (4 cm at the top
+speed, into SAP's compliant contact), and the overlap is pushed out in the next steps.
 """
 
 from __future__ import annotations
