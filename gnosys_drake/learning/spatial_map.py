@@ -146,14 +146,14 @@ def drive(world, delta, swept=None) -> bool:
     v = delta / (n * h)
     poses, forces, bumped = world.drive(v, n)
     if swept is not None:
-        swept.observe(poses, forces)
+        swept.observe(poses, world.last_touched)
     if not bumped:
         return False
     if swept is not None:
         swept.feel(world.contact_points())
     poses, forces, _ = world.drive(np.zeros(3), STOP_STEPS, stop_on_bump=False)
     if swept is not None:
-        swept.observe(poses, forces)
+        swept.observe(poses, world.last_touched)
     return True
 
 
@@ -164,8 +164,8 @@ class _Sweeps:
     results are sampled, and the reading after a step is the contact where the base was when
     the step began, i.e. at the pose sensed a step before (``FORCE_DELAY``; measured: a base
     driven at the table at 0.5 m/s read 0 N after the step that took it 9 mm into the table, and
-    289 N the step after). A pose whose reading felt any contact force overlapped something,
-    and is not swept."""
+    289 N the step after). A pose whose reading felt any contact (a contact pair, whatever its
+    force: backing out of an overlap reads 0 N) overlapped something, and is not swept."""
 
     def __init__(self, grid, half, batch: int = 4096):
         self.grid, self.half = grid, half
@@ -174,14 +174,14 @@ class _Sweeps:
         self.pending: list = []
         self.felt = []
 
-    def observe(self, poses, forces) -> None:
+    def observe(self, poses, touched) -> None:
         if self.grid is None:
             return
-        for pose, force in zip(poses, forces):
+        for pose, touch in zip(poses, touched):
             self.pending.append(pose)
             if len(self.pending) > FORCE_DELAY:
                 judged = self.pending.pop(0)
-                if force <= 0.0:
+                if not touch:
                     self.poses[self.k] = judged
                     self.k += 1
                     if self.k == len(self.poses):

@@ -78,6 +78,8 @@ class BaseWorld:
         self._desired = np.zeros(6)
         self._log_poses: list = []
         self._log_forces: list = []
+        self._log_touched: list = []
+        self.last_touched = np.zeros(0, bool)
         self._stop_on_bump = True
         self.reset(scenario.robot.pose)
 
@@ -105,17 +107,21 @@ class BaseWorld:
     def drive(self, velocity, steps: int, stop_on_bump: bool = True):
         """Command the base velocity (vx, vy, ω) (bounded as in the physical world) for ``steps``
         time steps, the bumper read after each (a simulator monitor: a bump ends the advance at
-        once). Returns (poses (k, 3), forces (k,), bumped) for the k ≤ steps steps run."""
+        once). Returns (poses (k, 3), forces (k,), bumped) for the k ≤ steps steps run;
+        ``last_touched`` (k,) says whether the chassis touched anything by each reading (a
+        contact pair, whatever its force: a base backing out of an overlap reads 0 N)."""
         v = np.clip(np.asarray(velocity, float), -self._limit, self._limit)
         self._desired[3:] = v
         self._command.FixValue(self.plant_context, self._desired)
         self._log_poses.clear()
         self._log_forces.clear()
+        self._log_touched.clear()
         self._stop_on_bump = stop_on_bump
         self.simulator.AdvanceTo((self.steps + steps) * self.time_step)
         k = len(self._log_forces)
         self.steps += k
         forces = np.array(self._log_forces)
+        self.last_touched = np.array(self._log_touched, bool)
         return np.array(self._log_poses).reshape(k, 3), forces, bool(k and forces[-1] > BUMP_FORCE)
 
     def _monitor(self, context):
@@ -125,6 +131,7 @@ class BaseWorld:
         force = math.hypot(f[0], f[1])
         self._log_poses.append(q)
         self._log_forces.append(force)
+        self._log_touched.append(self._contacts.Eval(self.plant_context).num_point_pair_contacts() > 0)
         if self._stop_on_bump and force > BUMP_FORCE:
             return EventStatus.ReachedTermination(self.diagram, "bump")
         return EventStatus.Succeeded()
