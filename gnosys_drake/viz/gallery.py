@@ -26,6 +26,7 @@ from ..robot.affordance import JoinAffordance
 from ..skills.move import KinematicBase
 from ..skills.spatial_map import SpatialMap
 from ..world.examples import scenario_path, sticks_dressed_as
+from ..world.free_space import BaseFreeSpace
 from ..world.scenario import load_scenario
 
 #: Every figure's file, in the chapter's order (quick mode leaves out those marked physical).
@@ -236,7 +237,8 @@ def value_fields(g: Gallery, path) -> dict:
 
     sm, sc = _spatial(g)
     if g.quick:
-        world, where = KinematicBase(sm.free, sc.robot.pose), "kinematic stand-in"
+        # The stand-in world's truth (a figure, not the Mind).
+        world, where = KinematicBase(BaseFreeSpace(sc), sc.robot.pose), "kinematic stand-in"
     else:
         world = build_diagram(sc.with_objects([o for o in sc.objects if o.place != "floor"]), "mental")
         where = "mental world"
@@ -375,9 +377,9 @@ def _end_gap(a, b, length_a: float, length_b: float) -> float:
 
 def _spatial(g: Gallery):
     sc = load_scenario(scenario_path("playground.yaml"))
-    return SpatialMap.from_arrays(g.memory.get("spatial_map").arrays, sc), sc
+    return SpatialMap.from_arrays(g.memory.get("spatial_map").arrays), sc
 
 
 def _pushing(g: Gallery):
     su = bench.setup(g.memory)
-    return su, SpatialMap.from_arrays(g.memory.get("spatial_map").arrays, su.scenario)
+    return su, SpatialMap.from_arrays(g.memory.get("spatial_map").arrays)

@@ -217,7 +217,7 @@ def plan_beside_run(scenario, memory, report: dict, trace, path, title: str, dpi
 
 
 def _spatial_neurons(scenario, memory) -> np.ndarray:
-    g = SpatialMap.from_arrays(memory.get("spatial_map").arrays, scenario).map
+    g = SpatialMap.from_arrays(memory.get("spatial_map").arrays).map
     return g.sensory[g.active]
 
 
