@@ -47,7 +47,8 @@ def push_rig(gd, oracle, stick_name, tip_xyz):
     z_axis /= np.linalg.norm(z_axis)
     R = RotationMatrix(np.column_stack([x_axis, np.cross(z_axis, x_axis), z_axis]))
     center = np.asarray(tip_xyz) - (stick.length / 2) * d
-    pp.set_object_pose(ctx, stick_name, RigidTransform(R, center))
+    # The experimenter puts the stick into the closed hand; the fingers' squeeze keeps it there.
+    gd.world.reset_grip(gd.world_context, stick_name, RigidTransform(R, center), "the push rig")
     gd.command(arm_position=q, gripper=[1.0], grasp=[1.0])
     gd.world.supervise(gd.world_context)
     assert gd.output("held_object")[0] == pp.scenario.object_names().index(stick_name)

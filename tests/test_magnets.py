@@ -128,8 +128,9 @@ def test_a_bonded_pair_lifted_by_one_stick_holds(pmr):
     X_WT = pp.tcp_frame.CalcPoseInWorld(ctx)
     # a in the hand, its +x end 0.075 m beyond the hand; b placed touching it, end to end.
     X_Wa = RigidTransform(X_WT.translation() - [LENGTH / 2 - 0.1, 0.0, 0.0])
-    pp.set_object_pose(ctx, "stick_a", X_Wa)
     pp.set_object_pose(ctx, "stick_b", X_Wa @ RigidTransform([LENGTH, 0.0, 0.0]))
+    # Into the closed hand (that posture's TCP z lies along x): the fingers squeeze it (world/grasp.py).
+    gd.world.reset_grip(gd.world_context, "stick_a", X_Wa, "the test")
     gd.command(gripper=[1.0], grasp=[1.0])
     gd.world.supervise(gd.world_context)
     assert gd.world.joined and gd.output("held_object")[0] == 1

@@ -96,13 +96,15 @@ def test_grasped_stick_follows_the_hand_and_stays_where_released(pmr, oracle):
     grasp_point = np.array([stick.pose[0], stick.pose[1], pmr.table.height + 0.05])
     q, gap = oracle.closest(base, grasp_point)
     assert gap < 1e-4
-    # Reach above the stick with the arm, then put the stick in the hand: the grasp ties it.
+    # Reach above the stick with the arm, then put the stick into the closed hand, across the
+    # fingers (its axis along the TCP's z): they squeeze it and the grasp ties it (world/grasp.py).
     gd.command(arm_position=q)
     gd.advance(1.5)
     X_WT = pp.tcp_frame.CalcPoseInWorld(ctx)
-    from pydrake.math import RigidTransform
+    from pydrake.math import RigidTransform, RotationMatrix
 
-    pp.set_object_pose(ctx, "blue_stick", RigidTransform(X_WT.translation()))
+    across = RigidTransform(RotationMatrix.MakeYRotation(-np.pi / 2))  # the stick's x along the TCP's z
+    gd.world.reset_grip(gd.world_context, "blue_stick", X_WT @ across, "the test")
     gd.command(gripper=[1.0], grasp=[1.0])
     gd.advance(0.05)
     index = pmr.object_names().index("blue_stick")

@@ -384,7 +384,7 @@ class Actor:
 
     def _do_grasp(self, step) -> None:
         from ..skills.grip import grasp_stick
-        from ..skills.reach import reach, ready_approach
+        from ..skills.reach import ball_half_gap, preshape, reach, ready_approach
 
         name = step.object
         spec = self.scenario.object(name)
@@ -419,6 +419,8 @@ class Actor:
         top = spec.rest_height()
         grip = p + ([0.0, 0.0, top - 0.02] if spec.type == "cylinder" else [0.0, 0.0, 0.0])
         reach(self.gd, grip + [0.0, 0.0, 0.06], orientation=orient, close_gripper=False, grasp=False)
+        if spec.type == "ball":  # the fingers pre-shaped to go round it (skills/reach.py)
+            preshape(self.gd, ball_half_gap(spec, self.scenario.table, spec.place == "groove"))
         r = reach(self.gd, grip, orientation=orient, corrections=1)
         if self.held() != name:
             raise ActionFailed(f"the hand did not close on the {name} ({r.status}, {r.error:.3f} m off)")

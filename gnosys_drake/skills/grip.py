@@ -31,7 +31,7 @@ import numpy as np
 
 from ..pmp.katana import HOME, HOME_FOLDED, katana_chain
 from ..pmp.relaxation import reach as pmp_reach
-from .reach import GRASP_WITHIN, ReachResult, arm_base_pose, object_pose, reach
+from .reach import GRASP_WITHIN, ReachResult, arm_base_pose, object_pose, preshape, reach, stick_half_width
 
 END_MARGIN = 0.06  # m: the grip point keeps this far from a stick's end (the fingers are 2 cm wide)
 ACROSS_TOLERANCE = np.deg2rad(8.0)  # the fingers' closing line within this of perpendicular to the stick
@@ -162,6 +162,7 @@ def grasp_stick(
         return None, None
     hold = {"tool": None, "orientation": plan.orientation, "close_gripper": False, "grasp": False}
     reach(gd, plan.at + [0.0, 0.0, GRASP_ABOVE], **hold)
+    preshape(gd, stick_half_width(gd.world.scenario.objects[index]))
     r = reach(gd, plan.at + [0.0, 0.0, 0.002], tool=None, orientation=plan.orientation)
     if r.held >= 0:
         reach(gd, plan.at + [0.0, 0.0, GRASP_LIFT], **hold)

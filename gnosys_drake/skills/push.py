@@ -200,7 +200,8 @@ class GroovePusher:
         why = "the pushing phase's start"
         world.reset_robot(gd.world_context, why, base=[x, self.stand_y, self.heading], arm=self.q_high)
         X_WS = pp.tcp_frame.CalcPoseInWorld(ctx) @ self._grip_in_tcp()
-        world.reset_object(gd.world_context, self.stick.name, X_WS, why)
+        # Into the closed hand: the fingers closed on it, held by their squeeze (world/grasp.py).
+        world.reset_grip(gd.world_context, self.stick.name, X_WS, why)
         for name, X_SJ in self.joined.items():  # a joined tool is put in the grip as one piece
             world.reset_object(gd.world_context, name, X_WS @ X_SJ, why)
         gd.command(arm_position=self.q_high, gripper=[1.0], grasp=[1.0], base_velocity=[0.0, 0.0, 0.0])

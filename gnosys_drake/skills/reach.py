@@ -272,14 +272,57 @@ z axis (the held stick's line; the fingers close along the TCP's y) along x, the
 coming down to it. For any yaw, skills/grip.py plans the grasp."""
 
 
-def grasp_stick_across(gd, at, lift: float = 0.08, above: float = 0.05) -> ReachResult:
+PRESHAPE_CLEAR = 0.003  # m between a pre-shaped pad and the object it goes round (preshape)
+PRESHAPE_SECONDS = 0.2  # s the fingers take to pre-shape
+STICK_THICKNESS = 0.02  # m, the sticks' section (world/scenario.py's default), for grasp_stick_across
+
+
+def stick_half_width(spec_or_thickness) -> float:
+    """How far a stick lying flat reaches either side of its axis along any line across it
+    (its square section's half-diagonal, m): the fingers' closing line leans with the approach
+    (by 50° for a grasp across at a 40° lean), so the pads must clear the section's corners."""
+    t = getattr(spec_or_thickness, "thickness", spec_or_thickness)
+    return float(t) / np.sqrt(2.0)
+
+
+def preshape(gd, half_width: float, clear: float = PRESHAPE_CLEAR) -> None:
+    """Close the open fingers until their pads are ``half_width`` + ``clear`` either side of the
+    TCP (the grasp command low), before the hand goes down round an object: fully open (pads
+    41 mm out), the lower finger of a leaning grasp meets the table, or a groove's lips, before
+    the TCP reaches the object, and the fingers then close on air beside it (docs/decisions.md,
+    "Grasping by contact")."""
+    from ..world.plant import gripper_for_opening
+
+    gd.command(gripper=[gripper_for_opening(half_width + clear)], grasp=[0.0])
+    gd.advance(PRESHAPE_SECONDS if gd.world.kind == "physical" else 0.02)
+
+
+def ball_half_gap(spec, table, in_groove: bool) -> float:
+    """The pre-shape's half gap (without PRESHAPE_CLEAR) for a ball: on the floor (or the table)
+    just wider than the ball; in the groove as wide as the pads fit into it with PRESHAPE_CLEAR
+    to its walls. A groove's 5 mm gaps beside a ball are narrower than the 8 mm pads: the pads go
+    in above the ball's widest and close on it there, the fingers across the groove (measured:
+    5.6–5.7 N each, the forces within 20° of horizontal; docs/decisions.md "Grasping by
+    contact"). Fully open, the fingers rest on the groove's lips and close above the ball."""
+    from ..world.plant import FINGER_PAD_THICKNESS
+
+    if not in_groove:
+        return float(spec.radius)
+    return min(float(spec.radius), table.groove_width / 2 - FINGER_PAD_THICKNESS - 2 * PRESHAPE_CLEAR)
+
+
+def grasp_stick_across(
+    gd, at, lift: float = 0.08, above: float = 0.05, thickness: float = STICK_THICKNESS
+) -> ReachResult:
     """Grip a stick lying along x across from above at ``at`` (world; the stick's axis height):
-    the hand comes ``above`` over it, goes down to 2 mm above and closes; if it then holds
-    something it lifts ``lift``. Returns the closing reach's result (``held`` says what the
-    hand holds: the caller judges whether it is the stick it meant)."""
+    the hand comes ``above`` over it, pre-shapes the fingers round a stick of ``thickness``, goes
+    down to 2 mm above and closes; if it then holds something it lifts ``lift``. Returns the
+    closing reach's result (``held`` says what the hand holds: the caller judges whether it is
+    the stick it meant)."""
     at = np.asarray(at, float)
     hold = {"tool": None, "orientation": ACROSS_FROM_ABOVE, "close_gripper": False, "grasp": False}
     reach(gd, at + [0.0, 0.0, above], **hold)
+    preshape(gd, stick_half_width(thickness))
     r = reach(gd, at + [0.0, 0.0, 0.002], tool=None, orientation=ACROSS_FROM_ABOVE)
     if r.held >= 0:
         reach(gd, at + [0.0, 0.0, lift], **hold)

@@ -8,7 +8,9 @@ within the KATANA's limits, the fingers); perception from the plant's state.
 Magnetic ends attract by a force system (:mod:`gnosys_drake.world.magnets`). Grasping, and the
 bond of magnetic ends that touch (and its break under load), change the plant's constraints;
 :meth:`PhysicalWorld.supervise` does that between simulation steps (the runner in
-:mod:`gnosys_drake.diagram` calls it).
+:mod:`gnosys_drake.diagram` calls it). A grasp is by contact: the fingers close on the object,
+and the lock engages only while both squeeze it, read from the plant's contact results
+(:mod:`gnosys_drake.world.grasp`).
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ from pydrake.systems.primitives import (
     Saturation,
 )
 
-from .hand import object_between_fingers
+from .grasp import FingerContacts, GraspMonitor, fingers_closed_on
 from .magnets import BREAK_HOLD, REJOIN_AFTER, MagneticAttraction, bond_load, break_bond, form_bond
 from .penetration import PenetrationMonitor, object_and_static_geometries
 from .perception import PoseCamera
@@ -139,6 +141,8 @@ class PhysicalWorld:
         builder.ExportOutput(plant.get_contact_results_output_port(), "contact_results")
         self.diagram = builder.Build()
         self.diagram.set_name("physical_world")
+        self.fingers = FingerContacts(plant, pp.arm, [pp.object_bodies[s.name] for s in scenario.objects])
+        self.grasp = GraspMonitor()  # the grasp's state and its reason in words (world/grasp.py)
         self.joined: set[tuple[str, str]] = set()  # the stick pairs bonded now
         self.magnet_events: list[dict] = []  # joins and breaks since initialize(), with time and load
         # The largest load a bond carried since initialize(), sampled, and held for BREAK_HOLD.
@@ -167,6 +171,7 @@ class PhysicalWorld:
         self._recent_loads = []
         self._supervised_at = -np.inf
         self.resets = []
+        self.grasp.reset()
         self.penetration.reset(self.diagram.GetMutableSubsystemContext(self.penetration, world_context))
 
     # ----------------------------------------------------------------------------------------
@@ -194,6 +199,27 @@ class PhysicalWorld:
         self.pp.set_object_pose(self.plant_context(world_context), name, X_WO)
         self.resets.append(f"{why}: the {name} put at a pose")
 
+    def reset_grip(self, world_context, name: str, X_WO, why: str) -> None:
+        """Put object ``name`` at ``X_WO`` at rest between the fingers and close them on it (a
+        write, counted with ``why``; refused during a task): an experimenter's hand puts it into
+        the robot's closed hand. The lock engages at once; the supervisor lets go if the
+        fingers, commanded closed, do not squeeze it within RELEASE_AFTER. Raises ValueError if
+        the object at ``X_WO`` is not between the fingers."""
+        self._refuse_during_task(f"putting the {name} into the hand ({why})")
+        ctx = self.plant_context(world_context)
+        self.pp.set_object_pose(ctx, name, X_WO)
+        query_context = self.diagram.GetMutableSubsystemContext(self.scene_graph, world_context)
+        body = self.pp.object_bodies[name]
+        fingers_closed_on(
+            self.plant, ctx, self.scene_graph.get_query_output_port(), query_context, self.pp.arm, body, FINGER_OPEN
+        )
+        index = self.scenario.object_names().index(name)
+        retarget_grasp(self.pp, ctx, name)
+        self.held_register.set_held(self.diagram.GetMutableSubsystemContext(self.held_register, world_context), index)
+        self.grasp.lost_at = None
+        self.grasp.reason = f"put into the closed hand ({why}): the {name}"
+        self.resets.append(f"{why}: the {name} put at a pose in the closed hand")
+
     def reset_robot(self, world_context, why: str, base=None, arm=None) -> None:
         """Put the base at ``base`` (x, y, θ) and/or the arm at ``arm`` (a write, counted; refused
         during a task)."""
@@ -206,24 +232,42 @@ class PhysicalWorld:
         self.resets.append(f"{why}: the robot put in a posture")
 
     def supervise(self, world_context) -> None:
-        """Apply the grasp command; bond magnetic ends that touch and break overloaded bonds."""
+        """Apply the grasp by contact (world/grasp.py) and bond magnetic ends that touch, break
+        overloaded bonds.
+
+        The robot means to hold while its ``grasp`` and ``gripper`` commands are both high; the
+        lock engages on the object both fingers then squeeze (each ≥ PRESS_THRESHOLD, for
+        ENGAGE_AFTER), and lets go when either command falls or the squeeze has been lost for
+        RELEASE_AFTER.
+        """
         plant_context = self.diagram.GetMutableSubsystemContext(self.plant, world_context)
         held_context = self.diagram.GetMutableSubsystemContext(self.held_register, world_context)
         held = self.held_register.held(held_context)
-        want = (
-            self.diagram.GetInputPort("grasp").HasValue(world_context)
-            and self.diagram.GetInputPort("grasp").Eval(world_context)[0] > 0.5
-        )
-        if want and held < 0:
-            X_WT = self.pp.tcp_frame.CalcPoseInWorld(plant_context)
-            index = object_between_fingers(self.scenario, X_WT, self.object_poses(plant_context))
-            if index >= 0:
-                retarget_grasp(self.pp, plant_context, self.scenario.objects[index].name)
-                self.held_register.set_held(held_context, index)
-        elif not want and held >= 0:
-            release_grasp(self.pp, plant_context)
-            self.held_register.set_held(held_context, -1)
+        want = self._command(world_context, "grasp") and self._command(world_context, "gripper")
+        results = self.plant.get_contact_results_output_port().Eval(plant_context) if want else None
+        inward = self.fingers.inward(plant_context) if want else None
+        names = self.scenario.object_names()
+        now = float(world_context.get_time())
+        hold = self.grasp.decide(now, held, want, self.fingers, results, inward, names)
+        if hold != held:
+            if held >= 0:
+                release_grasp(self.pp, plant_context)
+            if hold >= 0:
+                retarget_grasp(self.pp, plant_context, names[hold])
+            self.held_register.set_held(held_context, hold)
         self._join_magnets(world_context, plant_context)
+
+    def _command(self, world_context, name: str) -> bool:
+        """Whether command input ``name`` (grasp, gripper) is high (> 0.5); unconnected is low."""
+        port = self.diagram.GetInputPort(name)
+        return bool(port.HasValue(world_context) and port.Eval(world_context)[0] > 0.5)
+
+    def finger_presses(self, world_context) -> dict:
+        """The fingers' normal forces (N, r and l) on each object they touch now, by name."""
+        ctx = self.plant_context(world_context)
+        results = self.plant.get_contact_results_output_port().Eval(ctx)
+        names = self.scenario.object_names()
+        return {names[i]: p.normal.copy() for i, p in self.fingers.presses(results, self.fingers.inward(ctx)).items()}
 
     def _join_magnets(self, world_context, plant_context) -> None:
         """Bond magnetic ends that touch; break bonds overloaded for BREAK_HOLD."""

@@ -33,9 +33,27 @@ ARM_JOINTS = (
 )
 FINGER_JOINTS = ("katana_r_finger", "katana_l_finger")
 BASE_JOINTS = ("base_x", "base_y", "base_theta")
-# Finger angles (rad): open, and closed on an object. The fingers' limits are −0.44 … 0.30.
+# Finger angles (rad): open, and the closed command. The fingers' limits are −0.44 … 0.30. Closed
+# is commanded past where the pads meet (about −0.2 rad): on anything between them the PD servos
+# then saturate at their effort limit and squeeze with ~5.9 N each (world/grasp.py); commanded
+# to −0.15, a finger on a 2 cm stick stopped 0.005 rad short of its target and pressed 0.7 N.
 FINGER_OPEN = 0.30
-FINGER_CLOSED = -0.15
+FINGER_CLOSED = -0.30
+# The finger's geometry at its tip (models/sdf/katana.sdf): the pad's centre line is
+# FINGER_PAD_OFFSET from the finger joint's axis across, the finger FINGER_LENGTH long, the pad
+# FINGER_PAD_THICKNESS thick. The pads' inner faces at the tips are then
+# ±(FINGER_PAD_OFFSET − FINGER_PAD_THICKNESS / 2 + FINGER_LENGTH sin(angle)) across the TCP.
+FINGER_PAD_OFFSET = 0.02
+FINGER_LENGTH = 0.085
+FINGER_PAD_THICKNESS = 0.008
+
+
+def gripper_for_opening(half_gap: float) -> float:
+    """The gripper command (0 open … 1 closed) at which the pads' inner faces at the tips are
+    ``half_gap`` (m) either side of the TCP: a pre-shape of the open hand."""
+    s = (half_gap - FINGER_PAD_OFFSET + FINGER_PAD_THICKNESS / 2) / FINGER_LENGTH
+    angle = float(np.arcsin(np.clip(s, -1.0, 1.0)))
+    return float(np.clip((FINGER_OPEN - angle) / (FINGER_OPEN - FINGER_CLOSED), 0.0, 1.0))
 # A rolling ball in point contact has no rolling resistance and would keep its speed; linear
 # damping of its free motion stands in for rolling resistance, so that a pushed ball stops
 # within about a centimetre once the stick stops (docs/decisions.md, "Rolling resistance").
