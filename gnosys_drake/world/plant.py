@@ -54,6 +54,8 @@ def gripper_for_opening(half_gap: float) -> float:
     s = (half_gap - FINGER_PAD_OFFSET + FINGER_PAD_THICKNESS / 2) / FINGER_LENGTH
     angle = float(np.arcsin(np.clip(s, -1.0, 1.0)))
     return float(np.clip((FINGER_OPEN - angle) / (FINGER_OPEN - FINGER_CLOSED), 0.0, 1.0))
+
+
 # A rolling ball in point contact has no rolling resistance and would keep its speed; linear
 # damping of its free motion stands in for rolling resistance, so that a pushed ball stops
 # within about a centimetre once the stick stops (docs/decisions.md, "Rolling resistance").
