@@ -13,7 +13,16 @@ from pydrake.math import RigidTransform
 
 from gnosys_drake.diagram import build_diagram
 from gnosys_drake.mind.mind import Mind
-from gnosys_drake.skills.reach import held_tool, object_pose, reach, release, stick_tip_position, tcp_pose
+from gnosys_drake.skills.reach import (
+    held_tool,
+    object_pose,
+    preshape,
+    reach,
+    release,
+    stick_half_width,
+    stick_tip_position,
+    tcp_pose,
+)
 from gnosys_drake.world.scenario import _check_robot, load_scenario
 
 DOWN = ((1.0, 0.0, 0.0), (0.0, 0.0, -1.0))  # the hand's approach axis (TCP x) pointing down
@@ -70,6 +79,7 @@ def stick_grasp(repo_root):
     at = np.array([0.10, scenario.object("blue_stick").pose[1]])
     index = scenario.object_names().index("blue_stick")
     reach(gd, [*at, top + 0.06], orientation=ACROSS_X, close_gripper=False, grasp=False)
+    preshape(gd, stick_half_width(scenario.object("blue_stick")))  # the fingers round the stick
     grasp = reach(gd, [*at, top + 0.012], orientation=ACROSS_X)
     R = tcp_pose(gd).rotation().matrix()
     lift = reach(gd, [*at, top + 0.25], tool=None, orientation=ACROSS_X, close_gripper=False, grasp=False)
@@ -137,6 +147,7 @@ def test_d_magnetic_sticks_couple_end_to_end(repo_root):
     top = scenario.table.height
     b = np.array(scenario.object("red_stick_b").pose[:2])
     reach(gd, [*b, top + 0.06], orientation=ACROSS_X, close_gripper=False, grasp=False)
+    preshape(gd, stick_half_width(scenario.object("red_stick_b")))  # the fingers round the stick
     assert reach(gd, [*b, top + 0.012], orientation=ACROSS_X).held == ib
     reach(gd, [*b, top + 0.05], tool=None, orientation=ACROSS_X, close_gripper=False, grasp=False)
     gd.command(base_velocity=[-0.1, 0.0, 0.0])

@@ -52,6 +52,7 @@ class PhysicalLog:
     # (world/penetration.py): m, and which object.
     max_penetration: float = 0.0
     max_penetration_object: str | None = None
+    grasps: list = field(default_factory=list)  # the world's holds and let-gos, with their reasons
 
 
 class ActionFailed(RuntimeError):
@@ -161,6 +162,7 @@ def solve(
     log.wall_seconds = time.perf_counter() - wall0
     log.sim_seconds = actor.gd.context.get_time()
     log.resets = list(actor.gd.world.resets)
+    log.grasps = [f"{t:.2f} s {what}: {why}" for t, what, _, why in actor.gd.world.grasp.events]
     log.max_penetration, _, log.max_penetration_object = actor.gd.world.max_penetration(actor.gd.world_context)
     if record and actor.gd.visualizers:
         actor.gd.visualizers[0].StopRecording()
@@ -234,6 +236,8 @@ def _report(outcome, reason, plan: Plan, mental, log: PhysicalLog, final, imagin
             # How deep any object went into a static surface (contact geometry's judge).
             "max_penetration_mm": round(1000.0 * log.max_penetration, 3),
             "max_penetration_object": log.max_penetration_object,
+            # Grasps by contact (world/grasp.py): when the hand held and let go, and why.
+            "grasps": list(log.grasps),
         },
         "final": final,
         **({"imagined_only": True} if imagined else {}),

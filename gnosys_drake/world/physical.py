@@ -44,6 +44,10 @@ from .plant import (
 from .ports import BASE_MAX_SPEED, BASE_MAX_TURN_RATE, BodyPosesToObjectPoses, HeldObjectRegister, pose_to_vector
 from .scenario import Scenario
 
+# The gripper command above which the fingers are commanded closed (a pre-shape, skills/reach.py
+# ``preshape``, is a partly open hand: the robot does not mean to hold with it).
+GRIPPER_CLOSED = 0.9
+
 
 class StateWriteDuringTask(RuntimeError):
     """A write of the physical world's state (a pose, a posture, a fresh context) while a task runs."""
@@ -243,7 +247,7 @@ class PhysicalWorld:
         plant_context = self.diagram.GetMutableSubsystemContext(self.plant, world_context)
         held_context = self.diagram.GetMutableSubsystemContext(self.held_register, world_context)
         held = self.held_register.held(held_context)
-        want = self._command(world_context, "grasp") and self._command(world_context, "gripper")
+        want = self._command(world_context, "grasp", 0.5) and self._command(world_context, "gripper", GRIPPER_CLOSED)
         results = self.plant.get_contact_results_output_port().Eval(plant_context) if want else None
         inward = self.fingers.inward(plant_context) if want else None
         names = self.scenario.object_names()
@@ -257,10 +261,10 @@ class PhysicalWorld:
             self.held_register.set_held(held_context, hold)
         self._join_magnets(world_context, plant_context)
 
-    def _command(self, world_context, name: str) -> bool:
-        """Whether command input ``name`` (grasp, gripper) is high (> 0.5); unconnected is low."""
+    def _command(self, world_context, name: str, above: float) -> bool:
+        """Whether command input ``name`` (grasp, gripper) is above ``above``; unconnected is low."""
         port = self.diagram.GetInputPort(name)
-        return bool(port.HasValue(world_context) and port.Eval(world_context)[0] > 0.5)
+        return bool(port.HasValue(world_context) and port.Eval(world_context)[0] > above)
 
     def finger_presses(self, world_context) -> dict:
         """The fingers' normal forces (N, r and l) on each object they touch now, by name."""
