@@ -26,7 +26,7 @@ from gnosys_drake.skills.reach import (
     release,
 )
 from gnosys_drake.world.grasp import PRESS_THRESHOLD
-from gnosys_drake.world.hand import GRASP_TOLERANCE
+from gnosys_drake.world.hand import GRASP_TOLERANCE, object_between_fingers
 from gnosys_drake.world.scenario import load_scenario
 
 DOWN = ((1.0, 0.0, 0.0), (0.0, 0.0, -1.0))  # the hand's approach axis (TCP x) pointing down
@@ -229,10 +229,12 @@ def test_fully_open_fingers_on_the_grooves_lips_hold_nothing(pmr):
     orient = ready_approach(gd, p)
     reach(gd, p + [0.0, 0.0, 0.06], orientation=orient, **MOVE)
     r = reach(gd, p, orientation=orient, corrections=1)
+    poses = np.asarray(gd.output("object_poses_true"))
+    assert object_between_fingers(s, true_tcp(gd), poses) == 0, "the proximity rule would hold the ball"
     assert r.held == -1
-    z = true_pose(gd, "green_ball").translation()[2]
-    reach(gd, p + [0.0, 0.0, 0.12], orientation=orient, **MOVE)
-    assert abs(true_pose(gd, "green_ball").translation()[2] - z) < 0.003, "the ball stayed in the groove"
+    print(gd.world.grasp.reason)
+    assert gd.world.grasp.reason.startswith("closed, nothing squeezed")
+    assert np.all(press_on(gd, "green_ball") < PRESS_THRESHOLD)
 
 
 # ---- a cylinder on the floor ------------------------------------------------------------------

@@ -1,4 +1,6 @@
-"""Which object is between the fingers: the one test that decides a grasp, in both worlds."""
+"""Which object is between the fingers: the mental world's grasp rule (the robot's expectation of
+a grasp, in its imagination). The physical world holds only what both closed fingers squeeze, read
+from its contact results (:mod:`gnosys_drake.world.grasp`)."""
 
 from __future__ import annotations
 
