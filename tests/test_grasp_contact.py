@@ -173,11 +173,13 @@ def _stick_at(repo_root, yaw_deg: float, y: float, length: float):
 
 
 @pytest.mark.parametrize(
-    ("yaw", "y", "length"), [(0.0, -0.45, 0.70), (45.0, -0.30, 0.70), (-45.0, -0.30, 0.70), (90.0, -0.33, 0.50)]
+    ("yaw", "y", "length"),
+    [(0.0, -0.45, 0.70), (45.0, -0.30, 0.70), (-45.0, -0.30, 0.70), (90.0, -0.33, 0.50), (-90.0, -0.33, 0.50)],
 )
 def test_a_stick_at_any_yaw_is_squeezed_and_lifted(repo_root, yaw, y, length):
-    """(±45° and ±90° are turned into the pushing grip, and yaw 0 and ±45° push, in
-    tests/test_grip_manipulation.py; −90° mirrors +90° there.)"""
+    """Grasped as planned from its perceived pose, across where it is tangential to the arm or
+    along the arm's plane (±90°), the stick is squeezed by both fingers and lifted. (Yaw 0 and
+    ±45° are turned into the pushing grip and push in tests/test_grip_manipulation.py.)"""
     s = _stick_at(repo_root, yaw, y, length)
     gd = build_diagram(s, "physical", mind=Mind())
     k = s.object_names().index("blue_stick")
@@ -255,3 +257,25 @@ def test_closed_fingers_hold_a_cylinder(repo_root):
     assert_squeezed(gd, "yellow_cylinder", 0)
     lift_and_check(gd, "yellow_cylinder", 0, [*Y, grip + 0.12], DOWN)
     let_go_and_check(gd, "yellow_cylinder")
+
+
+# ---- a ball on the floor ----------------------------------------------------------------------
+
+
+def test_closed_fingers_hold_a_ball_on_the_floor(repo_root):
+    """The playground's red ball on the floor 0.25 m in front of the arm, grasped as the Actor
+    grasps a ball that is not in the groove (mind/solve.py): the PMP's free wrist, the fingers
+    pre-shaped just wider than the ball."""
+    s = load_scenario(repo_root / "scenarios" / "playground.yaml")
+    s = replace(s, robot=replace(s.robot, pose=(1.0, 0.63, np.pi / 2)))
+    gd = build_diagram(s, "physical", mind=Mind())
+    gd.advance(0.3)
+    k = s.object_names().index("red_ball")
+    p = np.asarray(gd.output("object_poses")).reshape(-1, 7)[k, :3]
+    reach(gd, p + [0.0, 0.0, 0.06], **MOVE)
+    preshape(gd, ball_half_gap(s.object("red_ball"), s.table, in_groove=False))
+    r = reach(gd, p, corrections=1)
+    assert r.held == k
+    assert_squeezed(gd, "red_ball", k)
+    lift_and_check(gd, "red_ball", k, p + [0.0, 0.0, 0.12], None)
+    let_go_and_check(gd, "red_ball", fall=0.05)

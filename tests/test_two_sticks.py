@@ -56,6 +56,7 @@ def test_the_short_stick_draws_the_long_one_within_reach(repo_root, long_pose):
     print(f"drawing tool tip in the TCP: imagined {np.round(imagined, 3)}, made {np.round(made, 3)}")
     assert np.linalg.norm(made - imagined) < 0.015
     result = drawer.draw([0.0, -0.48, s.table.height])
+    print(f"the short stick held by contact: {gd.world.grasp.reason}; holds and let-gos {gd.world.grasp.events}")
     after = true_pose(gd, i_long).translation()
     print(
         f"drawn {result.moved:.3f} m in {result.steps} steps, {result.placements} placements, {result.slips} slips, "

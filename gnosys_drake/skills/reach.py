@@ -272,7 +272,7 @@ z axis (the held stick's line; the fingers close along the TCP's y) along x, the
 coming down to it. For any yaw, skills/grip.py plans the grasp."""
 
 
-PRESHAPE_CLEAR = 0.003  # m between a pre-shaped pad and the object it goes round (preshape)
+PRESHAPE_CLEAR = 0.005  # m between a pre-shaped pad and the object it goes round (preshape)
 PRESHAPE_SECONDS = 0.2  # s the fingers take to pre-shape
 STICK_THICKNESS = 0.02  # m, the sticks' section (world/scenario.py's default), for grasp_stick_across
 

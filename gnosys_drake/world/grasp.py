@@ -33,9 +33,14 @@ FINGER_JOINTS = ("katana_r_finger", "katana_l_finger")  # the joints that turn t
 # "Grasping by contact"). A hand resting on an object, or brushing it, presses along its
 # approach, not along the pads' normals; PRESS_THRESHOLD sits well below a squeeze.
 PRESS_THRESHOLD = 2.5  # N
-# The lock engages once the squeeze has lasted this long (s): the first finger to arrive pushes
-# the object toward the other; locking at the first squeeze would freeze that transient.
-ENGAGE_AFTER = 0.02
+# Once held, the object is kept while both fingers still press it at least this hard (N): the
+# fingers squeeze a box stick across its edges (the closing line leans 50° from its faces at a
+# 40° approach) and slide slowly round them under the lock; their press wavers about 2.5 N.
+HOLD_THRESHOLD = 1.0
+# The lock engages once the squeeze has lasted this long (s; the supervisor looks every 10 ms):
+# the first finger to arrive pushes the object toward the other, and a finger closing on an edge
+# chatters (on and off the stick from one 10 ms look to the next).
+ENGAGE_AFTER = 0.01
 # A held object is let go once the fingers have not squeezed it for this long (s); shorter losses
 # (a finger chattering on an edge while the hand moves) keep the hold.
 RELEASE_AFTER = 0.05
@@ -54,6 +59,11 @@ class FingerPress:
     def squeezed(self) -> bool:
         """Both fingers press at least PRESS_THRESHOLD on it, toward each other."""
         return bool(np.min(self.normal) >= PRESS_THRESHOLD)
+
+    @property
+    def still_squeezed(self) -> bool:
+        """Both fingers press at least HOLD_THRESHOLD on it (a held object is kept)."""
+        return bool(np.min(self.normal) >= HOLD_THRESHOLD)
 
     def words(self) -> str:
         return f"{self.normal[0]:.1f} N / {self.normal[1]:.1f} N"
@@ -161,7 +171,7 @@ class GraspMonitor:
         index, presses = fingers.squeezed(contact_results, inward)
         if held >= 0:
             press = presses.get(held)
-            if press is not None and press.squeezed:
+            if press is not None and press.still_squeezed:
                 self.lost_at = None
                 self.reason = f"squeezed {press.words()}: the {names[held]}"
                 return held
