@@ -161,10 +161,13 @@ def test_d_magnetic_sticks_couple_end_to_end(repo_root):
     X_WB_goal = true_pose(gd, ia) @ RigidTransform([0.0015, 0.0, 0.0]) @ X_AB
     X_BT = true_pose(gd, ib).inverse() @ tcp_pose(gd)
     end_b = np.array([-length_b / 2, 0.0, 0.0])
-    # From 1.5 cm above, then to 3 mm above it: held by contact, the fingers wrap the stick's sides
-    # down to the table, so pressed fully onto it the lower finger loads the fresh bond with the
-    # arm's push (1.22 N·m, just over BREAK_MOMENT: it broke); let go 3 mm up, the pair lands joined.
-    for lift, corrections in ((0.015, 0), (0.003, 1)):
+    # From 1.5 cm above, to 3 mm above it (corrected), then set down: held by contact the fingers
+    # wrap the stick's sides down to the table, and pressed onto it with a correction the lower
+    # finger loaded the fresh bond with the arm's push (1.22 N·m, over BREAK_MOMENT: it broke and
+    # the ends stayed apart). Set down without one, the bond may still break under the press
+    # (1.28 N·m measured) and the magnets join the touching ends again; let go 3 mm up instead,
+    # the pair landed joined 3.7 mm off end to end (docs/decisions.md, "Grasping by contact").
+    for lift, corrections in ((0.015, 0), (0.003, 1), (0.0, 0)):
         X = RigidTransform([0.0, 0.0, lift]) @ X_WB_goal
         r = reach(
             gd,
