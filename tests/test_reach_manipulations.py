@@ -13,7 +13,16 @@ from pydrake.math import RigidTransform
 
 from gnosys_drake.diagram import build_diagram
 from gnosys_drake.robot.mind import Mind
-from gnosys_drake.skills.reach import held_tool, object_pose, reach, release, stick_tip_position, tcp_pose
+from gnosys_drake.skills.reach import (
+    held_tool,
+    object_pose,
+    preshape,
+    reach,
+    release,
+    stick_half_width,
+    stick_tip_position,
+    tcp_pose,
+)
 from gnosys_drake.world.scenario import _check_robot, load_scenario
 
 DOWN = ((1.0, 0.0, 0.0), (0.0, 0.0, -1.0))  # the hand's approach axis (TCP x) pointing down
@@ -70,6 +79,7 @@ def stick_grasp(repo_root):
     at = np.array([0.10, scenario.object("blue_stick").pose[1]])
     index = scenario.object_names().index("blue_stick")
     reach(gd, [*at, top + 0.06], orientation=ACROSS_X, close_gripper=False, grasp=False)
+    preshape(gd, stick_half_width(scenario.object("blue_stick")))  # the fingers round the stick
     grasp = reach(gd, [*at, top + 0.012], orientation=ACROSS_X)
     R = tcp_pose(gd).rotation().matrix()
     lift = reach(gd, [*at, top + 0.25], tool=None, orientation=ACROSS_X, close_gripper=False, grasp=False)
@@ -137,6 +147,7 @@ def test_d_magnetic_sticks_couple_end_to_end(repo_root):
     top = scenario.table.height
     b = np.array(scenario.object("red_stick_b").pose[:2])
     reach(gd, [*b, top + 0.06], orientation=ACROSS_X, close_gripper=False, grasp=False)
+    preshape(gd, stick_half_width(scenario.object("red_stick_b")))  # the fingers round the stick
     assert reach(gd, [*b, top + 0.012], orientation=ACROSS_X).held == ib
     reach(gd, [*b, top + 0.05], tool=None, orientation=ACROSS_X, close_gripper=False, grasp=False)
     gd.command(base_velocity=[-0.1, 0.0, 0.0])
@@ -150,7 +161,13 @@ def test_d_magnetic_sticks_couple_end_to_end(repo_root):
     X_WB_goal = true_pose(gd, ia) @ RigidTransform([0.0015, 0.0, 0.0]) @ X_AB
     X_BT = true_pose(gd, ib).inverse() @ tcp_pose(gd)
     end_b = np.array([-length_b / 2, 0.0, 0.0])
-    for lift, corrections in ((0.015, 0), (0.0, 1)):  # from 1.5 cm above, then onto it
+    # From 1.5 cm above, to 3 mm above it (corrected), then set down: held by contact the fingers
+    # wrap the stick's sides down to the table, and pressed onto it with a correction the lower
+    # finger loaded the fresh bond with the arm's push (1.22 N·m, over BREAK_MOMENT: it broke and
+    # the ends stayed apart). Set down without one, the bond may still break under the press
+    # (1.28 N·m measured) and the magnets join the touching ends again; let go 3 mm up instead,
+    # the pair landed joined 3.7 mm off end to end (docs/decisions.md, "Grasping by contact").
+    for lift, corrections in ((0.015, 0), (0.003, 1), (0.0, 0)):
         X = RigidTransform([0.0, 0.0, lift]) @ X_WB_goal
         r = reach(
             gd,

@@ -32,7 +32,7 @@ from ..skills.grip import grasp_for_drawing, grasp_stick
 from ..skills.move import move
 from ..skills.push import GroovePusher
 from ..skills.push_by_value import push_to_an_end
-from ..skills.reach import object_pose, reach, ready_approach, release, tcp_pose
+from ..skills.reach import ball_half_gap, object_pose, preshape, reach, ready_approach, release, tcp_pose
 from ..world.plant import HOME_POSTURE
 from ..world.ports import object_positions, pose_to_vector
 from ..world.scenario import RobotStart, Scenario
@@ -65,6 +65,7 @@ class PhysicalLog:
     max_penetration_object: str | None = None
     # Each step acted: its imagined outcome beside the physical one (mind/outcomes.py).
     steps: list = field(default_factory=list)
+    grasps: list = field(default_factory=list)  # the world's holds and let-gos, with their reasons
 
 
 class ActionFailed(RuntimeError):
@@ -172,6 +173,7 @@ def solve(
     log.wall_seconds = time.perf_counter() - wall0
     log.sim_seconds = actor.gd.context.get_time()
     log.resets = list(actor.gd.world.resets)
+    log.grasps = [f"{t:.2f} s {what}: {why}" for t, what, _, why in actor.gd.world.grasp.events]
     log.max_penetration, _, log.max_penetration_object = actor.gd.world.max_penetration(actor.gd.world_context)
     if record and actor.gd.visualizers:
         actor.gd.visualizers[0].StopRecording()
@@ -240,6 +242,8 @@ def _report(outcome, reason, plan: Plan, mental, log: PhysicalLog, final, imagin
             # How deep any object went into a static surface (contact geometry's judge).
             "max_penetration_mm": round(1000.0 * log.max_penetration, 3),
             "max_penetration_object": log.max_penetration_object,
+            # Grasps by contact (world/grasp.py): when the hand held and let go, and why.
+            "grasps": list(log.grasps),
         },
         # Per step acted, imagined beside real and their difference (issue 12 item 4).
         "steps": list(log.steps),
@@ -439,6 +443,8 @@ class Actor:
             orient = ready_approach(self.gd, p)
         grip = hand_point(spec, p)
         reach(self.gd, grip + [0.0, 0.0, 0.06], orientation=orient, close_gripper=False, grasp=False)
+        if spec.type == "ball":  # the fingers pre-shaped to go round it (skills/reach.py)
+            preshape(self.gd, ball_half_gap(spec, self.scenario.table, spec.place == "groove"))
         r = reach(self.gd, grip, orientation=orient, corrections=1)
         if self.held() != name:
             raise ActionFailed(f"the hand did not close on the {name} ({r.status}, {r.error:.3f} m off)")
