@@ -216,15 +216,22 @@ class Executive:
                 if self.im.pushing_facing(tool["stand"]) != facing:
                     continue
                 cost = (len(tool["steps"]) + 3, tool["walk"] + len(walk_end.neurons))
-                if best is None or cost < best[0]:
-                    best = (cost, push, tool, end_stand, final, len(walk_end.neurons), facing)
+                # Away from the traps first (the chapter's rule, Fig. 17.13): a push toward a trap
+                # that the pushing SMS anticipates stopping short of it is taken only when no push
+                # away from every trap is possible; the walk's cost decides between equals (on a
+                # map learnt by bumping, trap_case_3's walk from the −x end was 3 neurons shorter,
+                # 4 cm longer, and the push went toward the trap and stopped 7 cm before it).
+                rank = (any((t - ball_x) * push.end > 0 for t in traps), *cost)
+                if best is None or rank < best[0]:
+                    best = (rank, push, tool, end_stand, final, len(walk_end.neurons), facing)
         if best is None:
             return Plan(
                 "impossible",
                 f"after pushing, the robot can reach the {ball.replace('_', ' ')} from no end of the table it can "
                 "walk to",
             )
-        cost, push, tool, end_stand, final, walk, facing = best
+        rank, push, tool, end_stand, final, walk, facing = best
+        cost = rank[1:]
         side = "left (−x)" if push.end < 0 else "right (+x)"
         steps = list(tool["steps"])
         steps.append(
