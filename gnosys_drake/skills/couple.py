@@ -44,7 +44,10 @@ JOIN_FOLLOW = 0.45
 JOIN_KEPT = 0.012  # m
 # The ends met when the reaches left them this close (they aim at APPROACH_GAP): only then does
 # a failure to join say anything about the sticks; a grip that slid leaves them centimetres apart.
-ENDS_MET = 0.005  # m
+# 6 mm: held by contact (its pose in the hand set by the fingers' squeeze, not a weld where it
+# lay), a stick's end came to 5.2 mm of the other's and the refusal was not taken as evidence
+# (two more attempts); the ends of sticks that do join are drawn together from farther.
+ENDS_MET = 0.006  # m
 
 
 @dataclass
