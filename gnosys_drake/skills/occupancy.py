@@ -32,7 +32,7 @@ import math
 import numpy as np
 
 from .._jit import njit
-from ..world.free_space import _poses_free, _translations_free
+from ..world.free_space import ObstacleBoxes, _poses_free, _translations_free
 
 GRID_CELL = 0.01  # m
 GRID_CELLS = 500  # per side: 5 m × 5 m round the origin
@@ -96,7 +96,7 @@ class OccupancyGrid:
         return cls(swept.shape[0], float(np.asarray(arrays["grid_cell"]).ravel()[0]), swept, felt)
 
 
-class LearntFreeSpace:
+class LearntFreeSpace(ObstacleBoxes):
     """The base's free space as learnt: an :class:`OccupancyGrid` plus exact boxes.
 
     ``base_half``: the base's half extents (its own size, self-knowledge); ``margin``: the
@@ -126,22 +126,6 @@ class LearntFreeSpace:
         out.boxes = [(np.asarray(b[:2], float), np.asarray(b[2:4], float), float(b[4])) for b in boxes]
         return out
 
-    def grown(self, margin: float) -> "LearntFreeSpace":
-        out = copy.copy(self)
-        out.base_half = self.base_half + margin
-        return out
-
-    @property
-    def boxes(self) -> tuple:
-        return self._boxes
-
-    @boxes.setter
-    def boxes(self, boxes) -> None:
-        self._boxes = tuple((np.asarray(c, float), np.asarray(h, float), float(y)) for c, h, y in boxes)
-        self._table = np.array(
-            [[c[0], c[1], h[0], h[1], np.cos(y), np.sin(y)] for c, h, y in self._boxes], dtype=float
-        ).reshape(-1, 6)
-
     # -- queries ----------------------------------------------------------------------------
     def is_free(self, poses) -> np.ndarray:
         """(N,) bool for poses (x, y, θ): the footprint on known-free cells and clear of the boxes."""
@@ -156,43 +140,17 @@ class LearntFreeSpace:
             _grid_poses_free(g.free, P, bx + self.margin, by + self.margin, g.origin, g.cell, out)
         return out
 
-    def segment_free(self, p0, p1, step: float = 0.01) -> bool:
-        a = np.asarray(p0, dtype=float)
-        b = np.asarray(p1, dtype=float)
-        if a.shape == (2,):
-            a = np.r_[a, 0.0]
-        if b.shape == (2,):
-            b = np.r_[b, 0.0]
-        return bool(self.segments_free(a[None], b[None], step)[0])
-
-    def segments_free(self, p0, p1, step: float = 0.01) -> np.ndarray:
-        A = np.atleast_2d(np.asarray(p0, dtype=float))
-        B = np.atleast_2d(np.asarray(p1, dtype=float))
-        A, B = np.broadcast_arrays(A, B)
-        out = np.zeros(len(A), dtype=bool)
-        same = np.abs(B[:, 2] - A[:, 2]) < 1e-12
-        if same.any():
-            As, Bs = np.ascontiguousarray(A[same]), np.ascontiguousarray(B[same])
-            ok = np.empty(len(As), dtype=np.bool_)
-            bx, by = float(self.base_half[0]), float(self.base_half[1])
-            _translations_free(As, Bs, self._table, bx, by, np.inf, ok)
-            if self.grid is not None:
-                g = self.grid
-                _grid_translations_free(g.free, As, Bs, bx + self.margin, by + self.margin, g.origin, g.cell, ok)
-            out[same] = ok
-        turn = ~same
-        if turn.any():
-            At, Bt = A[turn], B[turn]
-            length = np.linalg.norm(Bt[:, :2] - At[:, :2], axis=1)
-            n = max(
-                int(np.ceil(max(length.max(initial=0.0) / step, np.abs(Bt[:, 2] - At[:, 2]).max(initial=0.0) / 0.05)))
-                + 1,
-                2,
-            )
-            t = np.linspace(0.0, 1.0, n)[None, :, None]
-            poses = At[:, None, :] + t * (Bt - At)[:, None, :]
-            out[turn] = self.is_free(poses.reshape(-1, 3)).reshape(len(At), n).all(axis=1)
-        return out
+    def _translations_free(self, A, B) -> np.ndarray:
+        """(N,) bool: the straight translations A → B (N, 3), at A's heading, clear of the boxes
+        and on known-free cells all the way (the hull of the two end footprints)."""
+        As, Bs = np.ascontiguousarray(A), np.ascontiguousarray(B)
+        ok = np.empty(len(As), dtype=np.bool_)
+        bx, by = float(self.base_half[0]), float(self.base_half[1])
+        _translations_free(As, Bs, self._table, bx, by, np.inf, ok)
+        if self.grid is not None:
+            g = self.grid
+            _grid_translations_free(g.free, As, Bs, bx + self.margin, by + self.margin, g.origin, g.cell, ok)
+        return ok
 
 
 # -- kernels: convex polygons rasterised over cell centres -------------------------------------
@@ -209,6 +167,14 @@ def _corners(x, y, theta, bx, by, out, k0):
 
 
 @njit
+def _clockwise(hull, m, pts, i) -> bool:
+    """Do the hull's last two points and ``pts[i]`` turn clockwise (or lie on a line)?"""
+    return (hull[m - 1, 0] - hull[m - 2, 0]) * (pts[i, 1] - hull[m - 2, 1]) - (hull[m - 1, 1] - hull[m - 2, 1]) * (
+        pts[i, 0] - hull[m - 2, 0]
+    ) <= 0.0
+
+
+@njit
 def _hull(pts, n, hull):
     # Andrew's monotone chain on pts[:n] (sorted here by x, then y); returns the hull's size
     # (counter-clockwise in hull).
@@ -221,31 +187,36 @@ def _hull(pts, n, hull):
         pts[j + 1, 0], pts[j + 1, 1] = px, py
     m = 0
     for i in range(n):
-        while (
-            m >= 2
-            and (
-                (hull[m - 1, 0] - hull[m - 2, 0]) * (pts[i, 1] - hull[m - 2, 1])
-                - (hull[m - 1, 1] - hull[m - 2, 1]) * (pts[i, 0] - hull[m - 2, 0])
-            )
-            <= 0.0
-        ):
+        while m >= 2 and _clockwise(hull, m, pts, i):
             m -= 1
         hull[m, 0], hull[m, 1] = pts[i, 0], pts[i, 1]
         m += 1
     lower = m + 1
     for i in range(n - 2, -1, -1):
-        while (
-            m >= lower
-            and (
-                (hull[m - 1, 0] - hull[m - 2, 0]) * (pts[i, 1] - hull[m - 2, 1])
-                - (hull[m - 1, 1] - hull[m - 2, 1]) * (pts[i, 0] - hull[m - 2, 0])
-            )
-            <= 0.0
-        ):
+        while m >= lower and _clockwise(hull, m, pts, i):
             m -= 1
         hull[m, 0], hull[m, 1] = pts[i, 0], pts[i, 1]
         m += 1
     return m - 1  # the last point repeats the first
+
+
+@njit
+def _row_span(poly, m, yc):
+    """Where the row at height ``yc`` crosses the convex polygon ``poly[:m]``: (x left, x right),
+    (inf, −inf) if it misses it."""
+    xl, xr = np.inf, -np.inf
+    for k in range(m):
+        x0, y0 = poly[k, 0], poly[k, 1]
+        x1, y1 = poly[(k + 1) % m, 0], poly[(k + 1) % m, 1]
+        if (y0 <= yc <= y1) or (y1 <= yc <= y0):
+            if y1 == y0:
+                xl = min(xl, min(x0, x1))
+                xr = max(xr, max(x0, x1))
+            else:
+                x = x0 + (yc - y0) * (x1 - x0) / (y1 - y0)
+                xl = min(xl, x)
+                xr = max(xr, x)
+    return xl, xr
 
 
 @njit
@@ -261,18 +232,7 @@ def _polygon_all(cells, poly, m, origin, h, want):
     j1 = int(math.floor((ymax - origin) / h - 0.5))
     for j in range(j0, j1 + 1):
         yc = origin + (j + 0.5) * h
-        xl, xr = np.inf, -np.inf
-        for k in range(m):
-            x0, y0 = poly[k, 0], poly[k, 1]
-            x1, y1 = poly[(k + 1) % m, 0], poly[(k + 1) % m, 1]
-            if (y0 <= yc <= y1) or (y1 <= yc <= y0):
-                if y1 == y0:
-                    xl = min(xl, min(x0, x1))
-                    xr = max(xr, max(x0, x1))
-                else:
-                    x = x0 + (yc - y0) * (x1 - x0) / (y1 - y0)
-                    xl = min(xl, x)
-                    xr = max(xr, x)
+        xl, xr = _row_span(poly, m, yc)
         if xl > xr:
             continue
         i0 = int(math.ceil((xl - origin) / h - 0.5))
@@ -298,18 +258,7 @@ def _polygon_set(cells, poly, m, origin, h):
     j1 = min(int(math.floor((ymax - origin) / h - 0.5)), n - 1)
     for j in range(j0, j1 + 1):
         yc = origin + (j + 0.5) * h
-        xl, xr = np.inf, -np.inf
-        for k in range(m):
-            x0, y0 = poly[k, 0], poly[k, 1]
-            x1, y1 = poly[(k + 1) % m, 0], poly[(k + 1) % m, 1]
-            if (y0 <= yc <= y1) or (y1 <= yc <= y0):
-                if y1 == y0:
-                    xl = min(xl, min(x0, x1))
-                    xr = max(xr, max(x0, x1))
-                else:
-                    x = x0 + (yc - y0) * (x1 - x0) / (y1 - y0)
-                    xl = min(xl, x)
-                    xr = max(xr, x)
+        xl, xr = _row_span(poly, m, yc)
         i0 = max(int(math.ceil((xl - origin) / h - 0.5)), 0)
         i1 = min(int(math.floor((xr - origin) / h - 0.5)), n - 1)
         for i in range(i0, i1 + 1):

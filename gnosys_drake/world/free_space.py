@@ -32,7 +32,69 @@ import numpy as np
 from gnosys_drake._jit import njit
 
 
-class BaseFreeSpace:
+class ObstacleBoxes:
+    """What a free space of the base shares, analytic or learnt: the base's half extents
+    (``base_half``) and obstacle boxes, each (center (2,), half extents (2,), yaw)."""
+
+    def segment_free(self, p0, p1, step: float = 0.01) -> bool:
+        """Is the straight motion p0 → p1 free? Poses (x, y, θ) or positions (x, y, θ = 0).
+
+        Exact for a constant heading; a turning motion is checked at poses every ``step``
+        metres and every ~3° of turning (the subclass's ``segments_free``).
+        """
+        a = np.asarray(p0, dtype=float)
+        b = np.asarray(p1, dtype=float)
+        if a.shape == (2,):
+            a = np.r_[a, 0.0]
+        if b.shape == (2,):
+            b = np.r_[b, 0.0]
+        return bool(self.segments_free(a[None], b[None], step)[0])
+
+    def segments_free(self, p0, p1, step: float = 0.01) -> np.ndarray:
+        """Vectorized :meth:`segment_free` for (N, 3) start and end poses."""
+        A = np.atleast_2d(np.asarray(p0, dtype=float))
+        B = np.atleast_2d(np.asarray(p1, dtype=float))
+        A, B = np.broadcast_arrays(A, B)
+        out = np.zeros(len(A), dtype=bool)
+        same = np.abs(B[:, 2] - A[:, 2]) < 1e-12
+        if same.any():
+            out[same] = self._translations_free(A[same], B[same])
+        turn = ~same
+        if turn.any():
+            At, Bt = A[turn], B[turn]
+            length = np.linalg.norm(Bt[:, :2] - At[:, :2], axis=1)
+            n = max(
+                int(np.ceil(max(length.max(initial=0.0) / step, np.abs(Bt[:, 2] - At[:, 2]).max(initial=0.0) / 0.05)))
+                + 1,
+                2,
+            )
+            t = np.linspace(0.0, 1.0, n)[None, :, None]
+            poses = At[:, None, :] + t * (Bt - At)[:, None, :]
+            out[turn] = self.is_free(poses.reshape(-1, 3)).reshape(len(At), n).all(axis=1)
+        return out
+
+    def grown(self, margin: float):
+        """A copy whose base is ``margin`` larger on every side."""
+        out = copy.copy(self)
+        out.base_half = self.base_half + margin
+        return out
+
+    @property
+    def boxes(self) -> tuple:
+        """The obstacle boxes, each (center (2,), half extents (2,), yaw)."""
+        return self._boxes
+
+    @boxes.setter
+    def boxes(self, boxes) -> None:
+        # A tuple (cannot change behind the kernels' back) and its (n, 6) table, rows cx, cy,
+        # half x, half y, cos yaw, sin yaw: what the compiled tests read.
+        self._boxes = tuple((np.asarray(c, float), np.asarray(h, float), float(y)) for c, h, y in boxes)
+        self._table = np.array(
+            [[c[0], c[1], h[0], h[1], np.cos(y), np.sin(y)] for c, h, y in self._boxes], dtype=float
+        ).reshape(-1, 6)
+
+
+class BaseFreeSpace(ObstacleBoxes):
     """Free space of the mobile base in a scenario.
 
     ``margin`` grows the base by that much on every side (a safety clearance).
@@ -67,26 +129,6 @@ class BaseFreeSpace:
         out.inner_half = np.inf
         return out
 
-    def grown(self, margin: float) -> "BaseFreeSpace":
-        """A copy whose base is ``margin`` larger on every side."""
-        out = copy.copy(self)
-        out.base_half = self.base_half + margin
-        return out
-
-    @property
-    def boxes(self) -> tuple:
-        """The static obstacles, each (center (2,), half extents (2,), yaw); the table first."""
-        return self._boxes
-
-    @boxes.setter
-    def boxes(self, boxes) -> None:
-        # A tuple (cannot change behind the kernels' back) and its (n, 6) table, rows cx, cy,
-        # half x, half y, cos yaw, sin yaw: what the compiled tests read.
-        self._boxes = tuple((np.asarray(c, float), np.asarray(h, float), float(y)) for c, h, y in boxes)
-        self._table = np.array(
-            [[c[0], c[1], h[0], h[1], np.cos(y), np.sin(y)] for c, h, y in self._boxes], dtype=float
-        ).reshape(-1, 6)
-
     def is_free(self, poses) -> np.ndarray:
         """(N,) bool: does the base at each pose (x, y, θ) touch no obstacle and no wall?"""
         P = np.atleast_2d(np.asarray(poses, dtype=float))
@@ -101,43 +143,6 @@ class BaseFreeSpace:
             float(self.inner_half),
             out,
         )
-        return out
-
-    def segment_free(self, p0, p1, step: float = 0.01) -> bool:
-        """Is the straight motion p0 → p1 free? Poses (x, y, θ) or positions (x, y, θ = 0).
-
-        Exact for a constant heading; a turning motion is checked at poses every ``step``
-        metres and every ~3° of turning.
-        """
-        a = np.asarray(p0, dtype=float)
-        b = np.asarray(p1, dtype=float)
-        if a.shape == (2,):
-            a = np.r_[a, 0.0]
-        if b.shape == (2,):
-            b = np.r_[b, 0.0]
-        return bool(self.segments_free(a[None], b[None], step)[0])
-
-    def segments_free(self, p0, p1, step: float = 0.01) -> np.ndarray:
-        """Vectorized :meth:`segment_free` for (N, 3) start and end poses."""
-        A = np.atleast_2d(np.asarray(p0, dtype=float))
-        B = np.atleast_2d(np.asarray(p1, dtype=float))
-        A, B = np.broadcast_arrays(A, B)
-        out = np.zeros(len(A), dtype=bool)
-        same = np.abs(B[:, 2] - A[:, 2]) < 1e-12
-        if same.any():
-            out[same] = self._translations_free(A[same], B[same])
-        turn = ~same
-        if turn.any():
-            At, Bt = A[turn], B[turn]
-            length = np.linalg.norm(Bt[:, :2] - At[:, :2], axis=1)
-            n = max(
-                int(np.ceil(max(length.max(initial=0.0) / step, np.abs(Bt[:, 2] - At[:, 2]).max(initial=0.0) / 0.05)))
-                + 1,
-                2,
-            )
-            t = np.linspace(0.0, 1.0, n)[None, :, None]
-            poses = At[:, None, :] + t * (Bt - At)[:, None, :]
-            out[turn] = self.is_free(poses.reshape(-1, 3)).reshape(len(At), n).all(axis=1)
         return out
 
     def _translations_free(self, A, B) -> np.ndarray:
