@@ -296,14 +296,20 @@ def _turn_free(free, xy, a, b) -> bool:
     return free.segment_free(np.r_[xy, a], np.r_[xy, a + _wrap(b - a)])
 
 
+def _travel_heading(known, pose) -> float:
+    """The heading the base walks at from ``pose``: its own turned to the nearest multiple of
+    90° if it can turn there (paths along the playground's axes), else its own."""
+    aligned = float(_wrap(np.round(pose[2] / (np.pi / 2)) * (np.pi / 2)))
+    return aligned if _turn_free(known, pose[:2], pose[2], aligned) else float(pose[2])
+
+
 def arrival_blocked(sm: SpatialMap, pose, goal, heading) -> str | None:
     """Why the base, walking from ``pose``, could not arrive at ``goal`` facing ``heading``, or
     None if it can: the cheap case first (it turns at the goal from the heading it travels at),
     else the whole :func:`plan_legs` (a turning place elsewhere). Used by the imagination."""
     pose = np.asarray(pose, float)
     goal = np.asarray(goal, float)[:2]
-    aligned = float(_wrap(np.round(pose[2] / (np.pi / 2)) * (np.pi / 2)))
-    travel = aligned if _turn_free(sm.known, pose[:2], pose[2], aligned) else float(pose[2])
+    travel = _travel_heading(sm.known, pose)
     final = float(_wrap(heading))
     if sm.known.is_free(np.r_[goal, final][None])[0] and _turn_free(sm.known, goal, travel, final):
         return None
@@ -313,12 +319,11 @@ def arrival_blocked(sm: SpatialMap, pose, goal, heading) -> str | None:
 
 def plan_legs(sm: SpatialMap, pose, goal, heading):
     """Legs [("turn", θ) | ("path", waypoints, θ)], the neurons, and a reason if none. The
-    imagination asks it too (mind/imagination.py ``walk``): a stand the base cannot arrive at
-    facing its heading is not one to plan with."""
+    imagination asks it too, through :func:`arrival_blocked` (mind/imagination.py
+    ``best_stand``): a stand the base cannot arrive at facing its heading is not one to plan with."""
     known = sm.known
     here = pose[:2]
-    aligned = float(_wrap(np.round(pose[2] / (np.pi / 2)) * (np.pi / 2)))
-    travel = aligned if _turn_free(known, here, pose[2], aligned) else float(pose[2])
+    travel = _travel_heading(known, pose)
     legs = [("turn", travel)] if abs(_wrap(travel - pose[2])) > HEADING_TOLERANCE else []
     final = travel if heading is None else float(_wrap(heading))
     if heading is not None and not known.is_free(np.r_[goal, final][None])[0]:
