@@ -329,6 +329,96 @@ def mental_trap_pusher(su: PushingSetup, trap: float) -> MentalPusher:
 
 
 # ------------------------------------------------------------------------------------------
+# The chapter's forms beside our deviations (docs/decisions.md, "The chapter's dynamics in the loop")
+
+
+def first_push_rate(su: PushingSetup, grid, pushing=None) -> float:
+    """The share of ``grid``'s configurations whose first planned push goes away from the trap,
+    with ``pushing``'s experiences (default the memory's)."""
+    pushing = su.pushing if pushing is None else pushing
+    t = su.scenario.table
+    ok = []
+    for trap, ball in grid:
+        plan = su.model.plan(float(t.groove_x(ball)), su.model.value_field(pushing.reward([trap])))
+        ok.append((0 if plan is None else int(np.sign(plan.displacement))) == int(np.sign(ball - trap)))
+    return float(np.mean(ok)) if ok else None
+
+
+def compare_anticipation(su: PushingSetup, held_out, grid, starts: int = 60) -> dict:
+    """17.13 decoded three ways on the same memory (``PushingSMS.anticipation``): the chapter's
+    argmax s_k (``"argmax"``), the argmax smoothed among the neurons next to it (``"chapter"``)
+    and the population vector (``"population"``, the default). Per way: the anticipation error
+    over ``held_out`` physical pushes, the held-out trap grid's first-push correctness, the
+    grid's mental episodes that lose the ball (or reach no end), value-field pushing to an end
+    from ``starts`` random starts (mental), and µs per anticipation."""
+    from gnosys_drake.skills.pushing_model import ANTICIPATIONS
+
+    model = su.model
+    keep = model.anticipation
+    out = {}
+    try:
+        for mode in ANTICIPATIONS:
+            model.anticipation = mode
+            t = time.perf_counter()
+            ant = anticipation_stats(model, held_out)
+            per = 1e6 * (time.perf_counter() - t) / max(ant["pushes"], 1)
+            mental = end_trials(su, random_starts(su, starts, seed=7), lambda: MentalPusher(model, su.scenario))
+            lost = [trap_episode(su, mental_trap_pusher(su, trap), trap, ball) for trap, ball in grid]
+            out[mode] = {
+                "anticipation_median_cm": ant["median_cm"],
+                "anticipation_moved_median_cm": ant["moved_median_cm"],
+                "anticipation_p90_cm": ant["p90_cm"],
+                "trap_first_push_correct_rate": first_push_rate(su, grid),
+                "trap_ball_lost_rate_mental": float(np.mean([e.lost or e.end == 0 for e in lost])) if lost else None,
+                "end_reached_rate": float(np.mean([r["end"] != 0 and not r["lost"] for r in mental])),
+                "pushes_to_an_end_median": float(np.median([r["pushes"] for r in mental])),
+                "anticipate_us": per,
+            }
+    finally:
+        model.anticipation = keep
+    out["default"] = keep
+    return out
+
+
+def compare_exploration(su: PushingSetup, placements, grid, seed: int = 0) -> dict:
+    """How exploration enters the command (``push_to_an_end(exploration=...)``): 17.14's
+    β-weighted blend (``"blend"``) and the bout of random pushes (``"bout"``, the default), each
+    learning trap experiences afresh, physically, on ``placements`` (the memory's own training
+    configurations) from the memory's pushing SMS and default reward; then the held-out grid's
+    first-push correctness with what each learnt. Per way: physical trap episodes, experiences
+    stored, pushes, exploratory pushes, balls lost, configurations learnt, seconds."""
+    from gnosys_drake.learning.pushing import PushingMemory, TrapExperiences, learn_trap_experience
+    from gnosys_drake.skills.push_by_value import EXPLORATION, EXPLORATIONS
+
+    out = {}
+    for mode in EXPLORATIONS:
+        experiences = TrapExperiences(su.model.map.capacity)
+        rng = np.random.default_rng(seed)
+        t = time.perf_counter()
+        lessons = []
+        for trap, ball in placements:
+            pusher = physical_pusher(su.scenario, [trap])
+            lessons.append(
+                learn_trap_experience(
+                    pusher, su.model, su.pushing.default_reward, experiences, su.get, su.stand_y, ball, rng,
+                    exploration=mode,
+                )
+            )  # fmt: skip
+        episodes = [e for les in lessons for e in les.episodes]
+        learnt = PushingMemory(su.model, su.pushing.default_reward, experiences)
+        out[mode] = {
+            "configs": len(placements),
+            "configs_learnt": int(sum(les.learnt for les in lessons)),
+            "configs_contradicted": int(sum(les.contradictions > 0 for les in lessons)),
+            "trap_episodes": len(episodes),
+            "episodes_lost": int(sum(e.lost for e in episodes)),
+            "pushes": int(sum(e.pushes for e in episodes)),
+            "exploratory_pushes": int(sum(e.explorations for e in episodes)),
+            "trap_first_push_correct_rate": first_push_rate(su, grid, learnt),
+            "seconds": time.perf_counter() - t,
+        }
+    out["default"] = EXPLORATION
+    return out
 
 
 # Under the existing names, the worst seed's figure (the others are counts, budgets, chapter
@@ -387,7 +477,8 @@ def _score(memory, budget: str, quick: bool, learn_seconds: float) -> dict:
 
     b = BUDGETS[params.get("budget", budget)]  # the budget the memory was learnt with
     # (a) held-out physical pushes
-    ant = anticipation_stats(su.model, held_out_pushes(su.scenario, episodes=6 if quick else 20))
+    held_out = held_out_pushes(su.scenario, episodes=6 if quick else 20)
+    ant = anticipation_stats(su.model, held_out)
     # (b) mental: 200 starts (quick 100); physical: 10 (quick 3)
     starts = random_starts(su, 100 if quick else 200, seed=7)
     mental = end_trials(su, starts, lambda: MentalPusher(su.model, su.scenario.with_traps([])))
@@ -417,10 +508,15 @@ def _score(memory, budget: str, quick: bool, learn_seconds: float) -> dict:
     phys_first = np.array(
         [e.first_direction == int(np.sign(ball - trap)) for e, (trap, ball) in zip(phys_eps, phys_grid)]
     )
+    # The chapter's forms beside the defaults, on this memory (docs/decisions.md).
+    chapter = {
+        "anticipation": compare_anticipation(su, held_out, grid, starts=30 if quick else 100),
+        "exploration": compare_exploration(su, su.training[:2] if quick else su.training, grid),
+    }
     trap_attempts = int(params.get("trap_attempts", 0))
     # Every physical episode of learning (module docstring): exploration + trap attempts.
     physical_trials = b.explore_episodes + trap_attempts
-    chapter = CHAPTER_TRIALS + CHAPTER_EXPERIENCES
+    chapter_trials = CHAPTER_TRIALS + CHAPTER_EXPERIENCES
     return {
         "budget": budget,
         "anticipation_median_cm": ant["median_cm"],
@@ -462,9 +558,10 @@ def _score(memory, budget: str, quick: bool, learn_seconds: float) -> dict:
         "experiences": int(params.get("experiences", 0)),
         "chapter_trials": CHAPTER_TRIALS,
         "chapter_experiences": CHAPTER_EXPERIENCES,
-        "physical_trials_ratio_to_chapter": physical_trials / chapter,
-        "physical_trap_trials_ratio_to_chapter": trap_attempts / chapter,
-        "trials_ratio_to_chapter": (int(params.get("reward_trials", 0)) + physical_trials) / chapter,
+        "physical_trials_ratio_to_chapter": physical_trials / chapter_trials,
+        "physical_trap_trials_ratio_to_chapter": trap_attempts / chapter_trials,
+        "trials_ratio_to_chapter": (int(params.get("reward_trials", 0)) + physical_trials) / chapter_trials,
+        "chapter_vs_deviation": chapter,
         "learn_seconds": float(params.get("seconds", learn_seconds)),
         "learn_memory_seconds": learn_seconds,
     }

@@ -159,6 +159,55 @@ def _spatial_map():
     return sm, report
 
 
+def navigation_weights(sm, scenario, goals: int = 200, seed: int = 2026) -> dict:
+    """The value field's connection weights, chapter against deviation (docs/decisions.md, "The
+    chapter's dynamics in the loop"): navigation over the same learnt map with the learnt W_ij
+    (17.16–17.20, ``weights="learnt"``) and with γ^(d/ℓ) (``"length"``), on ``goals`` random
+    start/goal pairs of the true free space, each plan rolled out kinematically (the test's
+    protocol, ``tests/test_sms_spatial_map.py``). Per kind: ``reached`` (rate), the path over
+    the grid oracle's shortest (``path_ratio_max``, ``path_ratio_median``), the greedy climb's
+    own neuron path before smoothing (``neuron_path_ratio_median``), planning ms per goal."""
+    from scipy.sparse.csgraph import dijkstra
+
+    from gnosys_drake.skills.spatial_map import SpatialMap, rollout
+    from gnosys_drake.world.free_space import BaseFreeSpace, grid_graph
+
+    truth = BaseFreeSpace(scenario)  # the oracle (the robot never reads it)
+    rng = np.random.default_rng(seed)
+    pts = rng.uniform(-truth.inner_half, truth.inner_half, (20 * goals, 2))
+    pts = pts[truth.is_free(np.c_[pts, np.zeros(len(pts))])]
+    starts, ends = pts[:goals], pts[goals : 2 * goals]
+    A, cell = grid_graph(truth)
+    shortest = dijkstra(A, directed=False, indices=[cell(g) for g in ends])
+    out = {"goals": int(len(ends))}
+    arrays = sm.to_arrays()
+    for kind in ("learnt", "length"):
+        m = SpatialMap.from_arrays(arrays)
+        m.weights = kind
+        m._version = None
+        reached, ratios, raw, t = 0, [], [], time.perf_counter()
+        for k, (a, b) in enumerate(zip(starts, ends)):
+            nav = m.navigate(a, b, heading=0.0)
+            if not nav.reachable:
+                continue
+            best = shortest[k, cell(a)]
+            poly = np.vstack([a, m.map.sensory[nav.neurons], b])
+            raw.append(float(np.sum(np.linalg.norm(np.diff(poly, axis=0), axis=1))) / best)
+            end, travelled, bumped = rollout(truth, nav.waypoints, heading=0.0)
+            if bumped or np.linalg.norm(end - b) > 0.05:
+                continue
+            reached += 1
+            ratios.append(travelled / best)
+        out[kind] = {
+            "reached": reached / len(ends),
+            "path_ratio_max": float(np.max(ratios)) if ratios else None,
+            "path_ratio_median": float(np.median(ratios)) if ratios else None,
+            "neuron_path_ratio_median": float(np.median(raw)) if raw else None,
+            "plan_ms": 1e3 * (time.perf_counter() - t) / len(ends),
+        }
+    return out
+
+
 def run(quick: bool = False) -> dict:
     require("sms", ANCHORS)
     rng = np.random.default_rng(0)
@@ -172,6 +221,10 @@ def run(quick: bool = False) -> dict:
     qe = g.quantization_error(held) / (HEX * np.sqrt(1.0 / g.n_nodes))
     sm, spatial = _spatial_map()
     vf_ms, dj_ms = _value_vs_dijkstra(sm, 50 if quick else 500)
+    from gnosys_drake.world.examples import scenario_path
+    from gnosys_drake.world.scenario import load_scenario
+
+    weights = navigation_weights(sm, load_scenario(scenario_path("playground.yaml")), 50 if quick else 200)
     return {
         "sms": {
             "samples": n,
@@ -189,6 +242,8 @@ def run(quick: bool = False) -> dict:
             "spatial_map_neurons": spatial["neurons"],
             "spatial_map_seconds": spatial["seconds"],
             "spatial_map": spatial,
+            # 17.16–17.20 over the learnt W (the chapter) beside γ^(d/ℓ) (the default).
+            "navigation_weights": weights,
         }
     }
 

@@ -433,6 +433,7 @@ def learn_trap_experience(
     ball_at: float,
     rng: np.random.Generator,
     max_attempts: int = 8,
+    exploration: str | None = None,
 ) -> TrapLesson:
     """One trap configuration in the physical world (the pusher's world has the trap).
 
@@ -442,6 +443,7 @@ def learn_trap_experience(
     the first success after a contradiction is stored as an experience field R_E, tied to the
     trap's place: the reward of 17.21 spread over the successful episode's path (circular
     parts penalised), minus a penalty where the ball was lost (:func:`loss_penalty`).
+    ``exploration``: how exploration enters the pushes (``push_to_an_end``; default its own).
     """
     traps = [pusher.scenario.traps[0].at] if pusher.scenario.traps else []
     lesson = TrapLesson(traps[0] if traps else -1.0, ball_at, 0, False, 0)
@@ -451,7 +453,9 @@ def learn_trap_experience(
         pusher.place_ball(ball_at)
         x0 = pusher.ball_x()
         reward = experiences.reward(default, traps)
-        ep = push_to_an_end(pusher, model, reward, get.graspable, rng, explore_first=contradicted)
+        ep = push_to_an_end(
+            pusher, model, reward, get.graspable, rng, explore_first=contradicted, exploration=exploration
+        )
         lesson.attempts += 1
         lesson.episodes.append(ep)
         lesson.contradictions += ep.contradictions

@@ -52,7 +52,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from gnosys_drake.sms.dynamics import bifurcation
+from gnosys_drake.sms.dynamics import SMSDynamics, SMSParams, bifurcation
 from gnosys_drake.world.ports import BASE_MAX_SPEED, BASE_MAX_TURN_RATE
 from gnosys_drake.world.scenario import BASE_LENGTH, BASE_WIDTH
 
@@ -78,6 +78,12 @@ HEADING_TOLERANCE = np.deg2rad(3.0)
 BLOCK_DEPTH = 0.03  # m, thickness of a learnt blocked box
 CORNER_SPEED_FRACTION = 0.2  # of the cruise speed, at a right-angle bend (cos of the bend)
 CLEARANCE = 0.02  # m kept from obstacle corners by the taut path (servo tracking error)
+# The anticipated sensation a move's β compares the base with (docs/decisions.md, "The chapter's
+# dynamics in the loop"): "reference" (where the plan's reference point is: S + M, our
+# deviation, the default by measurement) or "chapter" (17.13's s_k: the neuron the map's
+# motor-modulated connections lead to from the move's start under the move's command).
+ANTICIPATIONS = ("reference", "chapter")
+ANTICIPATION = "reference"
 
 
 def _unit(d):
@@ -111,6 +117,10 @@ class MoveResult:
     contradictions: int = 0
     exploration_moves: int = 0
     plans: int = 0
+    # With anticipation="chapter": the anticipated place (17.13's s_k) of every move, beside
+    # the reference point where the plan put it (n, 2 each).
+    anticipated: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    reference: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
 
     @property
     def dist_iter(self) -> int:
@@ -167,8 +177,11 @@ def _time(gd) -> float:
 class _Driver:
     """Commands, perception and the β of each move, on one world."""
 
-    def __init__(self, gd, result: MoveResult, stop_on_goal: bool = True):
+    def __init__(self, gd, result: MoveResult, stop_on_goal: bool = True, dynamics: SMSDynamics | None = None):
         self.gd = gd
+        self.dynamics = dynamics  # 17.13 on the spatial map (anticipation="chapter"), else None
+        self.anticipated: list = []
+        self.references: list = []
         self.stop_on_goal = stop_on_goal
         self.result = result
         self.betas: list[float] = []
@@ -194,7 +207,17 @@ class _Driver:
         self.gd.advance(seconds)
         return self.pose()
 
-    def beta(self, anticipated, sensed) -> float:
+    def beta(self, anticipated, sensed, start=None) -> float:
+        """17.12 for one move: ``anticipated`` is the reference point; with the chapter's
+        anticipation it is 17.13's s_k from the move's ``start`` under its command instead."""
+        if self.dynamics is not None and start is not None:
+            dyn = self.dynamics
+            if dyn.version != dyn.map.version:
+                dyn.refresh()  # the map learnt (exploration moves) since
+            k, s_k = dyn.anticipate(dyn.bottom_up(start), np.asarray(anticipated) - np.asarray(start))
+            self.references.append(np.asarray(anticipated, float).copy())
+            self.anticipated.append(s_k)
+            anticipated = s_k
         b = bifurcation(anticipated, sensed, SIGMA_BETA)
         self.betas.append(b)
         return b
@@ -235,6 +258,7 @@ class _Driver:
         next_move = min(MAX_MOVE, L)
         pose = self.pose()
         prev = pose
+        move_start = pose[:2].copy()  # where the base was sensed when this move began
         while s < L - 1e-9:
             ref, _ = at(s)  # where the base should be now
             _, u = at(min(s + 0.5 * v * CONTROL_PERIOD, L))
@@ -251,9 +275,10 @@ class _Driver:
             ref, _ = at(s)
             prev, pose = pose, self.pose()
             if s >= next_move - 1e-9:
-                if self.beta(ref, pose[:2]) < SURPRISE:
+                if self.beta(ref, pose[:2], move_start) < SURPRISE:
                     return False, self.stop(), ref
                 next_move = min(next_move + MAX_MOVE, L)
+                move_start = pose[:2].copy()
         if settle:
             goal = way[-1]
             t0 = _time(self.gd)
@@ -452,6 +477,7 @@ def move(
     heading: float | None = None,
     rng: np.random.Generator | None = None,
     stop_on_goal: bool = True,
+    anticipation: str = ANTICIPATION,
 ) -> MoveResult:
     """Walk the base of world ``gd`` to ``goal_xy`` (facing ``heading`` if given).
 
@@ -464,13 +490,23 @@ def move(
     (the mental and kinematic bases are still as soon as the command is), so the physical base
     stops on the goal (0.1–0.3 mm) instead of overshooting 1–1.5 cm, coming back and stopping a
     few millimetres off (docs/decisions.md, "Move"). False: the plain servo.
+
+    ``anticipation``: what a move's β (17.12) compares the sensed base with: ``"reference"``
+    (the plan's reference point) or ``"chapter"`` (17.13's s_k on the spatial map; the
+    anticipated and reference places are then in the result).
     """
+    if anticipation not in ANTICIPATIONS:
+        raise ValueError(f"anticipation must be one of {ANTICIPATIONS}, got {anticipation!r}")
     rng = np.random.default_rng(0) if rng is None else rng
     goal = np.asarray(goal_xy, float)[:2].copy()
     t0 = _time(gd)
     start = np.asarray(gd.output("base_pose"), float).copy()
     result = MoveResult(False, "", goal, heading, start, start.copy())
-    drv = _Driver(gd, result, stop_on_goal)
+    dynamics = None
+    if anticipation == "chapter":
+        # 17.10–17.13 at the map's scales: σ_s half a neuron spacing, σ_m half a move.
+        dynamics = SMSDynamics(spatial_map.map, SMSParams.for_scales(spatial_map.spacing, MAX_MOVE))
+    drv = _Driver(gd, result, stop_on_goal, dynamics)
     spatial_map.stands_at(start)  # where the base stands is free: it is there
     neurons = []
     while True:
@@ -511,5 +547,7 @@ def move(
     result.final_pose = drv.pose()
     result.neurons = np.concatenate(neurons) if neurons else np.zeros(0, np.int64)
     result.beta = np.array(drv.betas)
+    result.anticipated = np.array(drv.anticipated).reshape(-1, 2)
+    result.reference = np.array(drv.references).reshape(-1, 2)
     result.sim_seconds = _time(gd) - t0
     return result

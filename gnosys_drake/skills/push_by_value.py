@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .pushing_model import MAX_STEP, MIN_MOVE, PushingSMS, PushPlan
+from .pushing_model import MAX_STEP, MIN_MOVE, PushingSMS, PushPlan, motor_vector
 
 
 @dataclass
@@ -56,6 +56,27 @@ def finishing_push(model: PushingSMS, x: float, values, graspable) -> PushPlan |
 
 
 BETA_WINDOW = 3  # pushes over which anticipated and real moves are also compared together
+# How exploration enters the command (docs/decisions.md, "The chapter's dynamics in the loop"):
+# "blend" is 17.14, a = β·(planned motor vector) + (1 − β)·r every push; "bout" (our
+# deviation) switches to EXPLORE_STEPS random pushes when β < SURPRISE.
+EXPLORATIONS = ("blend", "bout")
+EXPLORATION = "bout"
+SURPRISE = 0.3  # a push's β below this is a contradiction
+EXPLORE_STEPS = 12  # the bout's length
+RANDOM_SHARE = 0.5  # a push whose random share 1 − β exceeds this is counted as exploring
+
+
+def blend_command(beta: float, planned, random) -> tuple[int, float]:
+    """17.14 in the pushing motor space: a = β·m_planned + (1 − β)·r, both motor vectors
+    (SIDE_SCALE · side, displacement) of :func:`~gnosys_drake.skills.pushing_model.motor_vector`
+    (``planned`` None: no planned part). Returns the command as (side, displacement): the side
+    is the sign of a's side component (the stick goes in on one side of the ball or the other),
+    the displacement a's own, clipped to MAX_STEP."""
+    a = (1.0 - beta) * np.asarray(random, float)
+    if planned is not None:
+        a = a + beta * np.asarray(planned, float)
+    side = -1 if a[0] < 0 else 1
+    return side, float(np.clip(a[1], -MAX_STEP, MAX_STEP))
 
 
 def push_to_an_end(
@@ -66,24 +87,38 @@ def push_to_an_end(
     rng: np.random.Generator,
     max_pushes: int = 80,
     beta_recovery: float = 0.25,
-    explore_steps: int = 12,
+    explore_steps: int = EXPLORE_STEPS,
     explore_first: bool = False,
+    exploration: str | None = None,
 ) -> PushEpisode:
     """Push the ball by the value field until it is graspable from an end (17.14 with β).
 
-    Each increment's anticipated result is compared with the sensed one (17.12). When β falls
-    (the world contradicts the model) the robot explores: β is low-pass filtered, so for a few
-    pushes the command is mostly the random part r of 17.14 (a random direction held for the
-    exploration bout, random side each push), until the ball moves as anticipated again and the
-    value field takes over.
+    Each increment's anticipated result (17.13) is compared with the sensed one (17.12): β.
+    β is low-pass filtered on recovery (it falls at once to a push's β when that is below 0.5,
+    and climbs back by ``beta_recovery`` of the way per push that agrees). ``exploration``
+    (default EXPLORATION) says how it enters the command:
+
+    * ``"blend"`` (17.14): every push is a = β·m_planned + (1 − β)·r, the planned command
+      (:meth:`PushingSMS.plan`, or :func:`finishing_push` at the top of the field) blended in
+      motor space with a random one r (a random side, a random amount in a direction drawn
+      anew at each contradiction): after a contradiction the pushes are mostly random and the
+      plan's share grows back push by push. Where nothing is planned (the top of the value
+      field with the ball not yet graspable) the command is r alone. ``explore_first``: the
+      episode starts at β = 0.
+    * ``"bout"``: when a push's β < SURPRISE the robot makes ``explore_steps`` random pushes (a
+      random direction held for the bout, a random side each push), then follows the plan.
     """
+    exploration = EXPLORATION if exploration is None else exploration
+    if exploration not in EXPLORATIONS:
+        raise ValueError(f"exploration must be one of {EXPLORATIONS}, got {exploration!r}")
+    blend = exploration == "blend"
     values = model.value_field(reward)
     policy = model.planned_commands(values)
     x = pusher.ball_x()
     ep = PushEpisode(pusher.ball_fraction(), 0, False, 0, 0, 0, 0, [x])
-    beta = 1.0
+    beta = 0.0 if blend and explore_first else 1.0
     window = []
-    explore_left = explore_steps if explore_first else 0
+    explore_left = explore_steps if explore_first and not blend else 0
     explore_dir = float(rng.choice([-1.0, 1.0]))
     explore_side = int(rng.choice([-1, 1]))
     for _ in range(max_pushes):
@@ -94,7 +129,15 @@ def push_to_an_end(
         plan = model.plan(x, values, policy)
         if plan is None and explore_left == 0:
             plan = finishing_push(model, x, values, graspable)
-        if explore_left > 0 or plan is None:
+        if blend:
+            # 17.14: the planned part weighted by β, the random part by 1 − β.
+            weight = beta if plan is not None else 0.0
+            r = motor_vector(int(rng.choice([-1, 1])), explore_dir * rng.uniform(0.4, 1.0) * MAX_STEP)
+            m_plan = None if plan is None else motor_vector(plan.side, plan.displacement)
+            side, step = blend_command(weight, m_plan, r)
+            exploring = 1.0 - weight > RANDOM_SHARE
+            ep.explorations += int(exploring)
+        elif explore_left > 0 or plan is None:
             if explore_left == 0:
                 explore_left = explore_steps
             if explore_left == explore_steps and not (explore_first and ep.pushes == 0):
@@ -104,8 +147,10 @@ def push_to_an_end(
             explore_side = int(rng.choice([-1, 1]))
             explore_left -= 1
             ep.explorations += 1
+            exploring = True
             side, step = explore_side, explore_dir * rng.uniform(0.4, 1.0) * MAX_STEP
         else:
+            exploring = False
             side, step = plan.side, plan.displacement
         if ep.pushes == 0:
             ep.first_direction = int(np.sign(step))
@@ -125,15 +170,17 @@ def push_to_an_end(
         # goal than the model said (each push's β ≥ 0.71), the window's β was 0.26, and the
         # robot explored 11 times 3 cm from the graspable zone.
         short = real * np.sign(expected) < abs(expected)
-        if len(window) >= BETA_WINDOW and explore_left == 0 and short:
+        acting = not exploring if blend else explore_left == 0  # on the plan (for the bout: as before)
+        if len(window) >= BETA_WINDOW and acting and short:
             b = min(b, model.beta(expected, real))
         beta = (1 - beta_recovery) * beta + beta_recovery * b if b > 0.5 else b
         if outcome.lost:
             ep.lost = True
             ep.contradictions += 1
             break
-        if b < 0.3:
+        if b < SURPRISE:
             ep.contradictions += 1
-            explore_left = explore_steps
+            explore_left = 0 if blend else explore_steps
+            explore_dir = float(rng.choice([-1.0, 1.0])) if blend else explore_dir
             window.clear()
     return ep

@@ -80,6 +80,13 @@ R_NET = 50.0  # 17.21's net reward of a success (learning/pushing.py gives it)
 # relevance) marks a place where the ball is expected to be lost (see value_field).
 LOST_BELOW = R_NET / 2
 MIN_MOVE = 0.008  # m: a push anticipated to move the ball less than this is not planned
+# 17.13's decoding (docs/decisions.md, "The chapter's dynamics in the loop"): "population" (the
+# drive decoded as a population vector of moves, each scaled by the part of its push the
+# command contains; the default, by measurement), "chapter" (argmax, smoothed among the
+# neurons next to it) or "argmax" (the chapter's s_k as it stands).
+ANTICIPATIONS = ("population", "chapter", "argmax")
+ANTICIPATION = "population"
+SMOOTH_RADIUS = 0.02  # m: the neurons next to 17.13's argmax that its smoothing averages over
 
 
 def motor_vector(side, displacement) -> np.ndarray:
@@ -100,9 +107,12 @@ class PushPlan:
 class PushingSMS:
     """The learnt pushing model: map, anticipation, value field and planning."""
 
-    def __init__(self, growing_map: GrowingMap, params: SMSParams = PUSH_SMS):
+    def __init__(self, growing_map: GrowingMap, params: SMSParams = PUSH_SMS, anticipation: str = ANTICIPATION):
+        if anticipation not in ANTICIPATIONS:
+            raise ValueError(f"anticipation must be one of {ANTICIPATIONS}, got {anticipation!r}")
         self.map = growing_map
         self.params = params
+        self.anticipation = anticipation
         self.dynamics = SMSDynamics(growing_map, params)
         self._graph = None
 
@@ -151,8 +161,69 @@ class PushingSMS:
     def winner(self, x: float) -> int:
         return self.map.winner(np.array([x]))
 
-    def anticipate(self, x: float, side: int, displacement: float) -> float:
+    def anticipate(self, x: float, side: int, displacement: float, mode: str | None = None) -> float:
         """Where the model expects the ball after pushing it from ``x`` with this command (17.13).
+
+        ``mode`` (default the model's ``anticipation``): ``"population"`` (below),
+        ``"chapter"`` (17.13's argmax, smoothed among the neurons next to it:
+        :meth:`anticipate_chapter`) or ``"argmax"`` (17.13's s_k as it stands).
+        """
+        mode = self.anticipation if mode is None else mode
+        if mode == "population":
+            return self.anticipate_population(x, side, displacement)
+        if mode in ("chapter", "argmax"):
+            return self.anticipate_chapter(x, side, displacement, smooth=mode == "chapter")[1]
+        raise ValueError(f"anticipation must be one of {ANTICIPATIONS}, got {mode!r}")
+
+    def lateral_drive(self, x: float, side: int, displacement: float, sigma: float | None = None) -> np.ndarray:
+        """Σ_j (M_kj W_kj) x_j of 17.13 for every neuron k: the activity x_j of 17.10 at the
+        sensed place (width ``sigma``, default σ_s; peak 1) carried along each learnt
+        connection j→k as far as its motor weight matches the command (17.11), plus the
+        implicit "no move" connection k→k of weight SELF_DRIVE. (N,), 0 for inactive slots."""
+        return self._drive(x, side, displacement, self.params.sigma_s if sigma is None else sigma)[0]
+
+    def _drive(self, x, side, displacement, sigma) -> tuple[np.ndarray, float]:
+        """(17.13's drive per neuron, the strongest single connection's conduction)."""
+        g = self.map
+        src, dst, m = self._transitions()
+        act = self._activity(x, sigma)
+        drive = SELF_DRIVE * act
+        strongest = 0.0
+        if len(src):
+            M = motor_vector(side, displacement)
+            sm = self.params.sigma_m
+            match = np.exp(-np.sum((m - M) ** 2, axis=1) / (2 * sm * sm))
+            w = match * g.weight[src, self._slots] * act[src]
+            drive = drive + np.bincount(dst, weights=w, minlength=g.capacity)
+            strongest = float(w.max())
+        return np.where(self.active, drive, 0.0), strongest
+
+    def anticipate_chapter(self, x: float, side: int, displacement: float, smooth: bool = True) -> tuple[int, float]:
+        """17.13: k = argmax_k Σ_j (M_kj W_kj) x_j and S_anticip = s_k; returns (k, S_anticip).
+
+        The argmax quantizes the anticipation to the neurons (≈ 1.2 cm apart here), so a
+        right anticipation is off by up to half a spacing and a push shorter than a neuron's
+        region anticipates either no move or a whole neuron. ``smooth``: S_anticip is the
+        drive-weighted mean of s_k over the argmax and the neurons within SMOOTH_RADIUS of it
+        (a local average among the top neurons, which keeps it a neighbour's place: never a
+        blend of two far destinations, as a global soft-argmax of a two-peaked drive would
+        give). Where nothing conducts within σ_s the activity is widened to GAP_SIGMA first,
+        as in :meth:`anticipate_population`.
+        """
+        for sigma in (self.params.sigma_s, GAP_SIGMA):
+            drive, strongest = self._drive(x, side, displacement, sigma)
+            if strongest >= CONDUCTS:
+                break
+        k = int(np.argmax(np.where(self.active, drive, -np.inf)))
+        s = self.sensory
+        if not smooth:
+            return k, float(s[k])
+        near = self.active & (np.abs(s - s[k]) <= SMOOTH_RADIUS)
+        w = np.where(near, drive, 0.0)
+        return k, float(w @ s / w.sum()) if w.sum() > 0 else float(s[k])
+
+    def anticipate_population(self, x: float, side: int, displacement: float) -> float:
+        """The population-vector anticipation (our deviation from 17.13; docs/decisions.md).
 
         Every learnt connection i→j conducts in proportion to the activity of i at the sensed
         place (17.10) and to how well its motor weight matches the command (17.11, a Gaussian of
@@ -191,6 +262,7 @@ class PushingSMS:
             g = self.map
             src, slot = np.nonzero(self.known_moves)
             self._edges = (src, g.neighbors[src, slot], g.motor[src, slot, : g.motor_dim])
+            self._slots = slot
             self._edges_version = g.version
         return self._edges
 

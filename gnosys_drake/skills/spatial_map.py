@@ -32,6 +32,11 @@ from .occupancy import LearntFreeSpace, OccupancyGrid
 # the Move skill's references along a path).
 MAX_MOVE = 0.14
 MAX_TURN = np.deg2rad(20.0)
+# The value field's connection weights (docs/decisions.md, "The chapter's dynamics in the loop"):
+# "length" W_ij = γ^(‖s_i − s_j‖/ℓ) (our deviation: the default, by measurement) or "learnt",
+# the map's own W_ij of 17.16–17.20.
+WEIGHT_KINDS = ("length", "learnt")
+WEIGHTS = "length"
 SPATIAL_FORMAT = 2  # 2: with the learnt free space (occupancy grid); 1 (older): the scenario's geometry
 
 
@@ -61,7 +66,11 @@ class SpatialMap:
         gamma: float = DEFAULT_GAMMA,
         length_scale: float = 0.02,
         sigma_r: float | None = None,
+        weights: str = WEIGHTS,
     ):
+        if weights not in WEIGHT_KINDS:
+            raise ValueError(f"weights must be one of {WEIGHT_KINDS}, got {weights!r}")
+        self.weights = weights
         self.map = growing_map
         self.free = free_space
         self.gamma = gamma
@@ -158,9 +167,12 @@ class SpatialMap:
         if self._version != self.map.version:
             g = self.map
             nbr = g.neighbors
-            j = np.maximum(nbr, 0)
-            d = np.linalg.norm(g.sensory[:, None, :] - g.sensory[j], axis=2)
-            W = np.where(nbr >= 0, self.gamma ** (d / self.length_scale), 0.0)
+            if self.weights == "learnt":  # the chapter's: the map's own W_ij (1 for a learnt connection)
+                W = np.where(nbr >= 0, g.weight, 0.0)
+            else:
+                j = np.maximum(nbr, 0)
+                d = np.linalg.norm(g.sensory[:, None, :] - g.sensory[j], axis=2)
+                W = np.where(nbr >= 0, self.gamma ** (d / self.length_scale), 0.0)
             self._graph = ValueGraph(nbr, W)
             self._version = g.version
         return self._graph
