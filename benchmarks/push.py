@@ -344,6 +344,23 @@ def first_push_rate(su: PushingSetup, grid, pushing=None) -> float:
     return float(np.mean(ok)) if ok else None
 
 
+def planned_part_first_push_rate(su: PushingSetup, grid) -> float:
+    """The held-out grid's first push taken as 17.14's planned part alone, Σ_i x̂_i m_(k_i, i)
+    with the activity x of 17.10/17.9 at the ball's place (x(0) = S_i: nothing anticipated
+    yet), against :func:`first_push_rate`'s plan (the winner's planned command and the pushes
+    known around it, each imagined by 17.13, the best anticipated value taken)."""
+    t = su.scenario.table
+    model = su.model
+    ok = []
+    for trap, ball in grid:
+        values = model.value_field(su.pushing.reward([trap]))
+        commands, climbs = model.planned_commands(values)
+        x = model.dynamics.bottom_up([float(t.groove_x(ball))])
+        planned = (x / x.sum()) @ np.where(climbs[:, None], commands, 0.0)
+        ok.append(int(np.sign(planned[1])) == int(np.sign(ball - trap)))
+    return float(np.mean(ok)) if ok else None
+
+
 def compare_anticipation(su: PushingSetup, held_out, grid, starts: int = 60) -> dict:
     """17.13 decoded three ways on the same memory (``PushingSMS.anticipation``): the chapter's
     argmax s_k (``"argmax"``), the argmax smoothed among the neurons next to it (``"chapter"``)
@@ -362,7 +379,8 @@ def compare_anticipation(su: PushingSetup, held_out, grid, starts: int = 60) -> 
             t = time.perf_counter()
             ant = anticipation_stats(model, held_out)
             per = 1e6 * (time.perf_counter() - t) / max(ant["pushes"], 1)
-            mental = end_trials(su, random_starts(su, starts, seed=7), lambda: MentalPusher(model, su.scenario))
+            free = su.scenario.with_traps([])
+            mental = end_trials(su, random_starts(su, starts, seed=7), lambda: MentalPusher(model, free))
             lost = [trap_episode(su, mental_trap_pusher(su, trap), trap, ball) for trap, ball in grid]
             out[mode] = {
                 "anticipation_median_cm": ant["median_cm"],
@@ -377,10 +395,11 @@ def compare_anticipation(su: PushingSetup, held_out, grid, starts: int = 60) -> 
     finally:
         model.anticipation = keep
     out["default"] = keep
+    out["planned_part_first_push_correct_rate"] = planned_part_first_push_rate(su, grid)
     return out
 
 
-def compare_exploration(su: PushingSetup, placements, grid, seed: int = 0) -> dict:
+def compare_exploration(su: PushingSetup, placements, grid, seed: int = 0, modes=None) -> dict:
     """How exploration enters the command (``push_to_an_end(exploration=...)``): 17.14's
     β-weighted blend (``"blend"``) and the bout of random pushes (``"bout"``, the default), each
     learning trap experiences afresh, physically, on ``placements`` (the memory's own training
@@ -391,7 +410,7 @@ def compare_exploration(su: PushingSetup, placements, grid, seed: int = 0) -> di
     from gnosys_drake.skills.push_by_value import EXPLORATION, EXPLORATIONS
 
     out = {}
-    for mode in EXPLORATIONS:
+    for mode in EXPLORATIONS if modes is None else modes:
         experiences = TrapExperiences(su.model.map.capacity)
         rng = np.random.default_rng(seed)
         t = time.perf_counter()

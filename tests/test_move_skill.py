@@ -95,6 +95,31 @@ def test_mental_world_goes_where_the_map_anticipates(setting):
     assert abs(r.path_length - r.planned_length) < 0.05
 
 
+def test_beta_against_the_chapters_anticipation(setting):
+    """anticipation="chapter": each move's β (17.12) compares the base with 17.13's s_k, the
+    neuron the map's motor-modulated connections lead to from the move's start under the
+    move's command; an option beside the reference point (docs/decisions.md)."""
+    from gnosys_drake.sms.dynamics import bifurcation
+
+    sc, sm, starts, goals, _ = setting
+    free = BaseFreeSpace(sc)
+    for s, g in list(zip(starts, goals))[:3]:
+        r = move(KinematicBase(free, np.r_[s, 0.0]), SpatialMap.from_arrays(sm.to_arrays()), g, anticipation="chapter")
+        assert len(r.anticipated) == len(r.reference) == len(r.beta) > 0
+        # Every anticipation is a neuron's place, within a move or so of where the plan put the base.
+        d = np.linalg.norm(r.anticipated[:, None, :] - sm.map.sensory[None, sm.map.active], axis=2)
+        assert np.all(d.min(axis=1) < 1e-12)
+        assert np.all(np.linalg.norm(r.anticipated - r.reference, axis=1) < 0.2)
+        # β is 17.12 on the anticipated place and the sensed one (σ_β 5 cm).
+        want = [np.exp(-np.sum((a - b) ** 2) / (2 * 0.05**2)) for a, b in zip(r.anticipated, r.sensed)]
+        np.testing.assert_allclose(r.beta, want, rtol=1e-12)
+        assert bifurcation(r.anticipated[0], r.sensed[0], 0.05) == pytest.approx(r.beta[0])
+    r = move(KinematicBase(free, np.r_[starts[0], 0.0]), SpatialMap.from_arrays(sm.to_arrays()), goals[0])
+    assert len(r.anticipated) == 0 and len(r.beta) > 0  # the default: the reference point
+    with pytest.raises(ValueError, match="anticipation"):
+        move(KinematicBase(free, np.r_[starts[0], 0.0]), sm, goals[0], anticipation="s_k")
+
+
 def test_goal_inside_the_table_is_unreachable_without_moving(setting):
     sc, sm, *_ = setting
     sm = SpatialMap.from_arrays(sm.to_arrays())

@@ -166,7 +166,7 @@ def _replay(model, values, policy, commands, seed, beta, x):
         x = _world_move(x, side, d)
         b = model.beta(ant, x)
         assert b > 0.5  # no contradiction in this world
-        beta = 0.75 * beta + 0.25 * b
+        beta = (1 - pbv.BETA_RECOVERY) * beta + pbv.BETA_RECOVERY * b
     return betas
 
 
@@ -188,7 +188,8 @@ def test_blend_in_the_loop_shares_plan_and_random_part_by_beta(model):
         world, model, reward, _graspable, np.random.default_rng(7), exploration="blend", explore_first=True
     )
     betas = _replay(model, values, policy, world.commands, 7, 0.0, 0.05)
-    assert betas[:3] == pytest.approx([0.0, 0.25, 0.4375], abs=0.01)
+    rec = pbv.BETA_RECOVERY
+    assert betas[:3] == pytest.approx([0.0, rec, 1 - (1 - rec) ** 2], abs=0.01)
     assert ep.explorations == sum(1 - b > pbv.RANDOM_SHARE for b in betas) >= 2 and ep.end != 0
 
 

@@ -118,9 +118,10 @@ class MoveResult:
     exploration_moves: int = 0
     plans: int = 0
     # With anticipation="chapter": the anticipated place (17.13's s_k) of every move, beside
-    # the reference point where the plan put it (n, 2 each).
+    # the reference point where the plan put it and the sensed place β compared it with (n, 2).
     anticipated: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
     reference: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    sensed: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
 
     @property
     def dist_iter(self) -> int:
@@ -182,6 +183,7 @@ class _Driver:
         self.dynamics = dynamics  # 17.13 on the spatial map (anticipation="chapter"), else None
         self.anticipated: list = []
         self.references: list = []
+        self.sensed: list = []
         self.stop_on_goal = stop_on_goal
         self.result = result
         self.betas: list[float] = []
@@ -217,6 +219,7 @@ class _Driver:
             k, s_k = dyn.anticipate(dyn.bottom_up(start), np.asarray(anticipated) - np.asarray(start))
             self.references.append(np.asarray(anticipated, float).copy())
             self.anticipated.append(s_k)
+            self.sensed.append(np.asarray(sensed, float).copy())
             anticipated = s_k
         b = bifurcation(anticipated, sensed, SIGMA_BETA)
         self.betas.append(b)
@@ -549,5 +552,6 @@ def move(
     result.beta = np.array(drv.betas)
     result.anticipated = np.array(drv.anticipated).reshape(-1, 2)
     result.reference = np.array(drv.references).reshape(-1, 2)
+    result.sensed = np.array(drv.sensed).reshape(-1, 2)
     result.sim_seconds = _time(gd) - t0
     return result

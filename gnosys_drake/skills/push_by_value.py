@@ -57,12 +57,17 @@ def finishing_push(model: PushingSMS, x: float, values, graspable) -> PushPlan |
 
 BETA_WINDOW = 3  # pushes over which anticipated and real moves are also compared together
 # How exploration enters the command (docs/decisions.md, "The chapter's dynamics in the loop"):
-# "blend" is 17.14, a = β·(planned motor vector) + (1 − β)·r every push; "bout" (our
-# deviation) switches to EXPLORE_STEPS random pushes when β < SURPRISE.
+# "blend" is 17.14, a = β·(planned motor vector) + (1 − β)·r every push (the default: as good
+# as the bout, measured); "bout" (the earlier deviation) switches to EXPLORE_STEPS random pushes
+# when a push's β < SURPRISE.
 EXPLORATIONS = ("blend", "bout")
-EXPLORATION = "bout"
+EXPLORATION = "blend"
 SURPRISE = 0.3  # a push's β below this is a contradiction
 EXPLORE_STEPS = 12  # the bout's length
+# β is low-pass filtered on recovery: this much of the way back to a push's β (> 0.5) per push,
+# so after a contradiction the random share 1 − β of the blend is above one half for 7 pushes
+# (at 0.25: 3, and the plan pushed the ball back into the trap; docs/decisions.md).
+BETA_RECOVERY = 0.1
 RANDOM_SHARE = 0.5  # a push whose random share 1 − β exceeds this is counted as exploring
 
 
@@ -86,7 +91,7 @@ def push_to_an_end(
     graspable,
     rng: np.random.Generator,
     max_pushes: int = 80,
-    beta_recovery: float = 0.25,
+    beta_recovery: float | None = None,
     explore_steps: int = EXPLORE_STEPS,
     explore_first: bool = False,
     exploration: str | None = None,
@@ -95,7 +100,7 @@ def push_to_an_end(
 
     Each increment's anticipated result (17.13) is compared with the sensed one (17.12): β.
     β is low-pass filtered on recovery (it falls at once to a push's β when that is below 0.5,
-    and climbs back by ``beta_recovery`` of the way per push that agrees). ``exploration``
+    and climbs back by ``beta_recovery`` (default BETA_RECOVERY) of the way per push that agrees). ``exploration``
     (default EXPLORATION) says how it enters the command:
 
     * ``"blend"`` (17.14): every push is a = β·m_planned + (1 − β)·r, the planned command
@@ -109,6 +114,7 @@ def push_to_an_end(
       random direction held for the bout, a random side each push), then follows the plan.
     """
     exploration = EXPLORATION if exploration is None else exploration
+    beta_recovery = BETA_RECOVERY if beta_recovery is None else beta_recovery
     if exploration not in EXPLORATIONS:
         raise ValueError(f"exploration must be one of {EXPLORATIONS}, got {exploration!r}")
     blend = exploration == "blend"

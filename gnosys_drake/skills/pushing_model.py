@@ -8,12 +8,13 @@ rule) is learnt only from sequences of real pushes; its connections carry the co
 moved the ball from one neuron's region to another's. A push from the wrong side never moved
 the ball, so no connection conducts for it, and the model anticipates that the ball stays.
 
-* anticipation (17.13): the drive Σ_j M_kj W_kj x_j of every neuron under a command, decoded
-  as the drive-weighted mean of the neurons' sensory weights (a population vector; the
-  chapter's s_k quantizes to the neuron spacing), each connection's move scaled by how much of
-  its push the command contains (17.11's inner product: the map is locally linear in the
-  push), with a weak self-connection so that a command no connection conducts for anticipates
-  "no move";
+* anticipation (17.13): the drive Σ_j M_kj W_kj x_j of every neuron under a command, with a
+  weak self-connection so that a command no connection conducts for anticipates "no move".
+  ``anticipation="population"`` (the default, by measurement: docs/decisions.md, "The
+  chapter's dynamics in the loop") decodes it as the drive-weighted mean of the connections'
+  moves (a population vector), each scaled by how much of its push the command contains
+  (17.11's inner product: the map is locally linear in the push); ``"chapter"`` is 17.13's
+  k = argmax, S_anticip = s_k, smoothed among the neurons next to k; ``"argmax"`` the raw s_k;
 * the bifurcation parameter β (17.12) from anticipated and sensed ball positions;
 * the value field (17.16–17.20) over the map graph, from a reward per neuron, with the places
   where a loss is expected absorbing, and the planned command (17.14): the motor weight of the

@@ -10,8 +10,10 @@ as the base bumped into it (its perceived outline, :meth:`SpatialMap.perceive_ta
 words the reason a goal on it is unreachable).
 
 Navigation uses 17.19/17.20 with distance-discounted weights W_ij = γ^(‖s_i − s_j‖/ℓ) (ℓ = 2 cm)
-instead of the learnt W_ij = 1: the value then falls with the length of a path, not its number
-of connections, so the greedy path (17.14's k_i) takes the shorter way round the table. The
+instead of the learnt W_ij = 1 (``weights="length"``, the default; ``"learnt"`` is the
+chapter's, kept as an option and measured beside it by ``bench sms``): the value then falls
+with the length of a path, not its number of connections, so the greedy path (17.14's k_i)
+takes the shorter way round the table. The
 neuron path is then smoothed (the farthest waypoint reachable in a straight free line is taken
 next) and ends with a straight final approach from the top of the value field to the goal,
 which is how a discrete map gets within a few per cent of the true shortest path and within
