@@ -19,6 +19,10 @@ value field's solve time against Dijkstra, and the spatial map at the chapter's 
 - Value field: :meth:`ValueGraph.solve` (17.20, exact) against
   ``scipy.sparse.csgraph.dijkstra(graph, indices=goal)`` on the same learnt spatial map, graph
   structures built once for both, median of repeated solves.
+- The chapter's forms beside the defaults (docs/decisions.md, "The chapter's dynamics in the
+  loop"): navigation over the learnt W of 17.16–17.20 and over γ^(d/ℓ)
+  (:func:`navigation_weights`), a Move's β against 17.13's s_k and against the plan's
+  reference point (:func:`move_anticipation`), on the spatial map learnt below.
 - Spatial map: exploration + learning at the chapter's 23,350 steps on the playground scenario,
   the exploration driven in the physical base world (:mod:`gnosys_drake.world.base_world`: the
   base on its joints, the walls and the table, bumps felt as contact forces): its neurons,
@@ -208,6 +212,43 @@ def navigation_weights(sm, scenario, goals: int = 200, seed: int = 2026) -> dict
     return out
 
 
+def move_anticipation(sm, scenario, goals: int = 60, seed: int = 2026) -> dict:
+    """What a Move's β (17.12) compares the base with, chapter against deviation: 17.13's s_k on
+    the spatial map (``move(anticipation="chapter")``) and the plan's reference point
+    (``"reference"``, the default), over ``goals`` kinematic walks (:class:`KinematicBase` in the
+    true free space, nothing in the way: every contradiction is a false one). Per kind: goals
+    reached, contradictions, β's median and 10th percentile, and (chapter) how far s_k lay from
+    the reference point."""
+    from gnosys_drake.skills.move import KinematicBase, move
+    from gnosys_drake.skills.spatial_map import SpatialMap
+    from gnosys_drake.world.free_space import BaseFreeSpace
+
+    truth = BaseFreeSpace(scenario)
+    rng = np.random.default_rng(seed)
+    pts = rng.uniform(-truth.inner_half, truth.inner_half, (20 * goals, 2))
+    pts = pts[truth.is_free(np.c_[pts, np.zeros(len(pts))])]
+    starts, ends = pts[:goals], pts[goals : 2 * goals]
+    arrays = sm.to_arrays()
+    out = {"goals": int(len(ends))}
+    for kind in ("chapter", "reference"):
+        t = time.perf_counter()
+        res = [
+            move(KinematicBase(truth, np.r_[a, 0.0]), SpatialMap.from_arrays(arrays), b, anticipation=kind)
+            for a, b in zip(starts, ends)
+        ]
+        beta = np.concatenate([r.beta for r in res])
+        off = [np.linalg.norm(r.anticipated - r.reference, axis=1) for r in res if len(r.anticipated)]
+        out[kind] = {
+            "reached": float(np.mean([r.reached for r in res])),
+            "contradictions": int(sum(r.contradictions for r in res)),
+            "beta_median": float(np.median(beta)),
+            "beta_p10": float(np.percentile(beta, 10)),
+            "anticipated_off_reference_cm_median": float(100 * np.median(np.concatenate(off))) if off else None,
+            "seconds": time.perf_counter() - t,
+        }
+    return out
+
+
 def run(quick: bool = False) -> dict:
     require("sms", ANCHORS)
     rng = np.random.default_rng(0)
@@ -224,7 +265,9 @@ def run(quick: bool = False) -> dict:
     from gnosys_drake.world.examples import scenario_path
     from gnosys_drake.world.scenario import load_scenario
 
-    weights = navigation_weights(sm, load_scenario(scenario_path("playground.yaml")), 50 if quick else 200)
+    playground = load_scenario(scenario_path("playground.yaml"))
+    weights = navigation_weights(sm, playground, 50 if quick else 200)
+    move_beta = move_anticipation(sm, playground, 20 if quick else 60)
     return {
         "sms": {
             "samples": n,
@@ -244,6 +287,8 @@ def run(quick: bool = False) -> dict:
             "spatial_map": spatial,
             # 17.16–17.20 over the learnt W (the chapter) beside γ^(d/ℓ) (the default).
             "navigation_weights": weights,
+            # A move's β against 17.13's s_k (the chapter) beside the reference point (the default).
+            "move_anticipation": move_beta,
         }
     }
 

@@ -57,11 +57,12 @@ def finishing_push(model: PushingSMS, x: float, values, graspable) -> PushPlan |
 
 BETA_WINDOW = 3  # pushes over which anticipated and real moves are also compared together
 # How exploration enters the command (docs/decisions.md, "The chapter's dynamics in the loop"):
-# "blend" is 17.14, a = β·(planned motor vector) + (1 − β)·r every push (the default: as good
-# as the bout, measured); "bout" (the earlier deviation) switches to EXPLORE_STEPS random pushes
-# when a push's β < SURPRISE.
+# "blend" is 17.14, a = β·(planned motor vector) + (1 − β)·r every push; "bout" (our deviation,
+# the default by measurement: with the blend the memory of seed 0 learnt no experience at the
+# two outer training traps and trap_case_1 went into its trap) switches to EXPLORE_STEPS random
+# pushes when a push's β < SURPRISE.
 EXPLORATIONS = ("blend", "bout")
-EXPLORATION = "blend"
+EXPLORATION = "bout"
 SURPRISE = 0.3  # a push's β below this is a contradiction
 EXPLORE_STEPS = 12  # the bout's length
 # β is low-pass filtered on recovery: this much of the way back to a push's β (> 0.5) per push,
