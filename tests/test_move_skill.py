@@ -106,8 +106,11 @@ def test_beta_against_the_chapters_anticipation(setting):
     for s, g in list(zip(starts, goals))[:3]:
         r = move(KinematicBase(free, np.r_[s, 0.0]), SpatialMap.from_arrays(sm.to_arrays()), g, anticipation="chapter")
         assert len(r.anticipated) == len(r.reference) == len(r.beta) > 0
-        # Every anticipation is a neuron's place, within a move or so of where the plan put the base.
-        d = np.linalg.norm(r.anticipated[:, None, :] - sm.map.sensory[None, sm.map.active], axis=2)
+        # Every anticipation is a neuron's place (of the map as learnt, until the first
+        # contradiction: then the exploration moves the neurons), within a move or so of where
+        # the plan put the base.
+        first = int(np.argmax(r.beta < 0.5)) if np.any(r.beta < 0.5) else len(r.beta) - 1
+        d = np.linalg.norm(r.anticipated[: first + 1, None, :] - sm.map.sensory[None, sm.map.active], axis=2)
         assert np.all(d.min(axis=1) < 1e-12)
         assert np.all(np.linalg.norm(r.anticipated - r.reference, axis=1) < 0.2)
         # β is 17.12 on the anticipated place and the sensed one (σ_β 5 cm).
