@@ -243,6 +243,7 @@ class Executive:
                     "to_end": push.end,
                     "pushes": push.pushes,
                     "anticipated_x": push.path[-1],
+                    "path": push.path,  # the ball's x after each imagined push (the ghost plays it)
                     "facing": facing,
                     "stand": self.im.pushing_stand(ball_x, facing),
                 },

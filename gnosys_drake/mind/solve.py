@@ -34,9 +34,10 @@ from ..skills.push import GroovePusher
 from ..skills.push_by_value import push_to_an_end
 from ..skills.reach import ball_half_gap, object_pose, preshape, reach, ready_approach, release, tcp_pose
 from ..world.plant import HOME_POSTURE
-from ..world.ports import object_positions, pose_to_vector
+from ..world.ports import object_positions
 from ..world.scenario import RobotStart, Scenario
 from .executive import DOWN, Executive, Plan, _object_point, hand_point, plan_to_dicts
+from .ghost import ImaginedGhost
 from .imagination import Imagination, floor_object_boxes
 from .outcomes import physical_outcome, step_record
 
@@ -142,9 +143,9 @@ def solve(
         return _report("impossible", plan.reason, plan, mental, log, final)
     if imagine_only:
         return _report("success", plan.reason + " (imagined only)", plan, mental, log, final, imagined=True)
-    if meshcat is not None:
-        show_imagined(seen, plan, im, meshcat)
     actor.im = im
+    if meshcat is not None:
+        actor.ghost = ImaginedGhost(seen, im, meshcat)
     # From here on the physical world changes only by simulation (a write raises).
     actor.gd.begin_task(f"the solve of {scenario.name}")
     if record and actor.gd.visualizers:
@@ -180,42 +181,6 @@ def solve(
         actor.gd.visualizers[0].PublishRecording()
     final = actor.final_state()
     return _report(outcome, reason, plan, mental, log, final)
-
-
-def imagined_end_state(scenario: Scenario, plan: Plan, im: Imagination):
-    """What the robot imagines at the end of its plan: where the base stands, where each object
-    is (pushed balls where the pushing SMS anticipates, grasped objects in the hand)."""
-    base = tuple(scenario.robot.pose)
-    places = {}
-    for step in plan.steps:
-        if step.skill == "move":
-            base = tuple(step.args["to"])
-        elif step.skill == "push" and "anticipated_x" in step.args:
-            spec = scenario.object(step.object)
-            places[step.object] = (
-                step.args["anticipated_x"],
-                scenario.table.center[1],
-                scenario.table.groove_floor_z + spec.radius,
-            )
-        elif step.skill == "push" and "draw_to" in step.args:
-            places[step.object] = tuple(step.args["draw_to"])
-        elif step.skill == "place":
-            places[step.object] = tuple(step.args["at"])
-    return base, places
-
-
-def show_imagined(scenario: Scenario, plan: Plan, im: Imagination, meshcat) -> None:
-    """Draw the imagined end of the plan as a see-through ghost under /drake/imagined."""
-    from pydrake.math import RigidTransform
-
-    ghost = build_diagram(scenario, "mental", meshcat=meshcat, prefix="imagined")
-    base, places = imagined_end_state(scenario, plan, im)
-    objects = np.array(ghost.output("object_poses"), float)
-    for k, spec in enumerate(scenario.objects):
-        if spec.name in places:
-            objects[7 * k : 7 * k + 7] = pose_to_vector(RigidTransform(list(places[spec.name])))
-    ghost.world.set_state(ghost.world_context, base=base, objects=objects)
-    ghost.diagram.ForcedPublish(ghost.context)
 
 
 def _initial_xyz(scenario, name):
@@ -263,6 +228,7 @@ class Actor:
         caller imagines with and sets ``self.im`` from."""
         self.memory, self.rng, self.log = memory, rng, log
         self.im: Imagination | None = None
+        self.ghost: ImaginedGhost | None = None  # the imagined run beside the real one, when recorded
         self.gd = build_diagram(
             scenario, "physical", mind=Mind(), meshcat=meshcat, prefix="real", perception_seed=perception_seed
         )
@@ -314,6 +280,8 @@ class Actor:
             finally:
                 if self.trace is not None:
                     self.trace.mark(step.skill, step.object, start, self.gd.context.get_time())
+                if self.ghost is not None:
+                    self.ghost.play(step, start, self.gd.context.get_time())
                 self.log.steps.append(self._outcome(step, attempt, failed))
             self.log.actions += 1
 
@@ -346,6 +314,8 @@ class Actor:
         traps = perceived_scenario(self.scenario, self.gd).traps
         scenario = replace(self.scenario, objects=tuple(specs), robot=RobotStart(pose=base), traps=traps)
         self.im = Imagination(scenario, self.im.spatial, self.im.pushing)
+        if self.ghost is not None:
+            self.ghost.start_from(scenario, self.im)
         self.see_floor()  # as perceived: a stick laid aside on the floor is there now
         return Executive(scenario, self.im, self.affordance).plan()
 
