@@ -137,13 +137,16 @@ class Executive:
 
     def _get(self, name: str, start, close: bool = True, push_only: bool = False) -> Plan:
         spec = self.scenario.object(name)
-        stand, point = self._direct(name, start)
+        # A cylinder is taken from above (the Actor's grasp): imagined with the hand turned down,
+        # or a stand judged with a free wrist fell 8 mm short of it physically.
+        above = close and spec.type == "cylinder"
+        stand, point = self._direct(name, start, orientation=DOWN if above else None)
         if stand is None:
             return Plan("impossible", f"there is nowhere the robot can stand near the {name.replace('_', ' ')}")
         if stand.reach_distance <= REACH_TOLERANCE and not push_only:
             steps = [
                 Step("move", None, {"to": stand.pose, "walk_neurons": stand.walk_neurons}),
-                Step("grasp" if close else "reach", name, {"at": point}),
+                Step("grasp" if close else "reach", name, {"at": point, **({"from": "above"} if above else {})}),
             ]
             return Plan(
                 "feasible",
@@ -513,7 +516,8 @@ class Executive:
             place_stand = stand
             place_stand_walk = 0
         else:
-            place_stand = self.im.best_stand(stand.pose, hand, orientation=DOWN)
+            with self.im.carrying(name):
+                place_stand = self.im.best_stand(stand.pose, hand, orientation=DOWN)
             if place_stand is None or place_stand.reach_distance > REACH_TOLERANCE:
                 return Plan(
                     "impossible",
@@ -537,7 +541,9 @@ class Executive:
         spec = self.scenario.object(name)
         place = np.array([place_xy[0], place_xy[1], spec.rest_height() + 0.02])
         last_stand = next((s.args["to"] for s in reversed(got.steps) if s.skill == "move"), start)
-        stand = self.im.best_stand(last_stand, hand_point(spec, place))
+        orient = DOWN if spec.type == "cylinder" else None  # put down as it was taken: from above
+        with self.im.carrying(name):
+            stand = self.im.best_stand(last_stand, hand_point(spec, place), orientation=orient)
         if stand is None or stand.reach_distance > REACH_TOLERANCE:
             return Plan(
                 "impossible",

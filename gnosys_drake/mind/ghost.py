@@ -19,6 +19,7 @@ import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 
 from ..diagram import build_diagram
+from ..skills.move import walk_navigation
 from ..skills.push_posture import PUSH_TIP_IN_TCP, pushing_postures, pushing_stand_y
 from ..world.hand import _quat
 from ..world.plant import HOME_POSTURE, initial_object_pose
@@ -86,7 +87,7 @@ class ImaginedGhost:
             to = np.asarray(step.args["to"], float)
             # The arm folds for a walk (the Actor folds it too), unless a stick is carried as gripped.
             arm = np.array(HOME_POSTURE, float) if not self._holds_a_stick() else None
-            nav = self.im.spatial.navigate(tuple(self.base[:2]), tuple(to[:2]), heading=float(to[2]))
+            nav = walk_navigation(self.im.spatial, self.base, to[:2])
             way = nav.waypoints if nav.reachable and len(nav.waypoints) > 1 else np.array([self.base[:2], to[:2]])
             legs = np.linalg.norm(np.diff(way, axis=0), axis=1)
             total = float(legs.sum()) or 1.0

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -153,6 +154,7 @@ class Imagination:
         self.stand_y = stand_beside_table(self.scenario)  # the −y side's, where pushing was learnt
         self.spatial.see(floor_object_boxes(self.scenario))
         self._walk_transfer = {}
+        self._carried: str | None = None  # the object imagined in the hand (:meth:`carrying`)
 
     # -- the PMP ----------------------------------------------------------------------------
 
@@ -339,8 +341,12 @@ class Imagination:
     # -- the spatial map --------------------------------------------------------------------
 
     def walk(self, start_pose, goal_pose):
+        """The spatial map's walk from ``start_pose`` to ``goal_pose`` as the Move skill plans it
+        (skills/move.py ``walk_navigation``: at the heading it travels at, turning where it can):
+        judged at a fixed 0°, a start by the table's corner that only its own heading fits in had
+        no path at all."""
         self.trials += 1
-        return self.spatial.navigate(tuple(start_pose[:2]), tuple(goal_pose[:2]))
+        return move_skill.walk_navigation(self.spatial, start_pose, goal_pose[:2])
 
     def candidate_stands(self, point) -> list[tuple]:
         """Base poses from which the arm might reach ``point``: facing it from all round at
@@ -374,12 +380,27 @@ class Imagination:
         poses = [p for p in poses if self.free.is_free(np.array([p]))[0] and self._clear_of_floor_objects(p)]
         return poses
 
+    @contextmanager
+    def carrying(self, name: str):
+        """Imagine with the hand holding ``name``: it lies nowhere, so the stands and walks of the
+        carry do not go round where it lay (a stack's target 0.3 m from the object to put on it
+        had every stand round it refused for the object the hand would by then hold)."""
+        saved, before = self.spatial.seen_boxes.copy(), self._carried
+        self._carried = name
+        self.spatial.see(floor_object_boxes(self.scenario, held=name))
+        try:
+            yield
+        finally:
+            self.spatial.see(saved)
+            self._carried = before
+
     def _clear_of_floor_objects(self, pose, margin: float = 0.04) -> bool:
         """The chassis at ``pose`` keeps ``margin`` from every object lying on the floor (the
-        spatial map knows the fixed world; movable objects are seen, not mapped)."""
+        spatial map knows the fixed world; movable objects are seen, not mapped), but the one
+        carried (:meth:`carrying`)."""
         base = _footprint_corners(pose[0], pose[1], pose[2], BASE_LENGTH / 2 + margin, BASE_WIDTH / 2 + margin)
         for spec in self.scenario.objects:
-            if spec.place != "floor":
+            if spec.place != "floor" or spec.name == self._carried:
                 continue
             hx, hy = spec.footprint_half_extents()
             if _rect_overlap(base, _footprint_corners(spec.pose[0], spec.pose[1], spec.pose[2], hx, hy)):

@@ -43,6 +43,8 @@ from .outcomes import physical_outcome, step_record
 
 MAX_REPLANS = 3
 LIFT = 0.12  # m the hand lifts a grasped object to show it is held
+APPROACH_ABOVE = 0.06  # m: the hand comes to this far above a grip or a place, then goes straight to it
+ABOVE_TABLE = 0.10  # m over the table's top: where a hand coming from above turns down
 ARM_FOLD_SECONDS = 1.0  # to fold the empty arm home before a walk
 PLACE_TARGET_MOVED = 0.02  # m: an object to stack on seen this far from where the plan put it has moved
 # The robot looks at the scene this long before it imagines: 17 camera frames at 25 Hz, which
@@ -412,13 +414,24 @@ class Actor:
             # judged (skills/reach.py ``ready_approach``); None keeps the free wrist.
             orient = ready_approach(self.gd, p)
         grip = hand_point(spec, p)
-        reach(self.gd, grip + [0.0, 0.0, 0.06], orientation=orient, close_gripper=False, grasp=False)
+        self._approach(grip, orient)
         if spec.type == "ball":  # the fingers pre-shaped to go round it (skills/reach.py)
             preshape(self.gd, ball_half_gap(spec, self.scenario.table, spec.place == "groove"))
         r = reach(self.gd, grip, orientation=orient, corrections=1)
         if self.held() != name:
             raise ActionFailed(f"the hand did not close on the {name} ({r.status}, {r.error:.3f} m off)")
         reach(self.gd, grip + [0.0, 0.0, LIFT], orientation=orient, close_gripper=False, grasp=False)
+
+    def _approach(self, grip, orient) -> None:
+        """Bring the hand APPROACH_ABOVE over ``grip``; from above (``orient`` DOWN), first turn it
+        down high over the point, at least ABOVE_TABLE over the perceived table top: turned low,
+        the fingers sweep an arc out of the folded posture, and beside the table (a cylinder on
+        the floor 11 cm from its edge) they came down on its top, the arm stuck 0.44 m from the grip."""
+        pre = np.asarray(grip, float) + [0.0, 0.0, APPROACH_ABOVE]
+        if orient is DOWN and pre[2] < self.scenario.table.height + ABOVE_TABLE:
+            high = [pre[0], pre[1], self.scenario.table.height + ABOVE_TABLE]
+            reach(self.gd, high, orientation=orient, close_gripper=False, grasp=False)
+        reach(self.gd, pre, orientation=orient, close_gripper=False, grasp=False)
 
     def _stick_use(self, grasp_step) -> tuple[str | None, np.ndarray | None]:
         """What the plan does next with the stick this step grasps: ("push", "draw" or None, the
@@ -460,7 +473,7 @@ class Actor:
                 raise ActionFailed(f"the {target} is not where the plan put the {step.object} ({moved:.2f} m away now)")
         grip = hand_point(spec, place)  # the hand where it holds the object with its centre at the place
         orient = DOWN if spec.type == "cylinder" else None
-        reach(self.gd, grip + [0.0, 0.0, 0.06], orientation=orient, close_gripper=False, grasp=False)
+        self._approach(grip, orient)
         r = reach(self.gd, grip, orientation=orient, close_gripper=False, grasp=False)
         if not r.reached and r.error > 0.01:
             raise ActionFailed(f"could not bring the {step.object} to its place ({r.error:.3f} m off)")

@@ -56,7 +56,7 @@ from gnosys_drake.sms.dynamics import bifurcation
 from gnosys_drake.world.ports import BASE_MAX_SPEED, BASE_MAX_TURN_RATE
 from gnosys_drake.world.scenario import BASE_LENGTH, BASE_WIDTH
 
-from .spatial_map import MAX_MOVE, MAX_TURN, SpatialMap
+from .spatial_map import MAX_MOVE, MAX_TURN, Navigation, SpatialMap
 
 CONTROL_PERIOD = 0.05  # s between commands
 CRUISE_SPEED = 0.40  # m/s (the base's limit is 0.5)
@@ -78,6 +78,8 @@ HEADING_TOLERANCE = np.deg2rad(3.0)
 BLOCK_DEPTH = 0.03  # m, thickness of a learnt blocked box
 CORNER_SPEED_FRACTION = 0.2  # of the cruise speed, at a right-angle bend (cos of the bend)
 CLEARANCE = 0.02  # m kept from obstacle corners by the taut path (servo tracking error)
+DEPARTURE_NEURONS = 40  # places near a start that cannot turn, tried as places to turn (plan_legs)
+DEPARTURE_RADIUS = 0.6  # m: how far the base drives on at its own heading to find one
 
 
 def _unit(d):
@@ -296,11 +298,17 @@ def _turn_free(free, xy, a, b) -> bool:
     return free.segment_free(np.r_[xy, a], np.r_[xy, a + _wrap(b - a)])
 
 
-def _travel_heading(known, pose) -> float:
-    """The heading the base walks at from ``pose``: its own turned to the nearest multiple of
-    90° if it can turn there (paths along the playground's axes), else its own."""
-    aligned = float(_wrap(np.round(pose[2] / (np.pi / 2)) * (np.pi / 2)))
-    return aligned if _turn_free(known, pose[:2], pose[2], aligned) else float(pose[2])
+def travel_heading(known, pose) -> float:
+    """The heading the base walks at from ``pose``: its own turned to a multiple of 90° (paths
+    along the playground's axes), the nearest it can turn to in place, else its own. Only the
+    nearest tried, a base left at 202° by the table's corner (180° blocked there) walked on at
+    202°, and no stand across the table fitted it at that heading."""
+    own = float(pose[2])
+    axes = _wrap(np.arange(4) * (np.pi / 2))
+    for aligned in axes[np.argsort(np.abs(_wrap(axes - own)), kind="stable")]:
+        if _turn_free(known, pose[:2], own, float(aligned)):
+            return float(aligned)
+    return own
 
 
 def arrival_blocked(sm: SpatialMap, pose, goal, heading) -> str | None:
@@ -309,7 +317,7 @@ def arrival_blocked(sm: SpatialMap, pose, goal, heading) -> str | None:
     else the whole :func:`plan_legs` (a turning place elsewhere). Used by the imagination."""
     pose = np.asarray(pose, float)
     goal = np.asarray(goal, float)[:2]
-    travel = _travel_heading(sm.known, pose)
+    travel = travel_heading(sm.known, pose)
     final = float(_wrap(heading))
     if sm.known.is_free(np.r_[goal, final][None])[0] and _turn_free(sm.known, goal, travel, final):
         return None
@@ -320,10 +328,51 @@ def arrival_blocked(sm: SpatialMap, pose, goal, heading) -> str | None:
 def plan_legs(sm: SpatialMap, pose, goal, heading):
     """Legs [("turn", θ) | ("path", waypoints, θ)], the neurons, and a reason if none. The
     imagination asks it too, through :func:`arrival_blocked` (mind/imagination.py
-    ``best_stand``): a stand the base cannot arrive at facing its heading is not one to plan with."""
+    ``best_stand``) and :func:`walk_navigation`: a stand the base cannot arrive at facing its
+    heading is not one to plan with.
+
+    A base that cannot turn to any axis where it stands (beside an object, by the table's corner)
+    and finds no way at its own heading first drives straight at that heading to a place nearby
+    where it can turn (the nearest of DEPARTURE_NEURONS neurons within DEPARTURE_RADIUS), then
+    plans from there."""
+    pose = np.asarray(pose, float)
+    legs, nav, why = _plan_legs_from(sm, pose, goal, heading)
+    if legs is not None or travel_heading(sm.known, pose) != float(pose[2]) or "inside" in why or "outside" in why:
+        return legs, nav, why
+    known, own = sm.known, float(pose[2])
+    g = sm.map
+    idx = np.nonzero(g.active)[0]
+    near = g.sensory[idx]
+    d = np.linalg.norm(near - pose[:2], axis=1)
+    for k in np.argsort(d)[:DEPARTURE_NEURONS]:
+        p = near[k]
+        if d[k] > DEPARTURE_RADIUS:
+            break
+        if not known.grown(CLEARANCE).segment_free(np.r_[pose[:2], own], np.r_[p, own]):
+            continue
+        at = np.r_[p, own]
+        if travel_heading(known, at) == own:
+            continue
+        rest, nav2, _ = _plan_legs_from(sm, at, goal, heading)
+        if rest is not None:
+            return [("path", np.vstack([pose[:2], p]), own)] + rest, nav2, None
+    return legs, nav, why
+
+
+def walk_navigation(sm: SpatialMap, pose, goal) -> Navigation:
+    """The walk :func:`plan_legs` makes from ``pose`` to ``goal`` (any final heading) as one
+    :class:`Navigation`: its main path's neurons, every leg's waypoints (the imagination's walk)."""
+    legs, nav, why = plan_legs(sm, np.asarray(pose, float), np.asarray(goal, float)[:2], None)
+    if legs is None:
+        return Navigation(False, why)
+    way = np.vstack([leg[1] for leg in legs if leg[0] == "path"])
+    return Navigation(True, "ok", nav.neurons, nav.motors, way)
+
+
+def _plan_legs_from(sm: SpatialMap, pose, goal, heading):
     known = sm.known
     here = pose[:2]
-    travel = _travel_heading(known, pose)
+    travel = travel_heading(known, pose)
     legs = [("turn", travel)] if abs(_wrap(travel - pose[2])) > HEADING_TOLERANCE else []
     final = travel if heading is None else float(_wrap(heading))
     if heading is not None and not known.is_free(np.r_[goal, final][None])[0]:
