@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._workers import process_pool
 from ..robot.memory import Memory
 from ..skills.spatial_map import SpatialMap
 from ..world.examples import scenario_path
@@ -54,6 +55,30 @@ def learn_memory(budget: str = "small", seed: int = 0, scenario: Scenario | None
     rng = np.random.default_rng(seed)
     memory = Memory()
     t0 = time.perf_counter()
+    # Play needs nothing the other phases learn (its world and generator are its own), so it runs
+    # in a process of its own from the start, on the core the serial phases (the spatial map, the
+    # trap experiences) leave idle: the same memory, sooner.
+    with process_pool(1) as pool:
+        playing = pool.submit(_play_section, scenario, seed)
+        pushing_run = _learn_spatial_and_pushing(memory, scenario, budget, seed, rng, progress)
+        arrays, params = playing.result()
+    if progress is not None:
+        progress("play", 1, 1)
+    memory.put("affordances", arrays, params, seed)
+    # The run record keeps the trap placements learnt on, so an evaluation can check that its
+    # own placements are held out (benchmarks/push.py: training_placements).
+    run = {"seconds": np.array([time.perf_counter() - t0]), **pushing_run}
+    memory.put("run", run, {"budget": budget, "scenario": scenario.name, "trap_exclusion_band_m": EXCLUSION_BAND}, seed)
+    return memory
+
+
+def _play_section(scenario: Scenario, seed: int):
+    """The play phase, in a worker process: its memory section (arrays, params)."""
+    return learn_play(scenario, np.random.default_rng((seed, PLAY_STREAM))).section()
+
+
+def _learn_spatial_and_pushing(memory: Memory, scenario: Scenario, budget: str, seed: int, rng, progress) -> dict:
+    """The spatial map and the pushing phases into ``memory``; the pushing phase's run record."""
     # The spatial map always gets the chapter's 23,350 steps (driven in the physical base world,
     # ~25-40 s): a smaller map cannot navigate round the table's ends (docs/decisions.md).
     arrays, params = learn_spatial_map_phase(
@@ -66,16 +91,7 @@ def learn_memory(budget: str = "small", seed: int = 0, scenario: Scenario | None
     stats = {k: v for k, v in pushing.stats.items() if k != "lessons"}
     for name, section in pushing.sections().items():
         memory.put(name, section, {"budget": budget, **stats}, seed)
-    play_rng = np.random.default_rng((seed, PLAY_STREAM))
-    play_progress = None if progress is None else (lambda d, t: progress("play", d, t))
-    played = learn_play(scenario, play_rng, progress=play_progress)
-    arrays, params = played.section()
-    memory.put("affordances", arrays, params, seed)
-    # The run record keeps the trap placements learnt on, so an evaluation can check that its
-    # own placements are held out (benchmarks/push.py: training_placements).
-    run = {"seconds": np.array([time.perf_counter() - t0]), **pushing.run_record()}
-    memory.put("run", run, {"budget": budget, "scenario": scenario.name, "trap_exclusion_band_m": EXCLUSION_BAND}, seed)
-    return memory
+    return pushing.run_record()
 
 
 def load_or_learn(

@@ -37,6 +37,15 @@ from ..skills.reach import GRASP_WITHIN
 from ..skills.spatial_map import SpatialMap
 from ..world.scenario import ARM_MOUNT_XYZ, BASE_LENGTH, BASE_WIDTH, Scenario, _footprint_corners, _rect_overlap
 
+# Floor stands: facing the point from all round (FLOOR_STAND_ANGLES headings), the arm's base
+# this far from it, the point this far to either side of the arm; close in for a hand turned
+# down, sideways offsets for the chassis beside a wall or the table (a ball 18 cm from a wall was
+# "0.01 m beyond reach" from the old 3 × 16 × 3 set, and from a 5 × 24 × 5 one; this 7 × 24 × 9
+# set is judged in one batched relaxation, 0.2 s a plan).
+FLOOR_STAND_RADII = (0.15, 0.20, 0.25, 0.30, 0.34, 0.37, 0.40)
+FLOOR_STAND_ANGLES = 24
+FLOOR_STAND_OFFSETS = (0.0, -0.05, 0.05, -0.1, 0.1, -0.15, 0.15, -0.2, 0.2)
+STAND_WALKS = 12  # stands the map puts nearest that best_stand plans a walk to
 DRAW_PAST_REACH = 0.20  # m a stick is drawn on past where the hand first reaches it (imagine_draw)
 HAND_ROOM = draw_skill.DRAW_GRIP_FROM_END  # m of stick a grip needs behind the hand
 # The hand field's weight in the pushing-posture relaxation: 100 times the tip's, so the hand keeps
@@ -160,13 +169,14 @@ class Imagination:
 
     def relax_from(self, base_pose, points, tool=None, orientation=None, hand_target=None, weights=None) -> RelaxResult:
         """One batched PMP relaxation from HOME toward ``points`` (N, 3, world) with the base at
-        ``base_pose``: the arm's own model, in the arm's frame. ``tool``: a :class:`Tool` or tip
-        offsets in the TCP frame (3,)/(N, 3); ``orientation``: (axis in the TCP frame, direction
-        in the world), each (3,) or (N, 3); ``hand_target`` (N, 3, world) for the hand field;
-        ``weights`` the fields' (5,)/(N, 5). Counts as one mental trial."""
+        ``base_pose`` ((3,), or (N, 3): one stand per point): the arm's own model, in the arm's
+        frame. ``tool``: a :class:`Tool` or tip offsets in the TCP frame (3,)/(N, 3); ``orientation``:
+        (axis in the TCP frame, direction in the world), each (3,) or (N, 3); ``hand_target`` (N, 3,
+        world) for the hand field; ``weights`` the fields' (5,)/(N, 5). Counts as one mental trial."""
         self.trials += 1
-        x, y, th = base_pose
-        c, s = math.cos(th), math.sin(th)
+        # One base pose (3,) for every point, or one per point (N, 3): a batch of stands.
+        x, y, th = np.atleast_2d(np.asarray(base_pose, float)).T
+        c, s = np.cos(th), np.sin(th)
         ax, ay = x + c * ARM_MOUNT_XYZ[0], y + s * ARM_MOUNT_XYZ[0]
 
         def local(points):
@@ -187,7 +197,8 @@ class Imagination:
         return pmp_reach(self.chain, HOME, local(points), tool=tool, **fields)
 
     def arm_strikes_table(self, base_pose, q) -> np.ndarray:
-        """(N,) whether the arm in postures ``q`` (N, n), with the base at ``base_pose``, passes
+        """(N,) whether the arm in postures ``q`` (N, n), with the base at ``base_pose`` ((3,) or
+        one per posture (N, 3)), passes
         through the table as perceived (its top and the space under it, grown by
         ARM_TABLE_CLEARANCE): the PMP's kinematic chain knows no obstacles, so a floor object
         beside the table is "reached" by a posture whose forearm is in the table top (the
@@ -197,8 +208,8 @@ class Imagination:
         joints = np.concatenate([st.origins, st.p_tcp[:, None, :]], axis=1)  # (N, n+1, 3), arm frame
         t = np.linspace(0.0, 1.0, 6)[None, None, :, None]
         pts = (joints[:, :-1, None, :] * (1.0 - t) + joints[:, 1:, None, :] * t).reshape(len(joints), -1, 3)
-        x, y, th = base_pose
-        c, s = math.cos(th), math.sin(th)
+        x, y, th = (v[:, None] for v in np.atleast_2d(np.asarray(base_pose, float)).T)  # (1|N, 1)
+        c, s = np.cos(th), np.sin(th)
         wx = x + c * ARM_MOUNT_XYZ[0] + c * pts[..., 0] - s * pts[..., 1]
         wy = y + s * ARM_MOUNT_XYZ[0] + s * pts[..., 0] + c * pts[..., 1]
         wz = pts[..., 2] + ARM_MOUNT_XYZ[2]
@@ -370,15 +381,15 @@ class Imagination:
             # Facing the point with the arm's base (ARM_MOUNT ahead of the chassis centre) at a
             # distance r from it.
             # ... or with the point off to one side of the arm (room for the chassis near walls).
-            for r in (0.25, 0.32, 0.40):
-                for a in np.linspace(0, 2 * math.pi, 16, endpoint=False):
+            for r in FLOOR_STAND_RADII:
+                for a in np.linspace(0, 2 * math.pi, FLOOR_STAND_ANGLES, endpoint=False):
                     d = r + ARM_MOUNT_XYZ[0]
-                    for o in (0.0, -0.1, 0.1):
+                    for o in FLOOR_STAND_OFFSETS:
                         poses.append(
                             (px - d * math.cos(a) - o * math.sin(a), py - d * math.sin(a) + o * math.cos(a), a)
                         )
-        poses = [p for p in poses if self.free.is_free(np.array([p]))[0] and self._clear_of_floor_objects(p)]
-        return poses
+        free = self.free.is_free(np.array(poses, float).reshape(-1, 3))
+        return [p for p, ok in zip(poses, free) if ok and self._clear_of_floor_objects(p)]
 
     @contextmanager
     def carrying(self, name: str):
@@ -417,11 +428,19 @@ class Imagination:
         """How far short of ``point`` the PMP leaves the hand from ``pose``; for a point off the
         table (on the floor), a posture that passes through the table does not count as reaching
         it (its distance then is at least REACH_FAR)."""
-        result = self.relax_from(pose, np.asarray([point], float), tool=tool, orientation=orientation)
-        gap = 0.0 if result.reached[0] else float(result.distance[0])
-        if self._off_table(point) and self.arm_strikes_table(pose, result.q)[0]:
-            return max(gap, REACH_FAR)
-        return gap
+        return float(self._stand_gaps([pose], point, tool, orientation)[0])
+
+    def _stand_gaps(self, poses, point, tool, orientation) -> np.ndarray:
+        """:meth:`_stand_gap` for many stands in one batched PMP relaxation (one stand per point)."""
+        poses = np.asarray(poses, float).reshape(-1, 3)
+        points = np.repeat(np.asarray(point, float)[None, :3], len(poses), axis=0)
+        if orientation is not None:
+            orientation = tuple(np.repeat(np.asarray(v, float)[None], len(poses), axis=0) for v in orientation)
+        result = self.relax_from(poses, points, tool=tool, orientation=orientation)
+        gaps = np.where(result.reached, 0.0, result.distance)
+        if self._off_table(point):
+            gaps = np.where(self.arm_strikes_table(poses, result.q), np.maximum(gaps, REACH_FAR), gaps)
+        return gaps
 
     def best_stand(self, from_pose, point, tool: Tool | None = None, orientation=None) -> Stand | None:
         """Where to stand to reach ``point``: among the stands the body can walk to, one from
@@ -430,9 +449,15 @@ class Imagination:
         poses = self.candidate_stands(point)
         if not poses:
             return None
-        gaps = np.array([self._stand_gap(p, point, tool, orientation) for p in poses])
+        gaps = self._stand_gaps(poses, point, tool, orientation)
         reached = np.nonzero(gaps == 0)[0]
-        order = reached if len(reached) else np.argsort(gaps)[:3]
+        order = reached if len(reached) else np.argsort(gaps, kind="stable")[:3]
+        if len(order) > STAND_WALKS:
+            # Walks only to the STAND_WALKS stands the map puts nearest (one value field from
+            # here, 17.20: the graph's distances are the same both ways), not to every one.
+            v = self.spatial.value_field(np.asarray(from_pose, float)[:2])
+            near = np.array([v[self.spatial.map.winner(np.asarray(poses[k][:2]))] for k in order])
+            order = order[np.argsort(-near, kind="stable")[:STAND_WALKS]]
         stands = []
         for k in order:
             nav = self.walk(from_pose, poses[k])
