@@ -34,14 +34,17 @@ from ..skills.push import GroovePusher
 from ..skills.push_by_value import push_to_an_end
 from ..skills.reach import ball_half_gap, object_pose, preshape, reach, ready_approach, release, tcp_pose
 from ..world.plant import HOME_POSTURE
-from ..world.ports import object_positions, pose_to_vector
+from ..world.ports import object_positions
 from ..world.scenario import RobotStart, Scenario
 from .executive import DOWN, Executive, Plan, _object_point, hand_point, plan_to_dicts
+from .ghost import ImaginedGhost
 from .imagination import Imagination, floor_object_boxes
 from .outcomes import physical_outcome, step_record
 
 MAX_REPLANS = 3
 LIFT = 0.12  # m the hand lifts a grasped object to show it is held
+APPROACH_ABOVE = 0.06  # m: the hand comes to this far above a grip or a place, then goes straight to it
+ABOVE_TABLE = 0.10  # m over the table's top: where a hand coming from above turns down
 ARM_FOLD_SECONDS = 1.0  # to fold the empty arm home before a walk
 PLACE_TARGET_MOVED = 0.02  # m: an object to stack on seen this far from where the plan put it has moved
 # The robot looks at the scene this long before it imagines: 17 camera frames at 25 Hz, which
@@ -142,9 +145,9 @@ def solve(
         return _report("impossible", plan.reason, plan, mental, log, final)
     if imagine_only:
         return _report("success", plan.reason + " (imagined only)", plan, mental, log, final, imagined=True)
-    if meshcat is not None:
-        show_imagined(seen, plan, im, meshcat)
     actor.im = im
+    if meshcat is not None:
+        actor.ghost = ImaginedGhost(seen, im, meshcat)
     # From here on the physical world changes only by simulation (a write raises).
     actor.gd.begin_task(f"the solve of {scenario.name}")
     if record and actor.gd.visualizers:
@@ -180,42 +183,6 @@ def solve(
         actor.gd.visualizers[0].PublishRecording()
     final = actor.final_state()
     return _report(outcome, reason, plan, mental, log, final)
-
-
-def imagined_end_state(scenario: Scenario, plan: Plan, im: Imagination):
-    """What the robot imagines at the end of its plan: where the base stands, where each object
-    is (pushed balls where the pushing SMS anticipates, grasped objects in the hand)."""
-    base = tuple(scenario.robot.pose)
-    places = {}
-    for step in plan.steps:
-        if step.skill == "move":
-            base = tuple(step.args["to"])
-        elif step.skill == "push" and "anticipated_x" in step.args:
-            spec = scenario.object(step.object)
-            places[step.object] = (
-                step.args["anticipated_x"],
-                scenario.table.center[1],
-                scenario.table.groove_floor_z + spec.radius,
-            )
-        elif step.skill == "push" and "draw_to" in step.args:
-            places[step.object] = tuple(step.args["draw_to"])
-        elif step.skill == "place":
-            places[step.object] = tuple(step.args["at"])
-    return base, places
-
-
-def show_imagined(scenario: Scenario, plan: Plan, im: Imagination, meshcat) -> None:
-    """Draw the imagined end of the plan as a see-through ghost under /drake/imagined."""
-    from pydrake.math import RigidTransform
-
-    ghost = build_diagram(scenario, "mental", meshcat=meshcat, prefix="imagined")
-    base, places = imagined_end_state(scenario, plan, im)
-    objects = np.array(ghost.output("object_poses"), float)
-    for k, spec in enumerate(scenario.objects):
-        if spec.name in places:
-            objects[7 * k : 7 * k + 7] = pose_to_vector(RigidTransform(list(places[spec.name])))
-    ghost.world.set_state(ghost.world_context, base=base, objects=objects)
-    ghost.diagram.ForcedPublish(ghost.context)
 
 
 def _initial_xyz(scenario, name):
@@ -263,6 +230,7 @@ class Actor:
         caller imagines with and sets ``self.im`` from."""
         self.memory, self.rng, self.log = memory, rng, log
         self.im: Imagination | None = None
+        self.ghost: ImaginedGhost | None = None  # the imagined run beside the real one, when recorded
         self.gd = build_diagram(
             scenario, "physical", mind=Mind(), meshcat=meshcat, prefix="real", perception_seed=perception_seed
         )
@@ -314,6 +282,8 @@ class Actor:
             finally:
                 if self.trace is not None:
                     self.trace.mark(step.skill, step.object, start, self.gd.context.get_time())
+                if self.ghost is not None:
+                    self.ghost.play(step, start, self.gd.context.get_time())
                 self.log.steps.append(self._outcome(step, attempt, failed))
             self.log.actions += 1
 
@@ -346,6 +316,8 @@ class Actor:
         traps = perceived_scenario(self.scenario, self.gd).traps
         scenario = replace(self.scenario, objects=tuple(specs), robot=RobotStart(pose=base), traps=traps)
         self.im = Imagination(scenario, self.im.spatial, self.im.pushing)
+        if self.ghost is not None:
+            self.ghost.start_from(scenario, self.im)
         self.see_floor()  # as perceived: a stick laid aside on the floor is there now
         return Executive(scenario, self.im, self.affordance).plan()
 
@@ -442,13 +414,24 @@ class Actor:
             # judged (skills/reach.py ``ready_approach``); None keeps the free wrist.
             orient = ready_approach(self.gd, p)
         grip = hand_point(spec, p)
-        reach(self.gd, grip + [0.0, 0.0, 0.06], orientation=orient, close_gripper=False, grasp=False)
+        self._approach(grip, orient)
         if spec.type == "ball":  # the fingers pre-shaped to go round it (skills/reach.py)
             preshape(self.gd, ball_half_gap(spec, self.scenario.table, spec.place == "groove"))
         r = reach(self.gd, grip, orientation=orient, corrections=1)
         if self.held() != name:
             raise ActionFailed(f"the hand did not close on the {name} ({r.status}, {r.error:.3f} m off)")
         reach(self.gd, grip + [0.0, 0.0, LIFT], orientation=orient, close_gripper=False, grasp=False)
+
+    def _approach(self, grip, orient) -> None:
+        """Bring the hand APPROACH_ABOVE over ``grip``; from above (``orient`` DOWN), first turn it
+        down high over the point, at least ABOVE_TABLE over the perceived table top: turned low,
+        the fingers sweep an arc out of the folded posture, and beside the table (a cylinder on
+        the floor 11 cm from its edge) they came down on its top, the arm stuck 0.44 m from the grip."""
+        pre = np.asarray(grip, float) + [0.0, 0.0, APPROACH_ABOVE]
+        if orient is DOWN and pre[2] < self.scenario.table.height + ABOVE_TABLE:
+            high = [pre[0], pre[1], self.scenario.table.height + ABOVE_TABLE]
+            reach(self.gd, high, orientation=orient, close_gripper=False, grasp=False)
+        reach(self.gd, pre, orientation=orient, close_gripper=False, grasp=False)
 
     def _stick_use(self, grasp_step) -> tuple[str | None, np.ndarray | None]:
         """What the plan does next with the stick this step grasps: ("push", "draw" or None, the
@@ -490,7 +473,7 @@ class Actor:
                 raise ActionFailed(f"the {target} is not where the plan put the {step.object} ({moved:.2f} m away now)")
         grip = hand_point(spec, place)  # the hand where it holds the object with its centre at the place
         orient = DOWN if spec.type == "cylinder" else None
-        reach(self.gd, grip + [0.0, 0.0, 0.06], orientation=orient, close_gripper=False, grasp=False)
+        self._approach(grip, orient)
         r = reach(self.gd, grip, orientation=orient, close_gripper=False, grasp=False)
         if not r.reached and r.error > 0.01:
             raise ActionFailed(f"could not bring the {step.object} to its place ({r.error:.3f} m off)")
