@@ -221,6 +221,21 @@ class Imagination:
         )
         return inside.any(axis=1)
 
+    def arm_strikes_chassis(self, q) -> np.ndarray:
+        """(N,) whether the arm in postures ``q`` (N, n) folds into the robot's own chassis: a
+        point of the links from the elbow to the TCP within ARM_TABLE_CLEARANCE of the chassis
+        box (the robot's body, known in its own arm frame). Close in, the PMP reached a ball on the
+        floor 0.2 m from the pan axis with the wrist in the chassis' front: the physical wrist
+        pressed on it with 90 N and the hand stayed 5 cm from the ball."""
+        st = self.chain.state(np.atleast_2d(q))
+        joints = np.concatenate([st.origins[:, 2:], st.p_tcp[:, None, :]], axis=1)  # elbow → TCP
+        t = np.linspace(0.0, 1.0, 6)[None, None, :, None]
+        pts = (joints[:, :-1, None, :] * (1.0 - t) + joints[:, 1:, None, :] * t).reshape(len(joints), -1, 3)
+        m = ARM_TABLE_CLEARANCE
+        front = BASE_LENGTH / 2 - ARM_MOUNT_XYZ[0]  # the chassis' front, ahead of the pan axis
+        inside = (pts[..., 0] < front + m) & (np.abs(pts[..., 1]) < BASE_WIDTH / 2 + m) & (pts[..., 2] < m)
+        return inside.any(axis=1)
+
     def hand_reach(self, base_pose, points, tool: Tool | None = None, orientation=None) -> np.ndarray:
         """PMP relaxations (batched) toward ``points`` (N, 3) from the base at ``base_pose``;
         the distance by which each ends short of its point (0 when reached). ``orientation``:
@@ -425,9 +440,9 @@ class Imagination:
         return abs(point[0] - table.center[0]) > hx or abs(point[1] - table.center[1]) > hy
 
     def _stand_gap(self, pose, point, tool, orientation) -> float:
-        """How far short of ``point`` the PMP leaves the hand from ``pose``; for a point off the
-        table (on the floor), a posture that passes through the table does not count as reaching
-        it (its distance then is at least REACH_FAR)."""
+        """How far short of ``point`` the PMP leaves the hand from ``pose``; a posture that folds
+        into the chassis, or (for a point off the table, on the floor) passes through the table,
+        does not count as reaching it (its distance then is at least REACH_FAR)."""
         return float(self._stand_gaps([pose], point, tool, orientation)[0])
 
     def _stand_gaps(self, poses, point, tool, orientation) -> np.ndarray:
@@ -438,9 +453,10 @@ class Imagination:
             orientation = tuple(np.repeat(np.asarray(v, float)[None], len(poses), axis=0) for v in orientation)
         result = self.relax_from(poses, points, tool=tool, orientation=orientation)
         gaps = np.where(result.reached, 0.0, result.distance)
+        struck = self.arm_strikes_chassis(result.q)
         if self._off_table(point):
-            gaps = np.where(self.arm_strikes_table(poses, result.q), np.maximum(gaps, REACH_FAR), gaps)
-        return gaps
+            struck |= self.arm_strikes_table(poses, result.q)
+        return np.where(struck, np.maximum(gaps, REACH_FAR), gaps)
 
     def best_stand(self, from_pose, point, tool: Tool | None = None, orientation=None) -> Stand | None:
         """Where to stand to reach ``point``: among the stands the body can walk to, one from

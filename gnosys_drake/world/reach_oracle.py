@@ -24,11 +24,12 @@ from scipy.optimize import least_squares
 
 from ..models import add_package, ensure_offline_parsing, package_url
 from .plant import ARM_JOINTS
-from .scenario import ARM_MOUNT_XYZ
+from .scenario import ARM_MOUNT_XYZ, BASE_LENGTH, BASE_WIDTH
 
 # How much a unit of approach-axis error weighs against a metre of position error, when a
 # target also fixes the hand's approach direction (e.g. down, to grasp from above).
 ORIENTATION_WEIGHT = 0.1
+CHASSIS_CLEARANCE = 0.03  # m: the links' radius (2.8-3 cm); their axes keep this from the chassis
 
 
 class ArmOracle:
@@ -63,11 +64,22 @@ class ArmOracle:
         # The arm's base is welded at the world origin of this plant: its world is the mount frame.
         return self.mount(base_pose) @ (self.tcp.CalcPoseInWorld(self.context) @ np.asarray(offset, float))
 
-    def closest(self, base_pose, target, starts=12, seed=0, fixed_pan=None, offset=(0.0, 0.0, 0.0), approach=None):
+    def closest(
+        self,
+        base_pose,
+        target,
+        starts=12,
+        seed=0,
+        fixed_pan=None,
+        offset=(0.0, 0.0, 0.0),
+        approach=None,
+        avoid_chassis: bool = False,
+    ):
         """Joint angles (within limits) whose TCP (or the point ``offset`` in the TCP frame, e.g. a
         held stick's tip) comes closest to ``target``; and that distance. ``approach``: a world
         direction the TCP's approach axis (x) should also point along, weighed by
-        ORIENTATION_WEIGHT (the distance returned is the position's alone)."""
+        ORIENTATION_WEIGHT (the distance returned is the position's alone). ``avoid_chassis``: a
+        posture that folds a link into the robot's chassis does not count (:meth:`strikes_chassis`)."""
         rng = np.random.default_rng(seed)
         X_WM = self.mount(base_pose)
         R_WM = X_WM.rotation().matrix()
@@ -111,9 +123,26 @@ class ArmOracle:
             found.append((float(np.linalg.norm(result.fun[:3])), result.x))
         # Of the postures that come as close as the best (to a micrometre), the least bent one
         # (smallest joint angles): a stable choice among the arm's several solutions.
+        if avoid_chassis:
+            # A posture with a link in the robot's own chassis is not a reach (the wrist would press
+            # on it): those solutions come no closer than infinity.
+            found = [(d if not self.strikes_chassis(q) else np.inf, q) for d, q in found]
         best_d = min(d for d, _ in found)
         d, q = min(((d, q) for d, q in found if d <= best_d + 1e-6), key=lambda dq: float(np.linalg.norm(dq[1])))
         return q, d
+
+    def strikes_chassis(self, q) -> bool:
+        """Whether the links from the elbow to the TCP (their axes, sampled) come within
+        CHASSIS_CLEARANCE (the links' radius) of the chassis box, in the mount frame."""
+        self._set(q)
+        names = ("katana_motor3_link", "katana_motor4_link", "katana_motor5_link")
+        frames = [self.plant.GetFrameByName(n) for n in names]
+        joints = np.array([f.CalcPoseInWorld(self.context).translation() for f in frames + [self.tcp]])
+        t = np.linspace(0.0, 1.0, 6)[:, None, None]
+        pts = (joints[:-1] * (1.0 - t) + joints[1:] * t).reshape(-1, 3)
+        c = CHASSIS_CLEARANCE
+        front = BASE_LENGTH / 2 - ARM_MOUNT_XYZ[0]
+        return bool(np.any((pts[:, 0] < front + c) & (np.abs(pts[:, 1]) < BASE_WIDTH / 2 + c) & (pts[:, 2] < c)))
 
     def reach_band(self, height: float, tolerance: float = 0.005, offset=(0.0, 0.0, 0.0), approach=None):
         """(inner, outer): the horizontal distances from the arm's pan axis between which a
@@ -135,12 +164,15 @@ SCAN_STEP = 0.06  # m between the distances tried before bisecting (narrower ban
 @lru_cache(maxsize=256)
 def _reach_band(oracle: ArmOracle, height: float, tolerance: float, offset, approach) -> tuple[float, float]:
     # Facing +x from the origin, the target straight ahead of the pan axis at distance rho.
-    def reached(rho, starts=4):
+    def reached(rho, starts=8):
         target = np.array([ARM_MOUNT_XYZ[0] + rho, 0.0, height])
-        return oracle.closest((0.0, 0.0, 0.0), target, starts=starts, offset=offset, approach=approach)[1] <= tolerance
+        closest = oracle.closest(
+            (0.0, 0.0, 0.0), target, starts=starts, offset=offset, approach=approach, avoid_chassis=True
+        )
+        return closest[1] <= tolerance
 
     scan = np.arange(0.0, 1.3, SCAN_STEP)
-    hits = [rho for rho in scan if reached(rho, starts=3)]
+    hits = [rho for rho in scan if reached(rho, starts=6)]
     if not hits:
         return 0.0, 0.0
 
