@@ -31,6 +31,7 @@ import numpy as np
 
 from ..pmp.katana import HOME, HOME_FOLDED, katana_chain
 from ..pmp.relaxation import reach as pmp_reach
+from ..world.plant import HOME_POSTURE
 from .push_posture import GRIP_FROM_TIP, pushing_postures_reachable
 from .reach import (
     GRASP_WITHIN,
@@ -40,6 +41,7 @@ from .reach import (
     object_pose,
     preshape,
     reach,
+    release,
     stick_half_width,
     tcp_pose,
 )
@@ -79,13 +81,20 @@ def stick_axis(gd, index: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def candidate_grasps(gd, index: int) -> list[tuple[float, str, tuple]]:
-    """(grip point along the stick, family, wrist field) to try, best first: across where an
-    end is GRIP_FROM_TIP away, across at the tangential point (both senses of z), along at the
-    middle and where an end is GRIP_FROM_TIP away (both senses of y), and, when the tangential
-    point is off the stick, across at the stick's point nearest to it."""
-    spec = gd.world.scenario.objects[index]
+    """(grip point along the stick, family, wrist field) to try, best first, for the perceived
+    stick ``index`` and the arm where the base now stands (:func:`candidate_grasps_at`)."""
     c, u = stick_axis(gd, index)
     pan = arm_base_pose(gd.output("base_pose")).translation()
+    return candidate_grasps_at(gd.world.scenario.objects[index], c, u, pan)
+
+
+def candidate_grasps_at(spec, c, u, pan) -> list[tuple[float, str, tuple]]:
+    """(grip point along the stick, family, wrist field) to try, best first, for a stick ``spec``
+    whose axis passes through ``c`` along the horizontal unit ``u`` (world), the arm's pan axis at
+    ``pan``: across where an end is GRIP_FROM_TIP away, across at the tangential point (both
+    senses of z), along at the middle and where an end is GRIP_FROM_TIP away (both senses of y),
+    and, when the tangential point is off the stick, across at the stick's point nearest to it."""
+    c, u, pan = (np.asarray(v, float) for v in (c, u, pan))
     n = np.array([-u[1], u[0], 0.0])
     half = spec.length / 2 - END_MARGIN
     out = []
@@ -96,7 +105,7 @@ def candidate_grasps(gd, index: int) -> list[tuple[float, str, tuple]]:
     # |L/2 − G| either side of the middle: a stick shorter than 2G is gripped beyond its middle,
     # away from the tip (at the middle a 0.51 m stick's tip was 0.26 m out, too short a lever
     # for the pushing grip, and no grasp across was found for pushing with it).
-    learnt = float(np.clip(abs(spec.length / 2 - GRIP_FROM_TIP), 0.0, half))
+    learnt = learnt_grip(spec)
     for s in sorted({learnt, -learnt}, key=lambda v: abs(v - s_foot)):
         if abs(s - s_foot) > 1e-6:
             out += [(s, "across", ((0.0, 0.0, 1.0), tuple(sign * u))) for sign in (1.0, -1.0)]
@@ -112,6 +121,12 @@ def candidate_grasps(gd, index: int) -> list[tuple[float, str, tuple]]:
     return out
 
 
+def learnt_grip(spec) -> float:
+    """How far from a stick's middle the learnt pushing grip holds it (GRIP_FROM_TIP from an end,
+    kept END_MARGIN from the other)."""
+    return float(np.clip(abs(spec.length / 2 - GRIP_FROM_TIP), 0.0, spec.length / 2 - END_MARGIN))
+
+
 def plan_stick_grasp(gd, index: int, for_push: bool = False, toward=None, only=None) -> StickGrasp | None:
     """The first candidate grasp (:func:`candidate_grasps`) that the PMP reaches from the measured
     arm within GRASP_WITHIN, its fingers' closing line across the stick (ACROSS_TOLERANCE); with
@@ -120,14 +135,36 @@ def plan_stick_grasp(gd, index: int, for_push: bool = False, toward=None, only=N
     tool will be made longer that way (a stick to be joined to this one's end): the tip is then
     the point ``toward``, which must be on the TCP's −z side. ``only``: the candidates to try
     instead of :func:`candidate_grasps`. None if there is no such grasp."""
-    spec = gd.world.scenario.objects[index]
     c, u = stick_axis(gd, index)
-    X_WA = arm_base_pose(gd.output("base_pose"))
+    return plan_stick_grasp_at(
+        gd.world.scenario,
+        gd.world.scenario.objects[index],
+        c,
+        u,
+        object_pose(gd, index).translation()[2],
+        gd.output("base_pose"),
+        gd.output("arm_position_measured"),
+        for_push,
+        toward,
+        only,
+    )
+
+
+def plan_stick_grasp_at(
+    scenario, spec, c, u, axis_z: float, base_pose, q0, for_push: bool = False, toward=None, only=None
+) -> StickGrasp | None:
+    """:func:`plan_stick_grasp` for a stick ``spec`` whose axis passes through ``c`` along the
+    horizontal unit ``u`` at height ``axis_z``, the base at ``base_pose`` (x, y, θ) and the arm at
+    ``q0``: as perceived now (the Actor's grasp) or as imagined (the executive's). Nothing but the
+    stick's perceived pose, the table and the robot's own body."""
+    c, u = np.asarray(c, float), np.asarray(u, float)
+    X_WA = arm_base_pose(base_pose)
     X_AW = X_WA.inverse()
     chain = katana_chain()
-    q0 = np.asarray(gd.output("arm_position_measured"), float)
-    axis_z = object_pose(gd, index).translation()[2]
-    cands = candidate_grasps(gd, index) if only is None else list(only)
+    q0 = np.asarray(q0, float)
+    cands = candidate_grasps_at(spec, c, u, X_WA.translation()) if only is None else list(only)
+    if not cands:
+        return None
     targets = np.array([X_AW @ (c + s * u + [0.0, 0.0, 0.002]) for s, _, _ in cands])
     fields = np.array([np.concatenate([a, X_AW.rotation() @ np.asarray(d)]) for _, _, (a, d) in cands])
     result = pmp_reach(chain, q0, targets, orientation=fields, retry_from=(HOME, HOME_FOLDED))
@@ -153,7 +190,7 @@ def plan_stick_grasp(gd, index: int, for_push: bool = False, toward=None, only=N
                 v = R_WT.T @ ((e - s) * u)
                 if v[2] < 0.0 and np.linalg.norm(v) >= GRIP_FROM_TIP - 0.01 and (tip is None or v[2] < tip[2]):
                     tip = v
-        if for_push and (tip is None or not pushing_postures_reachable(gd, tip)):
+        if for_push and (tip is None or not pushing_postures_reachable(scenario, tip)):
             continue
         at = c + s * u
         at[2] = axis_z
@@ -313,6 +350,203 @@ def walk_along_x(gd, x: float) -> None:
         if abs(error) < 0.003:
             break
         gd.command(base_velocity=[float(np.clip(8.0 * error, -WALK_SPEED, WALK_SPEED)), 0.0, 0.0])
+        gd.advance(0.02)
+    gd.command(base_velocity=[0.0, 0.0, 0.0])
+    gd.advance(0.1)
+
+
+# ---- turning a stick on the table by manipulation (a regrasp) ----------------------------------
+
+# A stick pointing at the arm (yaw ±90° from a stand beside the table) has no point where it is
+# tangential to the arm, and no grasp of it gives the pushing grip (docs/decisions.md, "Grips by
+# manipulation", "Sticks at any yaw"). It is turned on the table by the arm: grasped as it can be,
+# lifted, swung about the pan axis by REGRASP_SWINGS with the hand OUT along its radial, laid down
+# and let go; the robot then walks along the table to a stand from which it lies across the arm.
+REGRASP_SWINGS = np.deg2rad([45.0, -45.0, 35.0, -35.0, 55.0, -55.0])  # rad, tried in this order
+REGRASP_OUT = tuple(np.arange(0.0, 0.145, 0.02))  # m the hand may go out along its radial before laying
+LAY_MARGIN = 0.025  # m a laid stick's corners keep inside the table's edges and off the groove's lips
+LAY_ABOVE = 0.004  # m above where it was gripped: the hand lets go of the laid stick this high
+LAY_OVER = 0.04  # m above that the hand comes, the stick level, before it goes down
+SWING_SECONDS = 2.0  # s for the pan's swing (a glide)
+REGRASP_RISE = 0.08  # m the empty hand rises after letting go, its wrist as it was
+REGRASP_STANDS = 6  # stands along the table tried for the grasp again (regrasp_stands)
+REGRASP_REACH = (0.32, 0.40)  # m from the pan axis to where the stick is grasped again across
+
+
+@dataclass
+class Regrasp:
+    """A planned turn of a stick on the table: ``first`` the grasp that lifts it, the pan's
+    ``swing`` (rad) with the hand ``out`` (m) along its radial, the hand's place ``lay_at`` and
+    wrist field ``lay_orientation`` to let go, the stick's pose as laid ``laid`` ((x, y, yaw)),
+    the base's ``stand`` ((x, y, θ)) to grasp it again from, and ``then``, that grasp (for the
+    pushing grip). Made by :func:`plan_regrasp`, acted by :func:`regrasp`."""
+
+    first: StickGrasp
+    swing: float
+    out: float
+    lay_at: np.ndarray
+    lay_orientation: tuple
+    laid: tuple
+    stand: tuple
+    then: StickGrasp
+
+
+def _rot_z(angle: float) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def laid_on_table(scenario, spec, c, u, margin: float = LAY_MARGIN) -> bool:
+    """Does a stick with its axis through ``c`` along ``u`` lie on the table top, on one side of
+    the groove, its corners ``margin`` inside the edges and off the groove's lips?"""
+    table = scenario.table
+    hx, hy = table.half_extents()
+    n = np.array([-u[1], u[0], 0.0])
+    corners = np.array([c + a * spec.length / 2 * u + b * spec.thickness / 2 * n for a in (1, -1) for b in (1, -1)])
+    dx, dy = corners[:, 0] - table.center[0], corners[:, 1] - table.center[1]
+    off_groove = np.abs(dy) > table.groove_width / 2 + margin
+    return bool(
+        np.all(np.abs(dx) < hx - margin)
+        and np.all(np.abs(dy) < hy - margin)
+        and np.all(off_groove)
+        and (np.all(dy > 0) or np.all(dy < 0))
+    )
+
+
+def regrasp_stands(scenario, spec, c, u, base_pose) -> list[tuple]:
+    """Stands beside the table (the base's y and θ kept, x along the table's side) from which the
+    stick at ``c`` along ``u`` is tangential to the arm at a point of it REGRASP_REACH away from
+    the pan axis, the most comfortable first (nearest to REGRASP_REACH's middle: at 0.43–0.44 m the
+    KATANA's grasp across left one finger pressing 1.5 N, and the stick slipped out as the hand
+    rose to turn it into the pushing grip)."""
+    x0, y0, th = (float(v) for v in base_pose)
+    pan = arm_base_pose(base_pose).translation()
+    hx = scenario.table.half_extents()[0]
+    cx = scenario.table.center[0]
+    lo, hi = REGRASP_REACH
+    out = []
+    if abs(u[0]) < 0.2:
+        return out
+    half = spec.length / 2 - END_MARGIN
+    for s in np.arange(-half, half + 1e-9, 0.02):
+        g = np.asarray(c, float) + s * np.asarray(u, float)
+        # The pan axis on the stick's normal through g: (g − p)·u = 0, p at the pan's y.
+        px = g[0] + (g[1] - pan[1]) * u[1] / u[0]
+        rho = float(np.hypot(g[0] - px, g[1] - pan[1]))
+        x = px - (pan[0] - x0)  # the base's x for that pan (the arm's mount is ahead of the base)
+        if lo <= rho <= hi and abs(x - cx) <= hx:
+            out.append((abs(rho - 0.5 * (lo + hi)), (float(x), y0, th)))
+    return [p for _, p in sorted(out)]
+
+
+def plan_regrasp(scenario, spec, c, u, axis_z: float, base_pose, q0, prefer=None) -> Regrasp | None:
+    """Imagine turning the stick (:class:`Regrasp`) with the PMP and the robot's own body only:
+    a first grasp from ``base_pose`` (the arm at ``q0``); for each swing of REGRASP_SWINGS
+    (``prefer``, a swing, first) the least hand OUT that lays the stick on the table
+    (:func:`laid_on_table`), where the PMP lays it with the grasp's wrist field turned by the
+    swing; and from the nearest stand along the table (:func:`regrasp_stands`) a grasp for the
+    pushing grip (:func:`plan_stick_grasp_at`). None if no swing gives one."""
+    c, u = np.asarray(c, float), np.asarray(u, float)
+    first = plan_stick_grasp_at(scenario, spec, c, u, axis_z, base_pose, q0)
+    if first is None:
+        return None
+    X_WA = arm_base_pose(base_pose)
+    pan = X_WA.translation()
+    radial = (first.at - pan) * [1.0, 1.0, 0.0]
+    radial /= np.linalg.norm(radial)
+    swings = list(REGRASP_SWINGS)
+    if prefer is not None:
+        swings.sort(key=lambda d: abs(d - prefer) > 1e-6)
+    chain = katana_chain()
+    for swing in swings:
+        R = _rot_z(swing)
+        for out in REGRASP_OUT:
+            # The held stick goes out along the radial, then round the pan axis: every point p of
+            # it to pan + R (p − pan + out·radial).
+            c2 = pan + R @ (c - pan + out * radial)
+            c2[2] = c[2]
+            u2 = R @ u
+            if laid_on_table(scenario, spec, c2, u2):
+                break
+        else:
+            continue
+        lay = pan + R @ (first.at - pan + out * radial)
+        lay[2] = first.at[2] + 0.002 + LAY_ABOVE
+        field = (first.orientation[0], tuple(R @ np.asarray(first.orientation[1], float)))
+        q_swung = np.asarray(first.q, float).copy()
+        q_swung[0] += swing
+        X_AW = X_WA.inverse()
+        result = pmp_reach(
+            chain,
+            q_swung,
+            np.array([X_AW @ (lay + [0.0, 0.0, LAY_OVER]), X_AW @ lay]),
+            orientation=np.concatenate([field[0], X_AW.rotation() @ np.asarray(field[1])]),
+        )
+        if np.max(result.distance) > GRASP_WITHIN:
+            continue
+        for stand in regrasp_stands(scenario, spec, c2, u2, base_pose)[:REGRASP_STANDS]:
+            then = plan_stick_grasp_at(scenario, spec, c2, u2, axis_z, stand, HOME_POSTURE, for_push=True)
+            if then is not None:
+                yaw = float(np.arctan2(u2[1], u2[0]))
+                return Regrasp(first, float(swing), out, lay, field, (float(c2[0]), float(c2[1]), yaw), stand, then)
+    return None
+
+
+def regrasp(gd, index: int, prefer=None) -> Regrasp:
+    """Turn the stick ``index`` on the table by manipulation (:func:`plan_regrasp`, planned again
+    from what is perceived now; ``prefer`` the swing imagined): grasp it, swing it lifted round
+    the pan axis, lay it down level and let go, fold the arm and walk along the table to the
+    stand from which it lies across the arm. The world changes by simulation only. Returns the
+    plan acted; RuntimeError (in words) if none is found or the hand does not hold the stick."""
+    name = gd.world.scenario.objects[index].name
+    c, u = stick_axis(gd, index)
+    spec = gd.world.scenario.objects[index]
+    axis_z = object_pose(gd, index).translation()[2]
+    plan = plan_regrasp(
+        gd.world.scenario,
+        spec,
+        c,
+        u,
+        axis_z,
+        gd.output("base_pose"),
+        gd.output("arm_position_measured"),
+        prefer,
+    )
+    if plan is None:
+        raise RuntimeError(f"no way to turn the {name} on the table into a pushing grip was found from here")
+    first = plan.first
+    r, got = grasp_stick(gd, index, only=[(first.along, first.family, first.orientation)])
+    if got is None or r.held != index:
+        raise RuntimeError(f"the hand did not close on the {name} to turn it ({r.status if r else 'no grasp'})")
+    q = np.array(gd.output("arm_position_measured"))
+    q_swung = q.copy()
+    q_swung[0] += plan.swing
+    glide(gd, q, q_swung, SWING_SECONDS)
+    hold = {"tool": None, "orientation": plan.lay_orientation, "close_gripper": False, "grasp": False}
+    reach(gd, plan.lay_at + [0.0, 0.0, LAY_OVER], **hold)
+    reach(gd, plan.lay_at, **hold)
+    if held_index(gd) != index:
+        raise RuntimeError(f"the {name} fell from the hand while it was turned")
+    release(gd)
+    gd.advance(0.3)
+    reach(gd, tcp_pose(gd).translation() + [0.0, 0.0, REGRASP_RISE], **hold)
+    gd.command(arm_position=np.array(HOME_POSTURE, float), gripper=[0.0])
+    gd.advance(1.0)
+    walk_to_stand(gd, plan.stand)
+    return plan
+
+
+def walk_to_stand(gd, pose, speed: float = WALK_SPEED) -> None:
+    """Drive the base to ``pose`` (x, y, θ) beside the table (a P servo on the perceived base
+    pose, world-frame velocity), within 3 mm / 2 mm / 0.3°: a short walk along the table's side."""
+    goal = np.asarray(pose, float)
+    for _ in range(int(15.0 / 0.02)):
+        error = goal - np.asarray(gd.output("base_pose"), float)[:3]
+        error[2] = (error[2] + np.pi) % (2 * np.pi) - np.pi
+        if np.all(np.abs(error) < [0.003, 0.002, 0.005]):
+            break
+        v = np.clip(8.0 * error[:2], -speed, speed)
+        gd.command(base_velocity=[v[0], v[1], float(np.clip(4.0 * error[2], -0.5, 0.5))])
         gd.advance(0.02)
     gd.command(base_velocity=[0.0, 0.0, 0.0])
     gd.advance(0.1)

@@ -9,6 +9,7 @@ import numpy as np
 
 from ..pmp.katana import HOME, HOME_FOLDED, katana_chain
 from ..pmp.relaxation import reach as pmp_reach
+from .reach import arm_base_pose
 
 STICK_TILT = np.deg2rad(50.0)  # the held stick's slope down into the groove
 GRIP_FROM_TIP = 0.35  # the hand holds the stick this far from its tip
@@ -37,15 +38,14 @@ def pushing_postures(gd, tip_in_tcp=None, stand_y: float | None = None, facing: 
     the arm's plane. The pose does not depend on x, since the base carries the arm along, nor on
     ``facing`` (:func:`pushing_facing`): the PMP works in the arm's own frame, and the stand on
     the +y side is the −y one turned half round the groove's line.
-    Raises RuntimeError if the PMP does not reach them."""
-    scenario = gd.world.scenario
+    Raises RuntimeError if the PMP does not reach them. ``gd``: a diagram, or the scenario itself
+    (the imagination's: only its table is used, and the robot's own body)."""
+    scenario = getattr(getattr(gd, "world", None), "scenario", gd)
     stand_y = pushing_stand_y(scenario, facing) if stand_y is None else stand_y
     v = np.asarray(PUSH_TIP_IN_TCP if tip_in_tcp is None else tip_in_tcp, float)
     reach_len = float(np.linalg.norm(v))
-    pp = gd.world.pp
-    ctx = pp.plant.CreateDefaultContext()
-    pp.set_base_pose(ctx, [0.0, stand_y, facing * np.pi / 2])
-    X_AW = pp.plant.GetFrameByName("katana_base", pp.arm).CalcPoseInWorld(ctx).inverse()
+    # The arm's base frame at the stand (the robot's own body: the arm's mount on the base).
+    X_AW = arm_base_pose([0.0, stand_y, facing * np.pi / 2]).inverse()
     slope = push_slope(facing)
     tip = np.array([0.0, scenario.table.center[1], scenario.table.groove_floor_z + TIP_ABOVE_GROOVE])
     hand_low = tip - reach_len * slope
@@ -71,7 +71,8 @@ def push_slope(facing: int = 1) -> np.ndarray:
 
 
 def pushing_postures_reachable(gd, tip_in_tcp) -> bool:
-    """Does the PMP reach the pushing postures for a tip at ``tip_in_tcp`` from the hand?"""
+    """Does the PMP reach the pushing postures for a tip at ``tip_in_tcp`` from the hand?
+    (``gd`` a diagram or a scenario, as :func:`pushing_postures`.)"""
     try:
         pushing_postures(gd, tip_in_tcp)
     except RuntimeError:
