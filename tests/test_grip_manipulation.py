@@ -1,5 +1,6 @@
 """Grips by manipulation (issue 13, items 1–2): a stick is grasped across its axis at whatever yaw
-it is perceived to lie, and turned into the pushing grip by moving the arm only — the world's
+it is perceived to lie (pointing at the arm: after turning it on the table), and turned into the
+pushing grip by moving the arm only — the world's
 state is never written during the task (the guard of diagram.py and world/physical.py raises on
 any write, which the last tests prove)."""
 
@@ -11,7 +12,7 @@ from pydrake.math import RigidTransform
 
 from gnosys_drake.diagram import build_diagram
 from gnosys_drake.robot.mind import Mind
-from gnosys_drake.skills.grip import grasp_stick, plan_stick_grasp
+from gnosys_drake.skills.grip import grasp_stick, plan_stick_grasp, regrasp
 from gnosys_drake.skills.push import GroovePusher
 from gnosys_drake.skills.reach import object_pose, tcp_pose
 from gnosys_drake.world.physical import StateWriteDuringTask
@@ -66,27 +67,44 @@ def test_a_stick_at_any_yaw_is_grasped_across_and_pushes(repo_root, yaw):
 
 
 @pytest.mark.parametrize("yaw", [90.0, -90.0])
-def test_a_stick_along_the_arms_reach_is_grasped_across(repo_root, yaw):
-    """A stick pointing at the robot (yaw ±90°) has no point where it is tangential to the arm: it
-    is grasped along the arm's plane, the fingers closing horizontally across it."""
+def test_a_stick_pointing_at_the_arm_is_turned_on_the_table_and_pushes(repo_root, yaw):
+    """A stick pointing at the arm's pan axis (yaw ±90° straight in front) has no point where it is
+    tangential to the arm, and no grasp of it gives the pushing grip. It is turned by manipulation
+    (skills/grip.py ``regrasp``): grasped along, swung round the pan axis lifted, laid down level
+    and let go; the robot walks along the table to where it lies across the arm, grasps it again
+    across and pushes with it. All under the guard (no state write)."""
     s = _stick_at(repo_root, yaw, -0.33, length=0.50)
+    # At the stand beside the table a plan walks to for a stick (the chassis 2.5 cm from the edge).
+    s = replace(s, robot=replace(s.robot, pose=(0.0, -0.88, np.pi / 2)))
     gd = build_diagram(s, "physical", mind=Mind())
     k = s.object_names().index("blue_stick")
     gd.begin_task("the yaw test")
-    r, grasp = grasp_stick(gd, k)
-    assert grasp is not None and grasp.family == "along"
-    assert r.held == k
-    X_TS = tcp_pose(gd).inverse() @ object_pose(gd, k)
-    closing = tcp_pose(gd).rotation().matrix()[:, 1]
+    assert plan_stick_grasp(gd, k, for_push=True) is None, "no pushing grip from straight in front"
+    turn = regrasp(gd, k)
+    assert turn.first.family == "along"
+    assert gd.output("held_object")[0] == -1, "let go"
+    X = object_pose(gd, k)
+    u = X.rotation().matrix()[:, 0]
+    laid_yaw = np.degrees(np.arctan2(u[1], u[0]))
+    off = np.hypot(*(X.translation()[:2] - turn.laid[:2]))
+    turned = abs((laid_yaw - np.degrees(turn.laid[2]) + 90.0) % 180.0 - 90.0)
     print(
-        f"yaw {yaw}°: fingers close along {np.round(closing, 2)}, "
-        f"stick axis in the TCP {np.round(X_TS.rotation().matrix()[:, 0], 2)}"
+        f"yaw {yaw}°: swung {np.degrees(turn.swing):+.0f}° with the hand {100 * turn.out:.0f} cm out; laid at "
+        f"{np.round(X.translation()[:2], 3)}, yaw {laid_yaw:.1f}° ({1000 * off:.0f} mm, {turned:.1f}° from the "
+        f"imagined); the base walked to x = {gd.output('base_pose')[0]:+.3f}"
     )
-    assert abs(X_TS.rotation().matrix()[1, 0]) < np.sin(np.radians(10.0)), "the stick is across the fingers"
-    assert abs(closing[2]) < 0.1, "the fingers close horizontally (clear of the table)"
-    assert object_pose(gd, k).translation()[2] > s.table.height + 0.05, "lifted"
-    # But no grip of it gives the pushing postures (docs/decisions.md, "Grips by manipulation").
-    assert plan_stick_grasp(gd, k, for_push=True) is None
+    assert abs(X.translation()[2] - (s.table.height + 0.01)) < 0.005 and abs(u[2]) < 0.05, "lying flat on the table"
+    assert off < 0.04 and turned < 5.0, "where the turn was imagined"
+    assert abs(gd.output("base_pose")[0] - turn.stand[0]) < 0.01
+    r, grasp = grasp_stick(gd, k, for_push=True)
+    assert grasp is not None and grasp.family == "across" and r.held == k
+    pusher = GroovePusher(gd, "blue_stick", "green_ball")
+    pusher.take_stick(in_hand=True)
+    out = pusher.push(-1, 0.10)
+    moved = s.table.groove_x(out.after) - s.table.groove_x(out.before)
+    print(f"  pushed 0.10 m: the ball moved {moved:.3f} m")
+    assert 0.07 < moved < 0.16, "the ball moves along the groove as the push commands"
+    assert gd.world.resets == []
     gd.end_task()
 
 

@@ -37,7 +37,7 @@ REACH_TOLERANCE = 0.005  # m: a PMP that ends this close counts as a reach (the 
 
 @dataclass
 class Step:
-    skill: str  # reach, grasp, release, push, move, couple, place
+    skill: str  # reach, grasp, release, push, move, couple, place, regrasp
     object: str | None = None
     args: dict = field(default_factory=dict)
 
@@ -283,19 +283,7 @@ class Executive:
         options = survey.options
         for s in sticks:
             if survey.long_enough(s.name) and survey.in_reach(s.name):
-                stand, point = survey.reach[s.name]
-                options.append(
-                    {
-                        "name": s.name,
-                        "length": s.length,
-                        "stand": stand.pose,
-                        "walk": stand.walk_neurons,
-                        "steps": [
-                            Step("move", None, {"to": stand.pose, "walk_neurons": stand.walk_neurons}),
-                            Step("grasp", s.name, {"at": point}),
-                        ],
-                    }
-                )
+                options.append(self._pushing_grip_option(start, s, *survey.reach[s.name]))
         for a, b in pairs:
             if survey.long_enough(a.name) or survey.long_enough(b.name):
                 continue  # one alone will do
@@ -345,6 +333,64 @@ class Executive:
                 {"name": long_.name, "length": long_.length, "stand": draw_stand.pose, "walk": walk, "steps": steps}
             )
         return survey
+
+    def _pushing_grip_option(self, start, stick, stand: Stand, point) -> dict:
+        """The steps that get ``stick`` into a grasp the pushing grip follows from
+        (``Imagination.pushing_grip``): walk to its stand and grasp it; or walk to the stand along
+        the table from which it lies across the arm; or, when no grasp of it as it lies gives the
+        pushing grip (a stick pointing at the arm), turn it on the table first (a ``regrasp``),
+        then grasp it again from where it lies across the arm. If none is found, the grasp from
+        its stand (the Actor's grasp then says why it fails)."""
+        way = self.im.pushing_grip(stand.pose, stick)
+        if way is None or (way.regrasp is None and way.stand == tuple(stand.pose)):
+            at = point if way is None else way.grasp.at
+            steps = [
+                Step("move", None, {"to": stand.pose, "walk_neurons": stand.walk_neurons}),
+                Step("grasp", stick.name, {"at": at}),
+            ]
+            return {
+                "name": stick.name,
+                "length": stick.length,
+                "stand": stand.pose,
+                "walk": stand.walk_neurons,
+                "steps": steps,
+            }
+        if way.regrasp is None:
+            nav = self.im.walk(start, way.stand)
+            walk = len(nav.neurons) if nav.reachable else stand.walk_neurons
+            steps = [
+                Step("move", None, {"to": way.stand, "walk_neurons": walk}),
+                Step("grasp", stick.name, {"at": way.grasp.at}),
+            ]
+            return {"name": stick.name, "length": stick.length, "stand": way.stand, "walk": walk, "steps": steps}
+        turn = way.regrasp
+        nav = self.im.walk(stand.pose, way.stand)
+        along = len(nav.neurons) if nav.reachable else 0
+        laid = np.array([turn.laid[0], turn.laid[1], self.scenario.table.height + stick.rest_height()])
+        steps = [
+            Step("move", None, {"to": stand.pose, "walk_neurons": stand.walk_neurons}),
+            Step(
+                "regrasp",
+                stick.name,
+                {
+                    "grasp": turn.first.family,
+                    "swing_deg": math.degrees(turn.swing),
+                    "out": turn.out,
+                    "at": laid,
+                    "yaw": turn.laid[2],
+                    "stand": way.stand,
+                    "walk_neurons": along,
+                },
+            ),
+            Step("grasp", stick.name, {"at": way.grasp.at}),
+        ]
+        return {
+            "name": stick.name,
+            "length": stick.length,
+            "stand": way.stand,
+            "walk": stand.walk_neurons + along,
+            "steps": steps,
+        }
 
     def _draw_stand(self, stand: Stand, short, long_, point) -> tuple[Stand, ImaginedDraw]:
         """Where to draw the long stick from, and the imagined draw: from where the robot grasps

@@ -30,10 +30,12 @@ from ..pmp.relaxation import RelaxResult
 from ..pmp.relaxation import reach as pmp_reach
 from ..robot.memory import MemoryFileError
 from ..skills import draw as draw_skill
+from ..skills import grip as grip_skill
 from ..skills import move as move_skill
 from ..skills import push as push_skill
 from ..skills.reach import GRASP_WITHIN
 from ..skills.spatial_map import SpatialMap
+from ..world.plant import HOME_POSTURE
 from ..world.scenario import ARM_MOUNT_XYZ, BASE_LENGTH, BASE_WIDTH, Scenario, _footprint_corners, _rect_overlap
 
 DRAW_PAST_REACH = 0.20  # m a stick is drawn on past where the hand first reaches it (imagine_draw)
@@ -109,6 +111,18 @@ class ImaginedDraw:
     behind: float
     hand_short: float
     groove_between: bool = False  # the groove lies between the stick and the arm: not drawn over it
+
+
+@dataclass
+class ImaginedGrip:
+    """How the hand gets a stick lying on the table into a grasp the pushing grip follows from
+    (skills/grip.py): from ``stand`` (the base's pose) by ``grasp``; if ``regrasp`` is set, only
+    after turning the stick on the table by it, acted from ``first_stand``."""
+
+    stand: tuple
+    grasp: object  # skills.grip.StickGrasp
+    regrasp: object = None  # skills.grip.Regrasp
+    first_stand: tuple | None = None
 
 
 @dataclass
@@ -335,6 +349,32 @@ class Imagination:
         # stick would be too near the arm for the grasp across it and the pushing grip.
         k = ok[ok <= ok[0] + int(round(DRAW_PAST_REACH / DRAW_STEP))][-1]
         return ImaginedDraw(path[k], behind, float(hand[k]), crossing)
+
+    def pushing_grip(self, stand_pose, spec) -> ImaginedGrip | None:
+        """How to grasp the stick ``spec`` (its perceived pose) so that the pushing grip follows by
+        moving the arm (skills/grip.py, the PMP from the ready posture the Actor grasps from):
+        from ``stand_pose``; else from a stand along the table where it lies across the arm; else
+        after turning it on the table (a regrasp, from ``stand_pose``). None: no way found."""
+        self.trials += 1
+        x, y, yaw = spec.pose
+        z = self.scenario.table.height + spec.rest_height()
+        c = np.array([x, y, z])
+        u = np.array([math.cos(yaw), math.sin(yaw), 0.0])
+        stand_pose = tuple(float(v) for v in stand_pose)
+        args = (self.scenario, spec, c, u, z)
+        grasp = grip_skill.plan_stick_grasp_at(*args, stand_pose, HOME_POSTURE, for_push=True)
+        if grasp is not None:
+            return ImaginedGrip(stand_pose, grasp)
+        for stand in grip_skill.regrasp_stands(*args[:4], stand_pose)[: grip_skill.REGRASP_STANDS]:
+            if not self.free.is_free(np.array([stand]))[0]:
+                continue
+            grasp = grip_skill.plan_stick_grasp_at(*args, stand, HOME_POSTURE, for_push=True)
+            if grasp is not None:
+                return ImaginedGrip(tuple(stand), grasp)
+        turn = grip_skill.plan_regrasp(*args, stand_pose, HOME_POSTURE)
+        if turn is None or not self.free.is_free(np.array([turn.stand]))[0]:
+            return None
+        return ImaginedGrip(tuple(turn.stand), turn.then, turn, stand_pose)
 
     # -- the spatial map --------------------------------------------------------------------
 

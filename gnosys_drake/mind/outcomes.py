@@ -45,6 +45,8 @@ def imagined_outcome(step, kind: str | None = None) -> dict:
         return out
     if step.skill == "place":
         return {"held": step.object, "object_at": _r(a["at"])}
+    if step.skill == "regrasp":  # the stick laid down turned, the hand empty
+        return {"base": _r(a["stand"]), "held": None, "object_at": _r(a["at"])}
     if step.skill == "release":
         return {"held": None}
     if step.skill == "couple":

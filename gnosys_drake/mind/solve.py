@@ -28,7 +28,7 @@ from ..robot.affordance import ACTING, JoinAffordance
 from ..robot.mind import Mind
 from ..skills.couple import ENDS_MET, couple
 from ..skills.draw import DRAW_GRIP_FROM_END, draw_in
-from ..skills.grip import grasp_for_drawing, grasp_stick
+from ..skills.grip import grasp_for_drawing, grasp_stick, regrasp
 from ..skills.move import move
 from ..skills.push import GroovePusher
 from ..skills.push_by_value import push_to_an_end
@@ -449,6 +449,22 @@ class Actor:
         if self.held() != name:
             raise ActionFailed(f"the hand did not close on the {name} ({r.status}, {r.error:.3f} m off)")
         reach(self.gd, grip + [0.0, 0.0, LIFT], orientation=orient, close_gripper=False, grasp=False)
+
+    def _do_regrasp(self, step) -> None:
+        """Turn the stick on the table so that a grasp of it gives the pushing grip (skills/grip.py
+        ``regrasp``: grasped, swung round the pan axis lifted, laid down level, let go), and walk
+        along the table to the stand from which it lies across the arm. Planned again from what
+        is perceived now, the imagined swing first."""
+        name = step.object
+        if self.held() is not None:
+            raise ActionFailed(f"the hand holds the {self.held()}: it cannot turn the {name}")
+        self.gd.command(arm_position=np.array(HOME_POSTURE, float), gripper=[0.0])
+        self.gd.advance(ARM_FOLD_SECONDS)
+        swing = step.args.get("swing_deg")
+        try:
+            regrasp(self.gd, self.scenario.object_names().index(name), None if swing is None else math.radians(swing))
+        except RuntimeError as exc:
+            raise ActionFailed(str(exc)) from None
 
     def _stick_use(self, grasp_step) -> tuple[str | None, np.ndarray | None]:
         """What the plan does next with the stick this step grasps: ("push", "draw" or None, the

@@ -532,6 +532,15 @@ def regrasp(gd, index: int, prefer=None) -> Regrasp:
     reach(gd, tcp_pose(gd).translation() + [0.0, 0.0, REGRASP_RISE], **hold)
     gd.command(arm_position=np.array(HOME_POSTURE, float), gripper=[0.0])
     gd.advance(1.0)
+    # Where it lies now, perceived: the stand is chosen again for that (laid, the stick was 25 mm
+    # along its axis from the imagined place: its lower end met the table first and it pivoted
+    # level in the fingers), the imagined one if none of the new ones gives the pushing grip.
+    c2, u2 = stick_axis(gd, index)
+    z2 = object_pose(gd, index).translation()[2]
+    for stand in regrasp_stands(gd.world.scenario, spec, c2, u2, gd.output("base_pose"))[:REGRASP_STANDS]:
+        if plan_stick_grasp_at(gd.world.scenario, spec, c2, u2, z2, stand, HOME_POSTURE, for_push=True) is not None:
+            plan.stand = stand
+            break
     walk_to_stand(gd, plan.stand)
     return plan
 
