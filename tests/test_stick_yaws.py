@@ -85,7 +85,7 @@ def test_a_stick_pointing_at_the_arm_from_every_stand_is_turned_in_the_plan(repo
         assert -0.6 < end_y < -0.03, "the laid stick lies on the table's −y half"
 
 
-@pytest.mark.parametrize("yaw", [90.0, 75.0])
+@pytest.mark.parametrize("yaw", [90.0, -90.0, 75.0])
 def test_push_move_reach_with_the_stick_turned(repo_root, learnt_memory, yaw):
     """End to end through ``solve``: Push–Move–Reach with the stick pointing at the robot (90°: the
     grasp from a stand 0.1 m aside gives the pushing grip; 75°: none does, and the plan turns the
@@ -102,4 +102,5 @@ def test_push_move_reach_with_the_stick_turned(repo_root, learnt_memory, yaw):
         assert len(turns) == 1
         d = turns[0]["difference"]
         print("the turn, imagined beside real:", d)
-        assert d["held_as_imagined"] and d["object_m"] < 0.05 and d["base_m"] < 0.02
+        # The stand is chosen again for the stick as it was really laid (skills/grip.py regrasp).
+        assert d["held_as_imagined"] and d["object_m"] < 0.05 and d["base_m"] < 0.10

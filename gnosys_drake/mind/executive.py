@@ -257,9 +257,12 @@ class Executive:
             lost = [p for p in imagined if p.lost][0]
             at = self.scenario.table.groove_fraction(lost.lost_at)
             trap_note = f"; pushing the other way would drop it into the trap at {at:.2f}"
+        turn_note = ""
+        if any(st.skill == "regrasp" for st in tool["steps"]):
+            turn_note = " once it is turned on the table (no grasp of it as it lies gives the pushing grip)"
         reason = (
             f"the {ball.replace('_', ' ')} is out of reach in the groove; the {tool['name'].replace('_', ' ')} "
-            f"({tool['length']:.2f} m) can push it {side} to where the hand reaches it, from the table's "
+            f"({tool['length']:.2f} m) can push it {side} to where the hand reaches it{turn_note}, from the table's "
             f"{'−y' if facing > 0 else '+y'} side{trap_note}"
         )
         return Plan("feasible", reason, steps, cost)
