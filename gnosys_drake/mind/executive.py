@@ -314,6 +314,9 @@ class Executive:
             if not survey.long_enough(long_.name) or not survey.in_reach(short.name) or survey.in_reach(long_.name):
                 continue  # nothing to draw with, nothing worth drawing, or no need: the single stick covers it
             stand, _ = survey.reach[short.name]
+            if self.im.drawing_grip(stand.pose, short) is None:
+                survey.ungrippable.append((short, long_))
+                continue
             point = _object_point(self.scenario, long_.name)
             draw_stand, draw = self._draw_stand(stand, short, long_, point)
             if draw.drawn is None:
@@ -478,6 +481,12 @@ class Executive:
                         f"{d.hand_short:.2f} m beyond the hand"
                     )
                 why += f", and {how}"
+            elif any(lg.name == s.name for _, lg in survey.ungrippable):
+                short = next(sh for sh, lg in survey.ungrippable if lg.name == s.name)
+                why += (
+                    f", and the {_words(short.name)} that could draw it in lies too far out for the hand to grasp it "
+                    "across (the fingers would close along a line so steep that the lower one meets the table)"
+                )
             elif not got:
                 why += ", and no stick the robot can get could draw it in"
             parts.append(f"the {_words(s.name)} ({s.length:.2f} m) is long enough, but {why}")
@@ -614,7 +623,8 @@ class ToolSurvey:
     """What the executive found about the sticks for pushing: ``reach`` (name → (Stand, point),
     the hand's best stand and the stick's point), ``short`` (name → m the PMP's tip ends short
     of the pushing posture with that stick; 0 long enough), ``pair_short`` (the same for two
-    sticks end to end), ``draws`` ((short, long, ImaginedDraw) that drew nothing), ``options``
+    sticks end to end), ``draws`` ((short, long, ImaginedDraw) that drew nothing), ``ungrippable`` ((short, long)
+    whose drawing grasp the PMP does not find), ``options``
     the ways found."""
 
     sticks: list
@@ -622,6 +632,7 @@ class ToolSurvey:
     short: dict = field(default_factory=dict)
     pair_short: dict = field(default_factory=dict)
     draws: list = field(default_factory=list)
+    ungrippable: list = field(default_factory=list)  # (short, long): the short stick cannot be grasped to draw
     options: list = field(default_factory=list)
 
     def in_reach(self, name: str) -> bool:

@@ -376,6 +376,20 @@ class Imagination:
             return None
         return ImaginedGrip(tuple(turn.stand), turn.then, turn, stand_pose)
 
+    def drawing_grip(self, stand_pose, spec):
+        """Whether the hand can grasp the stick ``spec`` (as perceived) for the drawing grip from
+        ``stand_pose`` (skills/grip.py ``plan_drawing_grasp_at``: across, DRAW_GRIP_FROM_END from
+        an end, after the small walk along the table that makes it tangential there): the grasp,
+        or None."""
+        self.trials += 1
+        x, y, yaw = spec.pose
+        z = self.scenario.table.height + spec.rest_height()
+        c, u = np.array([x, y, z]), np.array([math.cos(yaw), math.sin(yaw), 0.0])
+        found = grip_skill.plan_drawing_grasp_at(
+            self.scenario, spec, c, u, z, tuple(stand_pose), HOME_POSTURE, draw_skill.DRAW_GRIP_FROM_END
+        )
+        return None if found is None else found[1]
+
     # -- the spatial map --------------------------------------------------------------------
 
     def walk(self, start_pose, goal_pose):

@@ -48,6 +48,11 @@ from .reach import (
 
 END_MARGIN = 0.06  # m: the grip point keeps this far from a stick's end (the fingers are 2 cm wide)
 ACROSS_TOLERANCE = np.deg2rad(8.0)  # the fingers' closing line within this of perpendicular to the stick
+# The fingers' closing line at most this steep (from the horizontal) for a stick lying on the table:
+# at 71° (a grasp across 0.44 m from the pan axis, the approach 19° down) the lower finger pressed
+# 1.5 N and the stick slipped out as the hand rose; at 77° (0.49 m, 13°: a generated two-stick
+# layout's drawing stick) the hand closed on nothing three times; at 40–47° every grasp held.
+CLOSING_STEEPEST = np.deg2rad(60.0)
 GRASP_ABOVE = 0.05  # m the hand comes down from
 GRASP_LIFT = 0.08  # m the hand lifts a grasped stick
 TURN_ABOVE = 0.20  # m the hand lifts a grasped stick before turning it into another grip
@@ -178,6 +183,10 @@ def plan_stick_grasp_at(
             continue
         closing = R_WT[:, 1]
         if abs(np.dot(closing, u)) > np.sin(ACROSS_TOLERANCE):
+            continue
+        # Far out the approach is nearly level and the fingers close along a steep line: the
+        # lower one, pre-shaped round the stick, lands on the table above the stick's lower half.
+        if abs(closing[2]) > np.sin(CLOSING_STEEPEST):
             continue
         # The stick's ends in the imagined grasp's TCP frame (the TCP on its axis); the tip is the
         # one on −z, if it is far enough from the hand for the pushing grip.
@@ -313,30 +322,46 @@ def untwist_held_stick(gd, lifted, rolled, down_to: float) -> None:
     reach(gd, at, tool=None, orientation=((0.0, 0.0, 1.0), z_world), close_gripper=False, grasp=False)
 
 
-def grasp_for_drawing(gd, index: int, from_end: float) -> tuple[ReachResult | None, StickGrasp | None]:
-    """Grasp a stick across from above ``from_end`` from one of its ends, with its other end on
-    the TCP's −z side (the drawing grip's tool, skills/draw.py). The grip point must be where
-    the stick is tangential to the arm: for a stick lying roughly along the table's edge (world
-    x) the base first walks along x until it is (and back once the stick is lifted), so the
-    fingers close across the stick. Returns as :func:`grasp_stick`."""
-    spec = gd.world.scenario.objects[index]
-    c, u = stick_axis(gd, index)
-    pan = arm_base_pose(gd.output("base_pose")).translation()
+def plan_drawing_grasp_at(scenario, spec, c, u, axis_z: float, base_pose, q0, from_end: float):
+    """The drawing grasp (:func:`grasp_for_drawing`) imagined: (the walk along x that makes the
+    stick tangential at the grip, the :class:`StickGrasp` from there) for the grip ``from_end``
+    from the end nearer the tangential point, else the other; None if the PMP finds neither."""
+    c, u = np.asarray(c, float), np.asarray(u, float)
+    pan = arm_base_pose(base_pose).translation()
     s_foot = float(np.dot((pan - c)[:2], u[:2]))
     g = spec.length / 2 - from_end
     for s in sorted((g, -g), key=lambda v: abs(v - s_foot)):
         # z along +u for a grip on the +u side: the tip (the −u end) is then on the TCP's −z side.
         field = ((0.0, 0.0, 1.0), tuple(np.sign(s) * u))
         shift = (s - s_foot) / u[0] if abs(u[0]) > np.cos(np.deg2rad(30.0)) else 0.0
-        start_x = float(gd.output("base_pose")[0])
-        if shift:
-            walk_along_x(gd, start_x + shift)
-        r, plan = grasp_stick(gd, index, only=[(s, "across", field)])
-        if shift:
-            walk_along_x(gd, start_x)
+        stand = np.asarray(base_pose, float) + [shift, 0.0, 0.0]
+        plan = plan_stick_grasp_at(scenario, spec, c, u, axis_z, stand, q0, only=[(s, "across", field)])
         if plan is not None:
-            return r, plan
-    return None, None
+            return shift, plan
+    return None
+
+
+def grasp_for_drawing(gd, index: int, from_end: float) -> tuple[ReachResult | None, StickGrasp | None]:
+    """Grasp a stick across from above ``from_end`` from one of its ends, with its other end on
+    the TCP's −z side (the drawing grip's tool, skills/draw.py). The grip point must be where
+    the stick is tangential to the arm: for a stick lying roughly along the table's edge (world
+    x) the base first walks along x until it is (and back once the stick is lifted), so the
+    fingers close across the stick (:func:`plan_drawing_grasp_at`). Returns as :func:`grasp_stick`."""
+    spec = gd.world.scenario.objects[index]
+    c, u = stick_axis(gd, index)
+    z = object_pose(gd, index).translation()[2]
+    q0 = gd.output("arm_position_measured")
+    found = plan_drawing_grasp_at(gd.world.scenario, spec, c, u, z, gd.output("base_pose"), q0, from_end)
+    if found is None:
+        return None, None
+    shift, plan = found
+    start_x = float(gd.output("base_pose")[0])
+    if shift:
+        walk_along_x(gd, start_x + shift)
+    r, plan = grasp_stick(gd, index, only=[(plan.along, "across", plan.orientation)])
+    if shift:
+        walk_along_x(gd, start_x)
+    return r, plan
 
 
 WALK_SPEED = 0.2  # m/s, the base's speed for the small walks along x that place the arm
