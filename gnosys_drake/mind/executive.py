@@ -348,7 +348,22 @@ class Executive:
         then grasp it again from where it lies across the arm. If none is found, the grasp from
         its stand (the Actor's grasp then says why it fails)."""
         way = self.im.pushing_grip(stand.pose, stick)
-        if way is None or (way.regrasp is None and way.stand == tuple(stand.pose)):
+        if way is not None and way.regrasp is None and way.stand != tuple(stand.pose):
+            nav = self.im.walk(start, way.stand)
+            if nav.reachable:
+                steps = [
+                    Step("move", None, {"to": way.stand, "walk_neurons": len(nav.neurons)}),
+                    Step("grasp", stick.name, {"at": way.grasp.at}),
+                ]
+                return {
+                    "name": stick.name,
+                    "length": stick.length,
+                    "stand": way.stand,
+                    "walk": len(nav.neurons),
+                    "steps": steps,
+                }
+            way = None  # the body cannot walk there: the grasp from the stick's own stand
+        if way is None or way.regrasp is None:
             at = point if way is None else way.grasp.at
             steps = [
                 Step("move", None, {"to": stand.pose, "walk_neurons": stand.walk_neurons}),
@@ -361,14 +376,6 @@ class Executive:
                 "walk": stand.walk_neurons,
                 "steps": steps,
             }
-        if way.regrasp is None:
-            nav = self.im.walk(start, way.stand)
-            walk = len(nav.neurons) if nav.reachable else stand.walk_neurons
-            steps = [
-                Step("move", None, {"to": way.stand, "walk_neurons": walk}),
-                Step("grasp", stick.name, {"at": way.grasp.at}),
-            ]
-            return {"name": stick.name, "length": stick.length, "stand": way.stand, "walk": walk, "steps": steps}
         turn = way.regrasp
         nav = self.im.walk(stand.pose, way.stand)
         along = len(nav.neurons) if nav.reachable else 0

@@ -353,7 +353,8 @@ class Imagination:
     def pushing_grip(self, stand_pose, spec) -> ImaginedGrip | None:
         """How to grasp the stick ``spec`` (its perceived pose) so that the pushing grip follows by
         moving the arm (skills/grip.py, the PMP from the ready posture the Actor grasps from):
-        from ``stand_pose``; else from a stand along the table where it lies across the arm; else
+        from ``stand_pose``; else from a stand 0.1 m along the table, or one where it lies
+        across the arm 0.32–0.40 m out; else
         after turning it on the table (a regrasp, from ``stand_pose``). None: no way found."""
         self.trials += 1
         x, y, yaw = spec.pose
@@ -365,7 +366,13 @@ class Imagination:
         grasp = grip_skill.plan_stick_grasp_at(*args, stand_pose, HOME_POSTURE, for_push=True)
         if grasp is not None:
             return ImaginedGrip(stand_pose, grasp)
-        for stand in grip_skill.regrasp_stands(*args[:4], stand_pose)[: grip_skill.REGRASP_STANDS]:
+        # The stands 0.1 m either way along the table (where candidate_stands puts the
+        # robot for an object on the table), then those where the stick lies across the arm.
+        nearby = [(stand_pose[0] + d, stand_pose[1], stand_pose[2]) for d in (-0.1, 0.1)]
+        tangential = grip_skill.regrasp_stands(*args[:4], stand_pose)[: grip_skill.REGRASP_STANDS]
+        hx = self.scenario.table.half_extents()[0]
+        nearby = [p for p in nearby if abs(p[0] - self.scenario.table.center[0]) <= hx]
+        for stand in nearby + tangential:
             if not self.free.is_free(np.array([stand]))[0]:
                 continue
             grasp = grip_skill.plan_stick_grasp_at(*args, stand, HOME_POSTURE, for_push=True)

@@ -201,6 +201,9 @@ def imagined_end_state(scenario: Scenario, plan: Plan, im: Imagination):
             places[step.object] = tuple(step.args["draw_to"])
         elif step.skill == "place":
             places[step.object] = tuple(step.args["at"])
+        elif step.skill == "regrasp":  # the stick laid down turned, the robot at the stand beside it
+            base = tuple(step.args["stand"])
+            places[step.object] = tuple(step.args["at"])
     return base, places
 
 
