@@ -37,7 +37,7 @@ REACH_TOLERANCE = 0.005  # m: a PMP that ends this close counts as a reach (the 
 
 @dataclass
 class Step:
-    skill: str  # reach, grasp, release, push, move, couple, place
+    skill: str  # reach, grasp, release, push, move, couple, place, regrasp
     object: str | None = None
     args: dict = field(default_factory=dict)
 
@@ -261,9 +261,12 @@ class Executive:
             lost = [p for p in imagined if p.lost][0]
             at = self.scenario.table.groove_fraction(lost.lost_at)
             trap_note = f"; pushing the other way would drop it into the trap at {at:.2f}"
+        turn_note = ""
+        if any(st.skill == "regrasp" for st in tool["steps"]):
+            turn_note = " once it is turned on the table (no grasp of it as it lies gives the pushing grip)"
         reason = (
             f"the {ball.replace('_', ' ')} is out of reach in the groove; the {tool['name'].replace('_', ' ')} "
-            f"({tool['length']:.2f} m) can push it {side} to where the hand reaches it, from the table's "
+            f"({tool['length']:.2f} m) can push it {side} to where the hand reaches it{turn_note}, from the table's "
             f"{'−y' if facing > 0 else '+y'} side{trap_note}"
         )
         return Plan("feasible", reason, steps, cost)
@@ -287,19 +290,7 @@ class Executive:
         options = survey.options
         for s in sticks:
             if survey.long_enough(s.name) and survey.in_reach(s.name):
-                stand, point = survey.reach[s.name]
-                options.append(
-                    {
-                        "name": s.name,
-                        "length": s.length,
-                        "stand": stand.pose,
-                        "walk": stand.walk_neurons,
-                        "steps": [
-                            Step("move", None, {"to": stand.pose, "walk_neurons": stand.walk_neurons}),
-                            Step("grasp", s.name, {"at": point}),
-                        ],
-                    }
-                )
+                options.append(self._pushing_grip_option(start, s, *survey.reach[s.name]))
         for a, b in pairs:
             if survey.long_enough(a.name) or survey.long_enough(b.name):
                 continue  # one alone will do
@@ -327,6 +318,9 @@ class Executive:
             if not survey.long_enough(long_.name) or not survey.in_reach(short.name) or survey.in_reach(long_.name):
                 continue  # nothing to draw with, nothing worth drawing, or no need: the single stick covers it
             stand, _ = survey.reach[short.name]
+            if self.im.drawing_grip(stand.pose, short) is None:
+                survey.ungrippable.append((short, long_))
+                continue
             point = _object_point(self.scenario, long_.name)
             draw_stand, draw = self._draw_stand(stand, short, long_, point)
             if draw.drawn is None:
@@ -349,6 +343,71 @@ class Executive:
                 {"name": long_.name, "length": long_.length, "stand": draw_stand.pose, "walk": walk, "steps": steps}
             )
         return survey
+
+    def _pushing_grip_option(self, start, stick, stand: Stand, point) -> dict:
+        """The steps that get ``stick`` into a grasp the pushing grip follows from
+        (``Imagination.pushing_grip``): walk to its stand and grasp it; or walk to the stand along
+        the table from which it lies across the arm; or, when no grasp of it as it lies gives the
+        pushing grip (a stick pointing at the arm), turn it on the table first (a ``regrasp``),
+        then grasp it again from where it lies across the arm. If none is found, the grasp from
+        its stand (the Actor's grasp then says why it fails)."""
+        way = self.im.pushing_grip(stand.pose, stick)
+        if way is not None and way.regrasp is None and way.stand != tuple(stand.pose):
+            nav = self.im.walk(start, way.stand)
+            if nav.reachable:
+                steps = [
+                    Step("move", None, {"to": way.stand, "walk_neurons": len(nav.neurons)}),
+                    Step("grasp", stick.name, {"at": way.grasp.at}),
+                ]
+                return {
+                    "name": stick.name,
+                    "length": stick.length,
+                    "stand": way.stand,
+                    "walk": len(nav.neurons),
+                    "steps": steps,
+                }
+            way = None  # the body cannot walk there: the grasp from the stick's own stand
+        if way is None or way.regrasp is None:
+            at = point if way is None else way.grasp.at
+            steps = [
+                Step("move", None, {"to": stand.pose, "walk_neurons": stand.walk_neurons}),
+                Step("grasp", stick.name, {"at": at}),
+            ]
+            return {
+                "name": stick.name,
+                "length": stick.length,
+                "stand": stand.pose,
+                "walk": stand.walk_neurons,
+                "steps": steps,
+            }
+        turn = way.regrasp
+        nav = self.im.walk(stand.pose, way.stand)
+        along = len(nav.neurons) if nav.reachable else 0
+        laid = np.array([turn.laid[0], turn.laid[1], self.scenario.table.height + stick.rest_height()])
+        steps = [
+            Step("move", None, {"to": stand.pose, "walk_neurons": stand.walk_neurons}),
+            Step(
+                "regrasp",
+                stick.name,
+                {
+                    "grasp": turn.first.family,
+                    "swing_deg": math.degrees(turn.swing),
+                    "out": turn.out,
+                    "at": laid,
+                    "yaw": turn.laid[2],
+                    "stand": way.stand,
+                    "walk_neurons": along,
+                },
+            ),
+            Step("grasp", stick.name, {"at": way.grasp.at}),
+        ]
+        return {
+            "name": stick.name,
+            "length": stick.length,
+            "stand": way.stand,
+            "walk": stand.walk_neurons + along,
+            "steps": steps,
+        }
 
     def _draw_stand(self, stand: Stand, short, long_, point) -> tuple[Stand, ImaginedDraw]:
         """Where to draw the long stick from, and the imagined draw: from where the robot grasps
@@ -433,6 +492,12 @@ class Executive:
                         f"{d.hand_short:.2f} m beyond the hand"
                     )
                 why += f", and {how}"
+            elif any(lg.name == s.name for _, lg in survey.ungrippable):
+                short = next(sh for sh, lg in survey.ungrippable if lg.name == s.name)
+                why += (
+                    f", and the {_words(short.name)} that could draw it in lies too far out for the hand to grasp it "
+                    "across (the fingers would close along a line so steep that the lower one meets the table)"
+                )
             elif not got:
                 why += ", and no stick the robot can get could draw it in"
             parts.append(f"the {_words(s.name)} ({s.length:.2f} m) is long enough, but {why}")
@@ -572,7 +637,8 @@ class ToolSurvey:
     """What the executive found about the sticks for pushing: ``reach`` (name → (Stand, point),
     the hand's best stand and the stick's point), ``short`` (name → m the PMP's tip ends short
     of the pushing posture with that stick; 0 long enough), ``pair_short`` (the same for two
-    sticks end to end), ``draws`` ((short, long, ImaginedDraw) that drew nothing), ``options``
+    sticks end to end), ``draws`` ((short, long, ImaginedDraw) that drew nothing), ``ungrippable`` ((short, long)
+    whose drawing grasp the PMP does not find), ``options``
     the ways found."""
 
     sticks: list
@@ -580,6 +646,7 @@ class ToolSurvey:
     short: dict = field(default_factory=dict)
     pair_short: dict = field(default_factory=dict)
     draws: list = field(default_factory=list)
+    ungrippable: list = field(default_factory=list)  # (short, long): the short stick cannot be grasped to draw
     options: list = field(default_factory=list)
 
     def in_reach(self, name: str) -> bool:

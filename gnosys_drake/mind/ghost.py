@@ -142,6 +142,14 @@ class ImaginedGhost:
             other = self._index(a.get("with"))
             if other is not None:
                 self.held[other] = self._tcp().inverse() @ _pose(self.objects[7 * other : 7 * other + 7])
+        elif step.skill == "regrasp" and k is not None:
+            # The stick laid down turned (skills/grip.py ``regrasp``), the base at the stand beside it.
+            yaw = float(a.get("yaw", 0.0))
+            at = np.asarray(a["at"], float)
+            self.objects[7 * k : 7 * k + 7] = pose_to_vector(RigidTransform(RotationMatrix.MakeZRotation(yaw), at))
+            self.held.pop(k, None)
+            self.base = np.asarray(a["stand"], float)
+            self.arm = np.array(HOME_POSTURE, float)
         elif step.skill == "release":
             for index in list(self.held):
                 X_WO = self._tcp() @ self.held.pop(index)

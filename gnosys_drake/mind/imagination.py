@@ -31,10 +31,12 @@ from ..pmp.relaxation import RelaxResult
 from ..pmp.relaxation import reach as pmp_reach
 from ..robot.memory import MemoryFileError
 from ..skills import draw as draw_skill
+from ..skills import grip as grip_skill
 from ..skills import move as move_skill
 from ..skills import push as push_skill
 from ..skills.reach import GRASP_WITHIN
 from ..skills.spatial_map import SpatialMap
+from ..world.plant import HOME_POSTURE
 from ..world.scenario import ARM_MOUNT_XYZ, BASE_LENGTH, BASE_WIDTH, Scenario, _footprint_corners, _rect_overlap
 
 # Floor stands: facing the point from all round (FLOOR_STAND_ANGLES headings), the arm's base
@@ -119,6 +121,18 @@ class ImaginedDraw:
     behind: float
     hand_short: float
     groove_between: bool = False  # the groove lies between the stick and the arm: not drawn over it
+
+
+@dataclass
+class ImaginedGrip:
+    """How the hand gets a stick lying on the table into a grasp the pushing grip follows from
+    (skills/grip.py): from ``stand`` (the base's pose) by ``grasp``; if ``regrasp`` is set, only
+    after turning the stick on the table by it, acted from ``first_stand``."""
+
+    stand: tuple
+    grasp: object  # skills.grip.StickGrasp
+    regrasp: object = None  # skills.grip.Regrasp
+    first_stand: tuple | None = None
 
 
 @dataclass
@@ -363,6 +377,53 @@ class Imagination:
         # stick would be too near the arm for the grasp across it and the pushing grip.
         k = ok[ok <= ok[0] + int(round(DRAW_PAST_REACH / DRAW_STEP))][-1]
         return ImaginedDraw(path[k], behind, float(hand[k]), crossing)
+
+    def pushing_grip(self, stand_pose, spec) -> ImaginedGrip | None:
+        """How to grasp the stick ``spec`` (its perceived pose) so that the pushing grip follows by
+        moving the arm (skills/grip.py, the PMP from the ready posture the Actor grasps from):
+        from ``stand_pose``; else from a stand 0.1 m along the table, or one where it lies
+        across the arm 0.32–0.40 m out; else
+        after turning it on the table (a regrasp, from ``stand_pose``). None: no way found."""
+        self.trials += 1
+        x, y, yaw = spec.pose
+        z = self.scenario.table.height + spec.rest_height()
+        c = np.array([x, y, z])
+        u = np.array([math.cos(yaw), math.sin(yaw), 0.0])
+        stand_pose = tuple(float(v) for v in stand_pose)
+        args = (self.scenario, spec, c, u, z)
+        grasp = grip_skill.plan_stick_grasp_at(*args, stand_pose, HOME_POSTURE, for_push=True)
+        if grasp is not None:
+            return ImaginedGrip(stand_pose, grasp)
+        # The stands 0.1 m either way along the table (where candidate_stands puts the
+        # robot for an object on the table), then those where the stick lies across the arm.
+        nearby = [(stand_pose[0] + d, stand_pose[1], stand_pose[2]) for d in (-0.1, 0.1)]
+        tangential = grip_skill.regrasp_stands(*args[:4], stand_pose)[: grip_skill.REGRASP_STANDS]
+        hx = self.scenario.table.half_extents()[0]
+        nearby = [p for p in nearby if abs(p[0] - self.scenario.table.center[0]) <= hx]
+        for stand in nearby + tangential:
+            if not self.free.is_free(np.array([stand]))[0]:
+                continue
+            grasp = grip_skill.plan_stick_grasp_at(*args, stand, HOME_POSTURE, for_push=True)
+            if grasp is not None:
+                return ImaginedGrip(tuple(stand), grasp)
+        turn = grip_skill.plan_regrasp(*args, stand_pose, HOME_POSTURE)
+        if turn is None or not self.free.is_free(np.array([turn.stand]))[0]:
+            return None
+        return ImaginedGrip(tuple(turn.stand), turn.then, turn, stand_pose)
+
+    def drawing_grip(self, stand_pose, spec):
+        """Whether the hand can grasp the stick ``spec`` (as perceived) for the drawing grip from
+        ``stand_pose`` (skills/grip.py ``plan_drawing_grasp_at``: across, DRAW_GRIP_FROM_END from
+        an end, after the small walk along the table that makes it tangential there): the grasp,
+        or None."""
+        self.trials += 1
+        x, y, yaw = spec.pose
+        z = self.scenario.table.height + spec.rest_height()
+        c, u = np.array([x, y, z]), np.array([math.cos(yaw), math.sin(yaw), 0.0])
+        found = grip_skill.plan_drawing_grasp_at(
+            self.scenario, spec, c, u, z, tuple(stand_pose), HOME_POSTURE, draw_skill.DRAW_GRIP_FROM_END
+        )
+        return None if found is None else found[1]
 
     # -- the spatial map --------------------------------------------------------------------
 
