@@ -103,8 +103,10 @@ def test_killed_learn_leaves_no_exploration_worker(tmp_path):
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
     )
-    procs, left, seconds = _kill_and_watch(proc, want=2)
-    assert len(_workers(procs)) == 2 and any("resource_tracker" in cmd for cmd in procs.values()), procs
+    # Killed while play's worker (from the start, learning/phases.py) and the pushing
+    # exploration's two workers all run.
+    procs, left, seconds = _kill_and_watch(proc, want=3)
+    assert len(_workers(procs)) == 3 and any("resource_tracker" in cmd for cmd in procs.values()), procs
     assert not left, f"still alive {seconds:.1f} s after the learn was killed: {left}"
     assert not (tmp_path / "memory" / "memory.npz").exists()
 
