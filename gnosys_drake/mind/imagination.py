@@ -500,14 +500,11 @@ class Imagination:
         hx, hy = table.half_extents()
         return abs(point[0] - table.center[0]) > hx or abs(point[1] - table.center[1]) > hy
 
-    def _stand_gap(self, pose, point, tool, orientation) -> float:
-        """How far short of ``point`` the PMP leaves the hand from ``pose``; a posture that folds
-        into the chassis, or (for a point off the table, on the floor) passes through the table,
-        does not count as reaching it (its distance then is at least REACH_FAR)."""
-        return float(self._stand_gaps([pose], point, tool, orientation)[0])
-
     def _stand_gaps(self, poses, point, tool, orientation) -> np.ndarray:
-        """:meth:`_stand_gap` for many stands in one batched PMP relaxation (one stand per point)."""
+        """How far short of ``point`` the PMP leaves the hand from each of ``poses``, in one batched
+        relaxation (one stand per point); a posture that folds into the chassis, or (for a point
+        off the table, on the floor) passes through the table, does not count as reaching it (its
+        distance then is at least REACH_FAR)."""
         poses = np.asarray(poses, float).reshape(-1, 3)
         points = np.repeat(np.asarray(point, float)[None, :3], len(poses), axis=0)
         if orientation is not None:
