@@ -1,34 +1,10 @@
-"""`gnosys-drake learn` killed midway leaves the previous memory intact and loadable."""
+"""`gnosys-drake learn` and `solve`: usage errors, and a memory learnt by other code. (A learn killed
+midway is tests/test_worker_processes.py's: no worker left, the previous memory intact.)"""
 
-import os
-import signal
 import subprocess
 import sys
-import time
 
 from gnosys_drake.robot.memory import Memory
-
-
-def test_learn_killed_midway_leaves_the_previous_memory(tmp_path, learnt_memory):
-    learnt_memory.save(tmp_path)
-    before = Memory.load(tmp_path).header()["sha256"]
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "gnosys_drake.cli", "learn", "--out", str(tmp_path), "--seed", "3"],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-    )
-    # Well into the pushing exploration (the spatial map phase, driven in the physical base
-    # world, takes ~25-70 s on a loaded 2-core machine).
-    deadline = time.time() + 300
-    seen = b""
-    while time.time() < deadline and b"pushing exploration" not in seen:
-        seen += proc.stderr.read1(4096) if hasattr(proc.stderr, "read1") else proc.stderr.read(64)
-    assert b"pushing exploration" in seen, "learn never got to its second phase"
-    time.sleep(2.0)
-    assert proc.poll() is None, "learn must still be running when it is killed"
-    os.kill(proc.pid, signal.SIGKILL)
-    proc.wait()
-    assert Memory.load(tmp_path).header()["sha256"] == before
 
 
 def test_learn_usage_errors_exit_2(tmp_path):

@@ -2,11 +2,11 @@
 and in the physical world (the acceptance: 200 random free-space goals, against the grid
 oracle), in the mental world, heading at arrival, world change.
 
-The kinematic test walks all 200; the physical test the first 40 of them (all 200 physically
+The kinematic test walks all 200; the physical test the first 24 of them (all 200 physically
 are `gnosys-drake bench move`'s). The physical walks run in the playground without its
 objects (the table, the walls and the whole robot, the physical world's own settings: see
 benchmarks/move.py, which it shares with this test), two goals at a time in worker
-processes: ~1 s of CPU a goal, so about 20 s of wall time for the 40 on an idle 2-core
+processes: ~1 s of CPU a goal, so about 12 s of wall time for the 24 on an idle 2-core
 machine."""
 
 from dataclasses import replace
@@ -63,7 +63,7 @@ def test_200_goals_through_the_controller_kinematic(setting):
     assert all(r.contradictions == 0 for r in results)
 
 
-PHYSICAL_GOALS = 40  # of the 200: the full 200 physical walks are `gnosys-drake bench move`'s
+PHYSICAL_GOALS = 24  # of the 200: the full 200 physical walks are `gnosys-drake bench move`'s
 
 
 def test_goals_physical_world(setting):

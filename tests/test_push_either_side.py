@@ -78,7 +78,9 @@ def test_the_pushing_postures_are_the_same_from_either_side(repo_root):
     assert np.allclose(low, low_p, atol=1e-3) and np.allclose(high, high_p, atol=1e-3)
 
 
-@pytest.mark.parametrize("trap, end", [(None, -1), (0.25, 1)])
+# Physically the layout with a trap (pushed to +1, away from it); the plan for both layouts is
+# checked in test_the_plan_pushes_from_plus_y (CI's budget).
+@pytest.mark.parametrize("trap, end", [(0.25, 1)])
 def test_push_move_reach_from_plus_y_physically(repo_root, learnt_memory, trap, end):
     """In the physical world: the ball ends in the closed gripper, lifted, at the first attempt,
     pushed from the +y side toward the end away from the trap; nothing written into the world."""

@@ -95,7 +95,9 @@ def test_the_turn_is_imagined_from_straight_in_front(repo_root, yaw):
     assert turn.then.tip_in_tcp[2] < 0.0 and np.linalg.norm(turn.then.tip_in_tcp) >= 0.34
 
 
-@pytest.mark.parametrize("yaw", [90.0, -90.0])
+# One sign end to end (CI's budget): the other sign's turn on the table and push are exercised by
+# test_grip_manipulation.py's ``test_a_stick_pointing_at_the_arm_is_turned_on_the_table_and_pushes``.
+@pytest.mark.parametrize("yaw", [-90.0])
 def test_push_move_reach_with_the_stick_turned(repo_root, learnt_memory, yaw):
     """End to end through ``solve``: Push–Move–Reach with the stick pointing at the robot (90°: the
     grasp from a stand 0.1 m aside gives the pushing grip; 75°: none does, and the plan turns the

@@ -30,7 +30,9 @@ def _scenario(repo_root, name="two_sticks"):
     return load_scenario(repo_root / "scenarios" / f"{name}.yaml")
 
 
-@pytest.mark.parametrize("long_pose", [None, (0.10, -0.115, 0.15)], ids=["as_in_the_scenario", "turned_and_off_centre"])
+# The scenario's own layout is drawn inside test_two_sticks_solved_physically; this one is the harder
+# layout, to keep the suite within CI's budget.
+@pytest.mark.parametrize("long_pose", [(0.10, -0.115, 0.15)], ids=["turned_and_off_centre"])
 def test_the_short_stick_draws_the_long_one_within_reach(repo_root, long_pose):
     s = _scenario(repo_root)
     # The robot at the stand the executive plans for the short stick (beside the table's −y edge).

@@ -17,6 +17,8 @@ from pathlib import Path
 
 import pytest
 
+from gnosys_drake.robot.memory import Memory
+
 CLI = [sys.executable, "-m", "gnosys_drake.cli"]
 
 pytestmark = pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs Linux's /proc")
@@ -97,18 +99,25 @@ def _kill_and_watch(proc: subprocess.Popen, want: int, timeout: float = 120.0, g
                 os.kill(pid, signal.SIGKILL)
 
 
-def test_killed_learn_leaves_no_exploration_worker(tmp_path):
+def test_killed_learn_leaves_no_worker_and_the_previous_memory(tmp_path, learnt_memory):
+    """`gnosys-drake learn` killed midway, over a folder that holds a memory: no worker outlives
+    it, and the previous memory is left intact and loadable (one learn serves both checks: each
+    start costs the spatial map's phase, ~50 s)."""
+    folder = tmp_path / "memory"
+    learnt_memory.save(folder)
+    before = Memory.load(folder).header()["sha256"]
     proc = subprocess.Popen(
-        [*CLI, "learn", "--budget", "small", "--out", str(tmp_path / "memory")],
+        [*CLI, "learn", "--budget", "small", "--seed", "3", "--out", str(folder)],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
     )
     # Killed while play's worker (from the start, learning/phases.py) and the pushing
-    # exploration's two workers all run.
-    procs, left, seconds = _kill_and_watch(proc, want=3)
+    # exploration's two workers all run: well into the second phase. The spatial map's phase
+    # before it takes ~50 s here and over 2 min on a loaded machine.
+    procs, left, seconds = _kill_and_watch(proc, want=3, timeout=400.0)
     assert len(_workers(procs)) == 3 and any("resource_tracker" in cmd for cmd in procs.values()), procs
     assert not left, f"still alive {seconds:.1f} s after the learn was killed: {left}"
-    assert not (tmp_path / "memory" / "memory.npz").exists()
+    assert Memory.load(folder).header()["sha256"] == before, "the previous memory is intact"
 
 
 def test_killed_batch_leaves_no_worker(learnt_memory_folder, repo_root, tmp_path):
