@@ -273,19 +273,30 @@ class Actor:
         self.last_plan = plan
         for step in plan.steps:
             start = self.gd.context.get_time()
-            failed = None
             try:
                 getattr(self, f"_do_{step.skill}")(step)
             except ActionFailed as exc:
-                failed = str(exc)
+                self._record(step, start, attempt, exc)
                 raise
-            finally:
-                if self.trace is not None:
-                    self.trace.mark(step.skill, step.object, start, self.gd.context.get_time())
-                if self.ghost is not None:
-                    self.ghost.play(step, start, self.gd.context.get_time())
-                self.log.steps.append(self._outcome(step, attempt, failed))
+            self._record(step, start, attempt, None)
             self.log.actions += 1
+
+    def _record(self, step, start: float, attempt: int, failure: ActionFailed | None) -> None:
+        """The step's trace mark, its report entry and its ghost. The ghost is only a picture:
+        when the step failed, a ghost that cannot be drawn is noted on the failure rather than
+        replacing it (the solve must see what the world said)."""
+        end = self.gd.context.get_time()
+        if self.trace is not None:
+            self.trace.mark(step.skill, step.object, start, end)
+        self.log.steps.append(self._outcome(step, attempt, None if failure is None else str(failure)))
+        if self.ghost is None:
+            return
+        try:
+            self.ghost.play(step, start, end)
+        except Exception as exc:
+            if failure is None:
+                raise
+            failure.add_note(f"the imagined ghost of this step could not be drawn: {exc!r}")
 
     def _outcome(self, step, attempt: int, failed: str | None) -> dict:
         """The step's imagined outcome beside the physical one (mind/outcomes.py): the report's
