@@ -129,7 +129,8 @@ def _dressed(files, manifest, colour, folder) -> list:
     """``files`` with the magnetic-stick family's sticks in ``colour`` (copies in ``folder``):
     which colour joins is what each memory's play found (docs/decisions.md, "Play from what is
     perceivable"), as ``bench plan`` lays out Betty's hook. Only the colour changes, so the
-    manifest's truth (lengths, reach) holds; with no colour in the rule the files stay as drawn."""
+    manifest's truth (lengths, reach) holds; with no colour in the rule the files stay as drawn. The
+    experimenter reads ``magnetic`` from the file (the robot never does)."""
     import yaml
 
     if colour is None:
@@ -142,7 +143,8 @@ def _dressed(files, manifest, colour, folder) -> list:
             continue
         data = yaml.safe_load(f.read_text())
         for obj in data.get("objects", []):
-            if obj.get("type") == "stick":
+            # Only the magnetic ones: a plain stick keeps the look that tells it apart (white).
+            if obj.get("type") == "stick" and obj.get("magnetic"):
                 obj["color"] = colour
         copy = folder / f.name
         copy.write_text(yaml.safe_dump(data, sort_keys=False))

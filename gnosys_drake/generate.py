@@ -632,7 +632,10 @@ def draw_two_sticks(rng) -> dict:
 
 def draw_magnetic_sticks(rng) -> dict:
     """Two short red sticks within reach on one side; joined they are long enough. In a third of
-    the draws one of them is not magnetic."""
+    the draws one of them is not magnetic, and then it looks so: it is white (no play world has
+    white sticks, so no memory's rule says white sticks join). A plain stick that looked like a
+    magnetic one could not be told apart before trying: the imagination would rightly plan the
+    join, and "impossible with 0 actions" would ask it to know what it cannot perceive."""
     side = int(rng.choice([-1, 1]))
     la, lb = rng.uniform(0.2, 0.36), rng.uniform(0.2, 0.36)
     y = side * rng.uniform(0.25, 0.5)
@@ -641,10 +644,10 @@ def draw_magnetic_sticks(rng) -> dict:
     plain = rng.random() < 1 / 3
     a = _stick("red_stick_a", la, [x0 + la / 2, y, rng.uniform(-0.2, 0.2)], color="red", magnetic=True)
     b = _stick(
-        "red_stick_b",
+        "white_stick_b" if plain else "red_stick_b",
         lb,
         [x0 + la + gap + lb / 2, y + rng.uniform(-0.05, 0.05), rng.uniform(-0.2, 0.2)],
-        "red",
+        "white" if plain else "red",
         not plain,
     )
     return {"objects": [_ball(_out_of_reach_at(rng)), a, b], "goal": {"type": "grasp", "object": "green_ball"}}

@@ -317,15 +317,11 @@ class Executive:
         for short, long_ in itertools.permutations(sticks, 2):
             if not survey.long_enough(long_.name) or not survey.in_reach(short.name) or survey.in_reach(long_.name):
                 continue  # nothing to draw with, nothing worth drawing, or no need: the single stick covers it
-            stand, _ = survey.reach[short.name]
-            if self.im.drawing_grip(stand.pose, short) is None:
-                survey.ungrippable.append((short, long_))
-                continue
             point = _object_point(self.scenario, long_.name)
-            draw_stand, draw = self._draw_stand(stand, short, long_, point)
-            if draw.drawn is None:
-                survey.draws.append((short, long_, draw))
+            found = self._drawing_way(start, short, long_, survey, point)
+            if found is None:
                 continue
+            stand, draw_stand, draw = found
             steps = [
                 Step("move", None, {"to": stand.pose, "walk_neurons": stand.walk_neurons}),
                 Step("grasp", short.name, {"at": survey.reach[short.name][1]}),
@@ -408,6 +404,54 @@ class Executive:
             "walk": stand.walk_neurons + along,
             "steps": steps,
         }
+
+    def _drawing_way(self, start, short, long_, survey: "ToolSurvey", point):
+        """Where to grasp the short stick for drawing the long one in, and where to draw from:
+        (grasp stand, draw stand, ImaginedDraw), or None (what failed goes to ``survey``). First
+        the short stick's own stand (the nearest walk); if the drawing grasp or the draw fails
+        from there, the stands beside the table on the long stick's side, facing as its stand
+        does, from which the hand reaches the short stick (generated layouts: a short stick by
+        the table's end grasped from the end stand, the long one by the groove 0.5 m in from
+        the side: the draw along the end's line never got behind it, "0.34 m short")."""
+        stand, _ = survey.reach[short.name]
+        first = None  # what failed from the short stick's own stand: the reason's
+        for k, grasp_stand in enumerate([stand, *self._stands_on_side(start, short, long_, survey, [stand.pose])]):
+            if self.im.drawing_grip(grasp_stand.pose, short) is None:
+                first = first if k else ("ungrippable", None)
+                continue
+            draw_stand, draw = self._draw_stand(grasp_stand, short, long_, point)
+            if draw.drawn is not None:
+                return grasp_stand, draw_stand, draw
+            first = first if k else ("draw", draw)
+        if first[0] == "draw":
+            survey.draws.append((short, long_, first[1]))
+        else:
+            survey.ungrippable.append((short, long_))
+        return None
+
+    def _stands_on_side(self, start, short, long_, survey: "ToolSurvey", tried) -> list[Stand]:
+        """Stands beside the table facing as the long stick's own stand does (on its side), from
+        which the PMP reaches the short stick's grasp point and the body can walk: nearest walk
+        first. Stands in ``tried`` are left out."""
+        if long_.name not in survey.reach:
+            return []
+        heading = survey.reach[long_.name][0].pose[2]
+        grip = survey.reach[short.name][1]
+        hand = hand_point(short, grip)
+        poses = [
+            p
+            for p in self.im.candidate_stands(hand)
+            if abs(math.remainder(p[2] - heading, 2 * math.pi)) < 1e-6
+            and not any(np.allclose(p, t) for t in tried)
+        ]
+        stands = []
+        for pose in poses:
+            if self.im.hand_reach(pose, [hand])[0] > REACH_TOLERANCE:
+                continue
+            nav = self.im.walk(start, pose)
+            if nav.reachable:
+                stands.append(Stand(tuple(pose), int(len(nav.neurons)), float(nav.length), 0.0))
+        return sorted(stands, key=lambda st: st.walk_neurons)
 
     def _draw_stand(self, stand: Stand, short, long_, point) -> tuple[Stand, ImaginedDraw]:
         """Where to draw the long stick from, and the imagined draw: from where the robot grasps
