@@ -441,8 +441,7 @@ class Executive:
         poses = [
             p
             for p in self.im.candidate_stands(hand)
-            if abs(math.remainder(p[2] - heading, 2 * math.pi)) < 1e-6
-            and not any(np.allclose(p, t) for t in tried)
+            if abs(math.remainder(p[2] - heading, 2 * math.pi)) < 1e-6 and not any(np.allclose(p, t) for t in tried)
         ]
         stands = []
         for pose in poses:
