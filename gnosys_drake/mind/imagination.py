@@ -88,6 +88,16 @@ def floor_object_boxes(
     return np.array(boxes, float).reshape(-1, 5)
 
 
+def goal_places(scenario: Scenario, positions=None, held: str | None = None) -> np.ndarray:
+    """Where the objects the goal names lie (x, y; ``positions`` name → xyz, else the scenario's
+    poses), but the one held: a walk never goes through them (skills/spatial_map.py ``keep``)."""
+    goal = scenario.goal
+    names = [] if goal is None else [n for n in (goal.object, goal.target) if n and n != held]
+    if positions is None:
+        return np.array([scenario.object(n).pose[:2] for n in names], float).reshape(-1, 2)
+    return np.array([positions[n][:2] for n in names], float).reshape(-1, 2)
+
+
 @dataclass
 class Stand:
     pose: tuple  # (x, y, θ) of the base
@@ -176,6 +186,7 @@ class Imagination:
         self.reach_limits = hand_reach_limits(self.scenario, self.stands_at_ends)
         self.stand_y = stand_beside_table(self.scenario)  # the −y side's, where pushing was learnt
         self.spatial.see(floor_object_boxes(self.scenario))
+        self.spatial.keep(goal_places(self.scenario))
         self._walk_transfer = {}
         self._carried: str | None = None  # the object imagined in the hand (:meth:`carrying`)
 

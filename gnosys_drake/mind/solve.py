@@ -38,7 +38,7 @@ from ..world.ports import object_positions
 from ..world.scenario import RobotStart, Scenario
 from .executive import DOWN, Executive, Plan, _object_point, hand_point, plan_to_dicts
 from .ghost import ImaginedGhost
-from .imagination import Imagination, floor_object_boxes
+from .imagination import Imagination, floor_object_boxes, goal_places
 from .outcomes import physical_outcome, step_record
 
 MAX_REPLANS = 3
@@ -324,6 +324,7 @@ class Actor:
     def see_floor(self) -> None:
         """Show the spatial map the objects lying on the floor now, for the walks to go round."""
         self.im.spatial.see(floor_object_boxes(self.scenario, self.gd.output("object_poses"), held=self.held()))
+        self.im.spatial.keep(goal_places(self.scenario, self.positions(), held=self.held()))
 
     def check_goal(self) -> tuple[bool, str]:
         goal = self.scenario.goal

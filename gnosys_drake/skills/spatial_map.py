@@ -92,6 +92,7 @@ class SpatialMap:
         # Movable objects the robot sees where it would walk (balls, cylinders, sticks on the
         # floor): boxes like the learnt ones, avoided by the plans but neither learnt nor saved.
         self.seen_boxes = np.zeros((0, 5))
+        self.kept_xy = np.zeros((0, 2))  # objects a walk never goes through (:meth:`keep`)
         self.known = free_space
         # The table as perceived (center (2,), half extents (2,)), for the reasons only: what
         # is free round it is what the exploration learnt.
@@ -120,6 +121,19 @@ class SpatialMap:
         Each call replaces what was seen before; ``to_arrays`` does not save them."""
         self.seen_boxes = np.asarray(boxes, float).reshape(-1, 5)
         self._update_known()
+
+    def keep(self, points) -> None:
+        """The places (x, y) of seen objects that a walk must not go through even where they
+        close every way (:meth:`navigate`): those the task still needs (a stack's target, the
+        object to fetch). Each call replaces the last; ``to_arrays`` does not save them."""
+        self.kept_xy = np.asarray(points, float).reshape(-1, 2)
+
+    def _kept(self, boxes) -> np.ndarray:
+        """Which of ``boxes`` are round a kept place (their centre within 2 cm of it)."""
+        if not len(self.kept_xy) or not len(boxes):
+            return np.zeros(len(boxes), bool)
+        d = np.linalg.norm(boxes[:, None, :2] - self.kept_xy[None, :, :], axis=2)
+        return np.any(d < 0.02, axis=1)
 
     def _update_known(self) -> None:
         boxes = np.vstack([self.learnt_boxes, self.seen_boxes])
@@ -196,21 +210,29 @@ class SpatialMap:
         base pushes them aside): they are given up cumulatively, the farthest from the goal
         first, until a way opens (so a walk may go through more of them than it must); those
         near the goal are kept longest: they are what the walk is for, or lie where the robot
-        will work. A goal where an object is seen lying is unreachable.
+        will work. Objects at the places :meth:`keep` names are never given up. A goal where an
+        object is seen lying is unreachable.
         """
         nav = self._navigate(start_xy, goal_xy, heading, clearance)
         goal_pose = np.r_[np.asarray(goal_xy, float)[:2], heading][None]
         if nav.reachable or not len(self.seen_boxes) or not self._seen_only().is_free(goal_pose)[0]:
             return nav
         seen = self.seen_boxes
-        near_first = seen[np.argsort(np.linalg.norm(seen[:, :2] - np.asarray(goal_xy, float)[:2], axis=1))]
+        # Never given up: the objects the task still needs (:meth:`keep`). Going through a stack's
+        # target pushed it 0.87 m away (a generated floor_stack layout) where a walk round the
+        # table's other side was free.
+        kept = self._kept(seen)
+        if kept.all():
+            return nav
+        must, others = seen[kept], seen[~kept]
+        near_first = others[np.argsort(np.linalg.norm(others[:, :2] - np.asarray(goal_xy, float)[:2], axis=1))]
         try:
-            self.see([])
+            self.see(must)
             through = self._navigate(start_xy, goal_xy, heading, clearance)
             if not through.reachable:
-                return nav  # not for the objects: no way even through them all
-            for keep in range(len(seen) - 1, 0, -1):
-                self.see(near_first[:keep])
+                return nav  # not for the objects it may go through: no way even through them all
+            for keep in range(len(others) - 1, 0, -1):
+                self.see(np.vstack([must, near_first[:keep]]))
                 fewer = self._navigate(start_xy, goal_xy, heading, clearance)
                 if fewer.reachable:
                     return fewer
