@@ -57,6 +57,7 @@ DRAW_STEP = 0.02  # m between the imagined positions of a stick being drawn in
 STAND_GAP = 0.025  # the chassis this far from the table when standing beside it
 FLOOR_OBJECT_CLEARANCE = 0.02  # m a walk keeps from the objects it sees lying on the floor
 REACH_FAR = 1.0  # m: the gap given to a posture that strikes the table (never a reach)
+ARM_CHASSIS_CLEARANCE = 0.03  # m the links from the elbow to the TCP keep from the chassis box (their radius)
 ARM_TABLE_CLEARANCE = 0.05  # m the arm's link axes keep from the table it sees (the links are 2.8-3 cm in radius)
 
 
@@ -256,7 +257,7 @@ class Imagination:
         joints = np.concatenate([st.origins[:, 2:], st.p_tcp[:, None, :]], axis=1)  # elbow → TCP
         t = np.linspace(0.0, 1.0, 6)[None, None, :, None]
         pts = (joints[:, :-1, None, :] * (1.0 - t) + joints[:, 1:, None, :] * t).reshape(len(joints), -1, 3)
-        m = ARM_TABLE_CLEARANCE
+        m = ARM_CHASSIS_CLEARANCE
         front = BASE_LENGTH / 2 - ARM_MOUNT_XYZ[0]  # the chassis' front, ahead of the pan axis
         inside = (pts[..., 0] < front + m) & (np.abs(pts[..., 1]) < BASE_WIDTH / 2 + m) & (pts[..., 2] < m)
         return inside.any(axis=1)

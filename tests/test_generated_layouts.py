@@ -1,0 +1,167 @@
+"""Generated layouts the skills did not generalise to (issue 15 item 2; docs/decisions.md, "Generated
+layouts of seeds 101 and 202"): each written out here as a scenario (from seeds other than the
+benchmark's 15), judged in imagination from the learnt memory and, for the slow ones, solved in
+the physical world."""
+
+import numpy as np
+import pytest
+import yaml
+
+from gnosys_drake.mind.executive import Executive
+from gnosys_drake.mind.imagination import Imagination, floor_object_boxes
+from gnosys_drake.mind.solve import solve
+from gnosys_drake.robot.affordance import JoinAffordance
+from gnosys_drake.world.scenario import BASE_WIDTH, scenario_from_dict
+
+BALL = {"name": "green_ball", "type": "ball", "color": "green", "place": "groove"}
+
+
+def _stick(name, length, pose, **kw):
+    return {"name": name, "type": "stick", "color": "blue", "length": length, "place": "table", "pose": pose, **kw}
+
+
+def _cylinder(name, radius, height, pose):
+    colour = name.split("_")[0]
+    return {
+        "name": name,
+        "type": "cylinder",
+        "color": colour,
+        "radius": radius,
+        "height": height,
+        "place": "floor",
+        "pose": pose,
+    }
+
+
+# two_sticks_004 of seed 101: the short stick lies by the table's +x end, the long one by the
+# groove 0.51 m in from the −y side.
+TWO_STICKS_BY_THE_END = {
+    "name": "two_sticks_by_the_end",
+    "seed": 1436017744,
+    "objects": [
+        {**BALL, "at": 0.4967},
+        _stick("short_stick", 0.3583, [0.6115, -0.4697, 0.368]),
+        _stick("long_stick", 0.5292, [-0.0224, -0.0866, -0.0172]),
+    ],
+    "robot": {"pose": [-0.2859, 1.0543, 0.4423]},
+    "goal": {"type": "grasp", "object": "green_ball"},
+}
+
+# floor_stack_004 of seed 202: the robot starts by the stack's target, the cylinder to put on it
+# lies by the −x end; every way along the +y side passes the target.
+STACK_PAST_ITS_TARGET = {
+    "name": "stack_past_its_target",
+    "seed": 569193808,
+    "objects": [
+        _cylinder("yellow_cylinder", 0.03, 0.08, [-1.1773, -0.1224, 0.0]),
+        _cylinder("purple_cylinder", 0.035, 0.1, [-0.4784, 1.0928, 0.0]),
+    ],
+    "robot": {"pose": [-0.0004, 1.0463, 1.6303]},
+    "goal": {"type": "stack", "object": "yellow_cylinder", "target": "purple_cylinder"},
+}
+
+
+def _plan(memory, data):
+    s = scenario_from_dict(data)
+    im = Imagination.from_memory(s, memory)
+    return s, im, Executive(s, im, JoinAffordance.from_memory(memory)).plan()
+
+
+def test_the_drawing_stick_is_grasped_from_the_long_sticks_side(learnt_memory):
+    """From the short stick's own stand (the +x end) the draw's tip ended 0.34 m short of getting
+    behind the long stick: the imagination said impossible. Grasped from the −y side, the robot
+    walks along it to the long stick and draws it in."""
+    _, _, plan = _plan(learnt_memory, TWO_STICKS_BY_THE_END)
+    assert plan.feasible, plan.reason
+    skills = [s.skill for s in plan.steps]
+    assert skills[:6] == ["move", "grasp", "move", "push", "release", "grasp"], skills
+    grasp_stand, draw_stand = plan.steps[0].args["to"], plan.steps[2].args["to"]
+    assert abs(grasp_stand[1] + 0.88) < 0.01 and abs(draw_stand[1] + 0.88) < 0.01, "both beside the −y side"
+    assert abs(np.sin(grasp_stand[2]) - 1.0) < 1e-6, "facing the table (+y), as the long stick's stand does"
+    assert "draw_to" in plan.steps[3].args
+
+
+def _box_hit(boxes, p):
+    """Whether the point p (x, y) lies inside any of ``boxes`` (cx, cy, hx, hy, yaw)."""
+    for cx, cy, hx, hy, yaw in boxes:
+        d = np.asarray(p, float) - [cx, cy]
+        c, s = np.cos(yaw), np.sin(yaw)
+        if abs(c * d[0] + s * d[1]) <= hx and abs(-s * d[0] + c * d[1]) <= hy:
+            return True
+    return False
+
+
+def _passes(boxes, waypoints, step=0.01):
+    """Whether the base, along the straight legs between ``waypoints``, surely overlaps a box: its
+    centre within BASE_WIDTH / 2 (the chassis' least half-extent) of it."""
+    boxes = np.asarray(boxes, float) + [0.0, 0.0, BASE_WIDTH / 2, BASE_WIDTH / 2, 0.0]
+    for p, q in zip(waypoints[:-1], waypoints[1:]):
+        n = max(2, int(np.linalg.norm(q - p) / step))
+        if any(_box_hit(boxes, p + t * (q - p)) for t in np.linspace(0.0, 1.0, n)):
+            return True
+    return False
+
+
+def test_a_walk_never_goes_through_the_object_the_goal_names(learnt_memory):
+    """Where the objects seen close every way, the map gives some up (the base pushes them
+    aside), the farthest from the walk's goal first: here the stack's own target, pushed 0.87 m
+    away physically. It is kept: the walk to the cylinder goes round the table's other side."""
+    s, im, plan = _plan(learnt_memory, STACK_PAST_ITS_TARGET)
+    assert plan.feasible, plan.reason
+    target = floor_object_boxes(s)[1:2]
+    nav = im.walk(s.robot.pose, plan.steps[0].args["to"])
+    assert nav.reachable and not _passes(target, nav.waypoints)
+    # The stand the plan took before, by the cylinder's +y side: the only way there passes the
+    # target. Kept, there is none; given up, the walk goes through it (what the robot did).
+    before = (-1.1294, 0.2464, 4.4506)
+    assert not im.walk(s.robot.pose, before).reachable
+    im.spatial.keep([])
+    through = im.walk(s.robot.pose, before)
+    assert through.reachable and _passes(target, through.waypoints)
+
+
+def test_a_plain_stick_among_magnetic_ones_looks_plain():
+    """The magnetic_sticks family's plain stick is white (no play world has white sticks): a plain
+    stick that looked like a magnetic one could not be told from it before trying."""
+    from gnosys_drake.generate import draw_magnetic_sticks
+
+    seen = set()
+    for k in range(30):
+        objects = draw_magnetic_sticks(np.random.default_rng(k))["objects"]
+        for o in objects:
+            if o["type"] == "stick":
+                seen.add((o.get("magnetic", False), o["color"]))
+    assert seen == {(True, "red"), (False, "white")}
+
+
+def test_the_benchmark_recolours_only_the_magnetic_sticks(tmp_path):
+    from benchmarks.generalize import _dressed
+
+    data = {
+        "name": "m",
+        "objects": [
+            {**BALL, "at": 0.6},
+            _stick("red_stick_a", 0.3, [-0.3, -0.4, 0.0], color="red", magnetic=True),
+            _stick("white_stick_b", 0.3, [0.2, -0.4, 0.0], color="white"),
+        ],
+        "goal": {"type": "grasp", "object": "green_ball"},
+    }
+    f = tmp_path / "magnetic_sticks_000.yaml"
+    f.write_text(yaml.safe_dump(data))
+    (out,) = _dressed([f], {f.name: {"family": "magnetic_sticks"}}, "green", tmp_path / "dressed")
+    colours = {o["name"]: o["color"] for o in yaml.safe_load(out.read_text())["objects"]}
+    assert colours == {"green_ball": "green", "red_stick_a": "green", "white_stick_b": "white"}
+
+
+@pytest.mark.slow
+def test_two_sticks_by_the_tables_end_solved_physically(learnt_memory):
+    report = solve(scenario_from_dict(TWO_STICKS_BY_THE_END), learnt_memory)
+    print(report["outcome"], report["reason"], report["physical"]["failures"])
+    assert report["outcome"] == "success", report["reason"]
+
+
+@pytest.mark.slow
+def test_the_stack_past_its_target_solved_physically(learnt_memory):
+    report = solve(scenario_from_dict(STACK_PAST_ITS_TARGET), learnt_memory)
+    print(report["outcome"], report["reason"], report["physical"]["failures"])
+    assert report["outcome"] == "success", report["reason"]
