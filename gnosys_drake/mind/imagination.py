@@ -544,12 +544,15 @@ class Imagination:
             v = self.spatial.value_field(np.asarray(from_pose, float)[:2])
             near = np.array([v[self.spatial.map.winner(np.asarray(poses[k][:2]))] for k in order])
             order = order[np.argsort(-near, kind="stable")[:STAND_WALKS]]
-        stands = []
+        stands, through = [], {}
         for k in order:
             nav = self.walk(from_pose, poses[k])
             if nav.reachable:
                 stands.append(Stand(poses[k], int(len(nav.neurons)), float(nav.length), float(gaps[k])))
-        stands.sort(key=lambda st: (st.reach_distance, st.walk_neurons))  # stable: the candidates' order
+                through[id(stands[-1])] = nav.through_kept
+        # A walk that goes through an object the goal names (a stack's target) only if no other
+        # stand is as good (skills/spatial_map.py ``keep``); stable: the candidates' order.
+        stands.sort(key=lambda st: (st.reach_distance, through[id(st)], st.walk_neurons))
         if not self._off_table(point):
             return stands[0] if stands else None
         # A stand on the floor faces its point from anywhere round it, near walls and objects too:

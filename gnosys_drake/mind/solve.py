@@ -36,7 +36,7 @@ from ..skills.reach import ball_half_gap, object_pose, preshape, reach, ready_ap
 from ..world.plant import HOME_POSTURE
 from ..world.ports import object_positions
 from ..world.scenario import RobotStart, Scenario
-from .executive import DOWN, Executive, Plan, _object_point, hand_point, plan_to_dicts
+from .executive import DOWN, REACH_ABOVE, Executive, Plan, _object_point, hand_point, plan_to_dicts
 from .ghost import ImaginedGhost
 from .imagination import Imagination, floor_object_boxes, goal_places
 from .outcomes import physical_outcome, step_record
@@ -474,7 +474,7 @@ class Actor:
 
     def _do_reach(self, step) -> None:
         p = self.positions()[step.object]
-        r = reach(self.gd, p + [0.0, 0.0, 0.03], close_gripper=False, grasp=False)
+        r = reach(self.gd, p + [0.0, 0.0, REACH_ABOVE], close_gripper=False, grasp=False)
         if not r.reached:
             raise ActionFailed(f"the hand did not get to the {step.object} ({r.error:.3f} m off)")
 

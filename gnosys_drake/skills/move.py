@@ -394,7 +394,7 @@ def walk_navigation(sm: SpatialMap, pose, goal) -> Navigation:
     if legs is None:
         return Navigation(False, why)
     way = np.vstack([leg[1] for leg in legs if leg[0] == "path"])
-    return Navigation(True, "ok", nav.neurons, nav.motors, way)
+    return Navigation(True, "ok", nav.neurons, nav.motors, way, nav.through_kept)
 
 
 def _plan_legs_from(sm: SpatialMap, pose, goal, heading):

@@ -51,6 +51,7 @@ class Navigation:
     neurons: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     motors: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
     waypoints: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    through_kept: int = 0  # objects named by :meth:`SpatialMap.keep` that the walk goes through
 
     @property
     def length(self) -> float:
@@ -123,8 +124,8 @@ class SpatialMap:
         self._update_known()
 
     def keep(self, points) -> None:
-        """The places (x, y) of seen objects that a walk must not go through even where they
-        close every way (:meth:`navigate`): those the task still needs (a stack's target, the
+        """The places (x, y) of seen objects that a walk goes through only when no way is left
+        through the others (:meth:`navigate`): those the task still needs (a stack's target, the
         object to fetch). Each call replaces the last; ``to_arrays`` does not save them."""
         self.kept_xy = np.asarray(points, float).reshape(-1, 2)
 
@@ -210,31 +211,33 @@ class SpatialMap:
         base pushes them aside): they are given up cumulatively, the farthest from the goal
         first, until a way opens (so a walk may go through more of them than it must); those
         near the goal are kept longest: they are what the walk is for, or lie where the robot
-        will work. Objects at the places :meth:`keep` names are never given up. A goal where an
-        object is seen lying is unreachable.
+        will work; objects at the places :meth:`keep` names are given up last of all. A goal where
+        an object is seen lying is unreachable.
         """
         nav = self._navigate(start_xy, goal_xy, heading, clearance)
         goal_pose = np.r_[np.asarray(goal_xy, float)[:2], heading][None]
         if nav.reachable or not len(self.seen_boxes) or not self._seen_only().is_free(goal_pose)[0]:
             return nav
         seen = self.seen_boxes
-        # Never given up: the objects the task still needs (:meth:`keep`). Going through a stack's
-        # target pushed it 0.87 m away (a generated floor_stack layout) where a walk round the
-        # table's other side was free.
+        # The objects the task still needs (:meth:`keep`) are given up last: going through a
+        # stack's target pushed it 0.87 m away (a generated floor_stack layout) where a walk round
+        # the table's other side was free. Last, not never: a start or a goal within one's
+        # clearance (a ball 0.3 m from where the robot starts) has no way that keeps it.
+        far = np.linalg.norm(seen[:, :2] - np.asarray(goal_xy, float)[:2], axis=1)
         kept = self._kept(seen)
-        if kept.all():
-            return nav
-        must, others = seen[kept], seen[~kept]
-        near_first = others[np.argsort(np.linalg.norm(others[:, :2] - np.asarray(goal_xy, float)[:2], axis=1))]
+        order = np.lexsort((far, ~kept))
+        near_first, kept_first = seen[order], kept[order]
         try:
-            self.see(must)
+            self.see([])
             through = self._navigate(start_xy, goal_xy, heading, clearance)
             if not through.reachable:
-                return nav  # not for the objects it may go through: no way even through them all
-            for keep in range(len(others) - 1, 0, -1):
-                self.see(np.vstack([must, near_first[:keep]]))
+                return nav  # not for the objects: no way even through them all
+            through.through_kept = int(kept.sum())
+            for keep in range(len(seen) - 1, 0, -1):
+                self.see(near_first[:keep])
                 fewer = self._navigate(start_xy, goal_xy, heading, clearance)
                 if fewer.reachable:
+                    fewer.through_kept = int(kept_first[keep:].sum())
                     return fewer
             return through
         finally:
