@@ -304,9 +304,17 @@ class Executive:
             if survey.pair_short[(a.name, b.name)] > REACH_TOLERANCE or not self._join_known(a, b):
                 continue
             if survey.in_reach(a.name) and survey.in_reach(b.name):
-                sa, pa = survey.reach[a.name]
-                sb, pb = survey.reach[b.name]
-                grip_pose, grip_walk = self._couple_stand(start, sa, a, pa, pb)
+                # Either stick may be the one carried to the other: the first order whose grasp
+                # for coupling the PMP finds (else the first, and the Actor's grasp says why).
+                ways = []
+                for x, y in ((a, b), (b, a)):
+                    sx, px = survey.reach[x.name]
+                    _, py = survey.reach[y.name]
+                    ways.append((x, y, px, py, *self._coupling_stand(start, sx, x, px, py, y)))
+                    if ways[-1][-1]:
+                        break
+                a, b, pa, pb, grip_pose, grip_walk, _ = ways[-1] if ways[-1][-1] else ways[0]
+                sb = survey.reach[b.name][0]
                 joined = f"{a.name}+{b.name}"
                 options.append(
                     {
@@ -584,6 +592,35 @@ class Executive:
         """Whether the robot expects ``a`` and ``b`` to join end to end: both have every perceived
         feature its play found predicts joining (the memory's ``affordances``, robot/affordance.py)."""
         return self.affordance.expects_join(a, b)
+
+    def _coupling_stand(self, start, stand, a, point_a, point_b, b) -> tuple[tuple, int, bool]:
+        """:meth:`_couple_stand` from ``stand``, if the Actor's grasp for coupling (the far end of
+        ``b`` on the TCP's −z side) is found from there; else from the other stands beside the
+        table from which the hand reaches ``a`` and ``b`` (nearest walk first), the first whose
+        grasp is found. A stick lying along the arm's reach from the table's end has no grasp across: the
+        Actor found none three times (magnetic_sticks_003 of seed 101). Returns (pose, walk
+        neurons, whether the grasp was found); not found, the first."""
+        first = self._couple_stand(start, stand, a, point_a, point_b)
+        half = b.length / 2
+        axis = np.array([math.cos(b.pose[2]), math.sin(b.pose[2]), 0.0])
+        ends = [np.asarray(point_b, float) + e * axis for e in (half, -half)]
+        toward = max(ends, key=lambda e: float(np.linalg.norm((e - np.asarray(point_a, float))[:2])))
+        if self.im.coupling_grip(first[0], a, toward) is not None:
+            return (*first, True)
+        # From the stand the couple is made from the hand must reach b's end too (no walk between).
+        hand, hand_b = hand_point(a, point_a), hand_point(b, point_b)
+        others = []
+        for pose in self.im.candidate_stands(hand):
+            if np.allclose(pose, stand.pose) or self.im.hand_reach(pose, [hand, hand_b]).max() > REACH_TOLERANCE:
+                continue
+            nav = self.im.walk(start, pose)
+            if nav.reachable:
+                others.append(Stand(tuple(pose), int(len(nav.neurons)), float(nav.length), 0.0))
+        for other in sorted(others, key=lambda st: st.walk_neurons):
+            found = self._couple_stand(start, other, a, point_a, point_b)
+            if self.im.coupling_grip(found[0], a, toward) is not None:
+                return (*found, True)
+        return (*first, False)
 
     def _couple_stand(self, start, stand, a, point_a, point_b) -> tuple[tuple, int]:
         """Where to stand to grip stick ``a`` for coupling it to the stick at ``point_b``: the

@@ -423,6 +423,18 @@ class Imagination:
             return None
         return ImaginedGrip(tuple(turn.stand), turn.then, turn, stand_pose)
 
+    def coupling_grip(self, stand_pose, spec, toward):
+        """Whether the hand can grasp the stick ``spec`` (as perceived) from ``stand_pose`` as the
+        Actor grasps a stick to couple it (skills/grip.py ``plan_stick_grasp_at`` with the far end
+        ``toward`` (3,) of the stick it joins on the TCP's −z side): the grasp, or None."""
+        self.trials += 1
+        x, y, yaw = spec.pose
+        z = self.scenario.table.height + spec.rest_height()
+        c, u = np.array([x, y, z]), np.array([math.cos(yaw), math.sin(yaw), 0.0])
+        return grip_skill.plan_stick_grasp_at(
+            self.scenario, spec, c, u, z, tuple(float(v) for v in stand_pose), HOME_POSTURE, toward=toward
+        )
+
     def drawing_grip(self, stand_pose, spec):
         """Whether the hand can grasp the stick ``spec`` (as perceived) for the drawing grip from
         ``stand_pose`` (skills/grip.py ``plan_drawing_grasp_at``: across, DRAW_GRIP_FROM_END from
