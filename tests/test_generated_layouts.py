@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import yaml
 
-from gnosys_drake.mind.executive import Executive
+from gnosys_drake.mind.executive import REACH_ABOVE, Executive
 from gnosys_drake.mind.imagination import Imagination, floor_object_boxes
 from gnosys_drake.mind.solve import solve
 from gnosys_drake.robot.affordance import JoinAffordance
@@ -17,7 +17,7 @@ BALL = {"name": "green_ball", "type": "ball", "color": "green", "place": "groove
 
 
 def _stick(name, length, pose, **kw):
-    return {"name": name, "type": "stick", "color": "blue", "length": length, "place": "table", "pose": pose, **kw}
+    return {"name": name, "type": "stick", "color": "blue", "length": length, "place": "table", "pose": pose} | kw
 
 
 def _cylinder(name, radius, height, pose):
@@ -58,6 +58,28 @@ STACK_PAST_ITS_TARGET = {
     ],
     "robot": {"pose": [-0.0004, 1.0463, 1.6303]},
     "goal": {"type": "stack", "object": "yellow_cylinder", "target": "purple_cylinder"},
+}
+
+# floor_reach_001 of seed 778: a ball 15 cm off the table's +x end.
+BALL_OFF_THE_TABLES_END = {
+    "name": "ball_off_the_tables_end",
+    "seed": 551249922,
+    "objects": [{"name": "red_ball", "type": "ball", "color": "red", "place": "floor", "pose": [0.9465, -0.1816, 0.0]}],
+    "robot": {"pose": [-0.2146, -0.9882, -1.6931]},
+    "goal": {"type": "reach", "object": "red_ball"},
+}
+
+# magnetic_sticks_003 of seed 101 (the sticks green: the seed-0 memory's play found green sticks join).
+MAGNETIC_ALONG_THE_ARM = {
+    "name": "magnetic_along_the_arm",
+    "seed": 1162009614,
+    "objects": [
+        {**BALL, "at": 0.6697},
+        _stick("green_stick_a", 0.3336, [-0.4328, -0.363, 0.0791], color="green", magnetic=True),
+        _stick("green_stick_b", 0.2541, [0.1291, -0.3699, 0.1481], color="green", magnetic=True),
+    ],
+    "robot": {"pose": [0.9642, 1.0283, -1.2984]},
+    "goal": {"type": "grasp", "object": "green_ball"},
 }
 
 
@@ -102,22 +124,20 @@ def _passes(boxes, waypoints, step=0.01):
     return False
 
 
-def test_a_walk_never_goes_through_the_object_the_goal_names(learnt_memory):
+def test_a_walk_goes_through_the_object_the_goal_names_last(learnt_memory):
     """Where the objects seen close every way, the map gives some up (the base pushes them
     aside), the farthest from the walk's goal first: here the stack's own target, pushed 0.87 m
-    away physically. It is kept: the walk to the cylinder goes round the table's other side."""
+    away physically. It is given up last, and a stand whose walk goes through it is taken only
+    if no other is as good: the walk to the cylinder goes round the table's other side."""
     s, im, plan = _plan(learnt_memory, STACK_PAST_ITS_TARGET)
     assert plan.feasible, plan.reason
     target = floor_object_boxes(s)[1:2]
     nav = im.walk(s.robot.pose, plan.steps[0].args["to"])
-    assert nav.reachable and not _passes(target, nav.waypoints)
+    assert nav.reachable and nav.through_kept == 0 and not _passes(target, nav.waypoints)
     # The stand the plan took before, by the cylinder's +y side: the only way there passes the
-    # target. Kept, there is none; given up, the walk goes through it (what the robot did).
-    before = (-1.1294, 0.2464, 4.4506)
-    assert not im.walk(s.robot.pose, before).reachable
-    im.spatial.keep([])
-    through = im.walk(s.robot.pose, before)
-    assert through.reachable and _passes(target, through.waypoints)
+    # target, and the walk says so.
+    before = im.walk(s.robot.pose, (-1.1294, 0.2464, 4.4506))
+    assert before.reachable and before.through_kept == 1 and _passes(target, before.waypoints)
 
 
 def test_a_plain_stick_among_magnetic_ones_looks_plain():
@@ -153,6 +173,32 @@ def test_the_benchmark_recolours_only_the_magnetic_sticks(tmp_path):
     assert colours == {"green_ball": "green", "red_stick_a": "green", "white_stick_b": "white"}
 
 
+def test_a_reach_goal_is_imagined_where_the_hand_goes(learnt_memory):
+    """The Actor's reach goes REACH_ABOVE over the ball; judged at the ball's centre, the stand
+    taken reached 3 cm higher only in a posture with the wrist on the chassis, and the hand
+    stopped 7 cm from the ball. From the stand imagined now the PMP reaches the point above."""
+    s, im, plan = _plan(learnt_memory, BALL_OFF_THE_TABLES_END)
+    assert plan.feasible, plan.reason
+    stand = plan.steps[0].args["to"]
+    above = np.array([0.9465, -0.1816, 0.025 + REACH_ABOVE])
+    result = im.relax_from(stand, above[None])
+    assert result.reached[0] and not im.arm_strikes_chassis(result.q)[0]
+
+
+def test_a_stick_along_the_arms_reach_is_not_the_one_carried_to_couple(learnt_memory):
+    """From the table's end stick a points at the arm: no grasp across it (the Actor found none,
+    three attempts). The coupling grasp is imagined, and the other stick is carried to it."""
+    s, im, plan = _plan(learnt_memory, MAGNETIC_ALONG_THE_ARM)
+    assert plan.feasible, plan.reason
+    grasp, couple = plan.steps[1], plan.steps[2]
+    assert couple.skill == "couple" and grasp.object == couple.object == "green_stick_b"
+    b, a = s.object("green_stick_b"), s.object("green_stick_a")
+    toward = np.array(
+        [a.pose[0] - a.length / 2 * np.cos(a.pose[2]), a.pose[1] - a.length / 2 * np.sin(a.pose[2]), 0.41]
+    )
+    assert im.coupling_grip(plan.steps[0].args["to"], b, toward) is not None
+
+
 @pytest.mark.slow
 def test_two_sticks_by_the_tables_end_solved_physically(learnt_memory):
     report = solve(scenario_from_dict(TWO_STICKS_BY_THE_END), learnt_memory)
@@ -165,3 +211,10 @@ def test_the_stack_past_its_target_solved_physically(learnt_memory):
     report = solve(scenario_from_dict(STACK_PAST_ITS_TARGET), learnt_memory)
     print(report["outcome"], report["reason"], report["physical"]["failures"])
     assert report["outcome"] == "success", report["reason"]
+
+
+@pytest.mark.slow
+def test_the_ball_off_the_tables_end_reached_physically(learnt_memory):
+    report = solve(scenario_from_dict(BALL_OFF_THE_TABLES_END), learnt_memory)
+    assert report["outcome"] == "success", report["reason"]
+    assert report["physical"]["failed_attempts"] == 0
