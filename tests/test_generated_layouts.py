@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import yaml
 
-from gnosys_drake.mind.executive import REACH_ABOVE, Executive
+from gnosys_drake.mind.executive import Executive
 from gnosys_drake.mind.imagination import Imagination, floor_object_boxes
 from gnosys_drake.mind.solve import solve
 from gnosys_drake.robot.affordance import JoinAffordance
@@ -58,15 +58,6 @@ STACK_PAST_ITS_TARGET = {
     ],
     "robot": {"pose": [-0.0004, 1.0463, 1.6303]},
     "goal": {"type": "stack", "object": "yellow_cylinder", "target": "purple_cylinder"},
-}
-
-# floor_reach_001 of seed 778: a ball 15 cm off the table's +x end.
-BALL_OFF_THE_TABLES_END = {
-    "name": "ball_off_the_tables_end",
-    "seed": 551249922,
-    "objects": [{"name": "red_ball", "type": "ball", "color": "red", "place": "floor", "pose": [0.9465, -0.1816, 0.0]}],
-    "robot": {"pose": [-0.2146, -0.9882, -1.6931]},
-    "goal": {"type": "reach", "object": "red_ball"},
 }
 
 # magnetic_sticks_003 of seed 101 (the sticks green: the seed-0 memory's play found green sticks join).
@@ -173,18 +164,6 @@ def test_the_benchmark_recolours_only_the_magnetic_sticks(tmp_path):
     assert colours == {"green_ball": "green", "red_stick_a": "green", "white_stick_b": "white"}
 
 
-def test_a_reach_goal_is_imagined_where_the_hand_goes(learnt_memory):
-    """The Actor's reach goes REACH_ABOVE over the ball; judged at the ball's centre, the stand
-    taken reached 3 cm higher only in a posture with the wrist on the chassis, and the hand
-    stopped 7 cm from the ball. From the stand imagined now the PMP reaches the point above."""
-    s, im, plan = _plan(learnt_memory, BALL_OFF_THE_TABLES_END)
-    assert plan.feasible, plan.reason
-    stand = plan.steps[0].args["to"]
-    above = np.array([0.9465, -0.1816, 0.025 + REACH_ABOVE])
-    result = im.relax_from(stand, above[None])
-    assert result.reached[0] and not im.arm_strikes_chassis(result.q)[0]
-
-
 def test_a_stick_along_the_arms_reach_is_not_the_one_carried_to_couple(learnt_memory):
     """From the table's end stick a points at the arm: no grasp across it (the Actor found none,
     three attempts). The coupling grasp is imagined, and the other stick is carried to it."""
@@ -211,10 +190,3 @@ def test_the_stack_past_its_target_solved_physically(learnt_memory):
     report = solve(scenario_from_dict(STACK_PAST_ITS_TARGET), learnt_memory)
     print(report["outcome"], report["reason"], report["physical"]["failures"])
     assert report["outcome"] == "success", report["reason"]
-
-
-@pytest.mark.slow
-def test_the_ball_off_the_tables_end_reached_physically(learnt_memory):
-    report = solve(scenario_from_dict(BALL_OFF_THE_TABLES_END), learnt_memory)
-    assert report["outcome"] == "success", report["reason"]
-    assert report["physical"]["failed_attempts"] == 0

@@ -131,10 +131,9 @@ class Executive:
 
     # -- getting an object into the hand ------------------------------------------------------
 
-    def _direct(self, name: str, start, orientation=None, above: float = 0.0):
+    def _direct(self, name: str, start, orientation=None):
         point = _object_point(self.scenario, name)
-        hand = hand_point(self.scenario.object(name), point) + [0.0, 0.0, above]
-        stand = self.im.best_stand(start, hand, orientation=orientation)
+        stand = self.im.best_stand(start, hand_point(self.scenario.object(name), point), orientation=orientation)
         return stand, point
 
     def _get(self, name: str, start, close: bool = True, push_only: bool = False) -> Plan:
@@ -142,12 +141,7 @@ class Executive:
         # A cylinder is taken from above (the Actor's grasp): imagined with the hand turned down,
         # or a stand judged with a free wrist fell 8 mm short of it physically.
         above = close and spec.type == "cylinder"
-        # A reach goal: the hand goes REACH_ABOVE over the object (the Actor's reach), so that
-        # place is imagined. Judged at the ball's centre, a floor ball 15 cm off the table's end
-        # was "reached" from a stand whose posture 3 cm higher pressed the wrist on the chassis:
-        # the hand stopped 7 cm from the ball (floor_reach_001 of seed 778).
-        lift = REACH_ABOVE if not close and not push_only else 0.0
-        stand, point = self._direct(name, start, orientation=DOWN if above else None, above=lift)
+        stand, point = self._direct(name, start, orientation=DOWN if above else None)
         if stand is None:
             return Plan("impossible", f"there is nowhere the robot can stand near the {name.replace('_', ' ')}")
         if stand.reach_distance <= REACH_TOLERANCE and not push_only:

@@ -57,7 +57,10 @@ DRAW_STEP = 0.02  # m between the imagined positions of a stick being drawn in
 STAND_GAP = 0.025  # the chassis this far from the table when standing beside it
 FLOOR_OBJECT_CLEARANCE = 0.02  # m a walk keeps from the objects it sees lying on the floor
 REACH_FAR = 1.0  # m: the gap given to a posture that strikes the table (never a reach)
-ARM_CHASSIS_CLEARANCE = 0.03  # m the links from the elbow to the TCP keep from the chassis box (their radius)
+# m the links from the elbow to the TCP keep from the chassis box: with 3 cm (their radius) the PMP
+# took floor stands whose reach the physical arm did not make (the hand stopped 5 cm from a ball
+# beside the chassis' front corner, floor_reach_000 of seed 101): kept at 5 cm.
+ARM_CHASSIS_CLEARANCE = 0.05
 ARM_TABLE_CLEARANCE = 0.05  # m the arm's link axes keep from the table it sees (the links are 2.8-3 cm in radius)
 
 
