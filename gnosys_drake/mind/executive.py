@@ -32,6 +32,7 @@ from .imagination import Imagination, ImaginedDraw, Stand
 
 DOWN = ((1.0, 0.0, 0.0), (0.0, 0.0, -1.0))  # the hand's approach axis (TCP x) pointing down
 GRIP_BELOW_TOP = 0.02  # m: a cylinder is held from above this far below its top (the fingers' middle)
+REACH_ABOVE = 0.03  # m over an object's centre the hand goes for a reach goal (the Actor's reach)
 REACH_TOLERANCE = 0.005  # m: a PMP that ends this close counts as a reach (the grasp closes over 2 cm)
 
 
@@ -297,9 +298,17 @@ class Executive:
             if survey.pair_short[(a.name, b.name)] > REACH_TOLERANCE or not self._join_known(a, b):
                 continue
             if survey.in_reach(a.name) and survey.in_reach(b.name):
-                sa, pa = survey.reach[a.name]
-                sb, pb = survey.reach[b.name]
-                grip_pose, grip_walk = self._couple_stand(start, sa, a, pa, pb)
+                # Either stick may be the one carried to the other: the first order whose grasp
+                # for coupling the PMP finds (else the first, and the Actor's grasp says why).
+                ways = []
+                for x, y in ((a, b), (b, a)):
+                    sx, px = survey.reach[x.name]
+                    _, py = survey.reach[y.name]
+                    ways.append((x, y, px, py, *self._coupling_stand(start, sx, x, px, py, y)))
+                    if ways[-1][-1]:
+                        break
+                a, b, pa, pb, grip_pose, grip_walk, _ = ways[-1] if ways[-1][-1] else ways[0]
+                sb = survey.reach[b.name][0]
                 joined = f"{a.name}+{b.name}"
                 options.append(
                     {
@@ -317,15 +326,11 @@ class Executive:
         for short, long_ in itertools.permutations(sticks, 2):
             if not survey.long_enough(long_.name) or not survey.in_reach(short.name) or survey.in_reach(long_.name):
                 continue  # nothing to draw with, nothing worth drawing, or no need: the single stick covers it
-            stand, _ = survey.reach[short.name]
-            if self.im.drawing_grip(stand.pose, short) is None:
-                survey.ungrippable.append((short, long_))
-                continue
             point = _object_point(self.scenario, long_.name)
-            draw_stand, draw = self._draw_stand(stand, short, long_, point)
-            if draw.drawn is None:
-                survey.draws.append((short, long_, draw))
+            found = self._drawing_way(start, short, long_, survey, point)
+            if found is None:
                 continue
+            stand, draw_stand, draw = found
             steps = [
                 Step("move", None, {"to": stand.pose, "walk_neurons": stand.walk_neurons}),
                 Step("grasp", short.name, {"at": survey.reach[short.name][1]}),
@@ -408,6 +413,53 @@ class Executive:
             "walk": stand.walk_neurons + along,
             "steps": steps,
         }
+
+    def _drawing_way(self, start, short, long_, survey: "ToolSurvey", point):
+        """Where to grasp the short stick for drawing the long one in, and where to draw from:
+        (grasp stand, draw stand, ImaginedDraw), or None (what failed goes to ``survey``). First
+        the short stick's own stand (the nearest walk); if the drawing grasp or the draw fails
+        from there, the stands beside the table on the long stick's side, facing as its stand
+        does, from which the hand reaches the short stick (generated layouts: a short stick by
+        the table's end grasped from the end stand, the long one by the groove 0.5 m in from
+        the side: the draw along the end's line never got behind it, "0.34 m short")."""
+        stand, _ = survey.reach[short.name]
+        first = None  # what failed from the short stick's own stand: the reason's
+        for k, grasp_stand in enumerate([stand, *self._stands_on_side(start, short, long_, survey, [stand.pose])]):
+            if self.im.drawing_grip(grasp_stand.pose, short) is None:
+                first = first if k else ("ungrippable", None)
+                continue
+            draw_stand, draw = self._draw_stand(grasp_stand, short, long_, point)
+            if draw.drawn is not None:
+                return grasp_stand, draw_stand, draw
+            first = first if k else ("draw", draw)
+        if first[0] == "draw":
+            survey.draws.append((short, long_, first[1]))
+        else:
+            survey.ungrippable.append((short, long_))
+        return None
+
+    def _stands_on_side(self, start, short, long_, survey: "ToolSurvey", tried) -> list[Stand]:
+        """Stands beside the table facing as the long stick's own stand does (on its side), from
+        which the PMP reaches the short stick's grasp point and the body can walk: nearest walk
+        first. Stands in ``tried`` are left out."""
+        if long_.name not in survey.reach:
+            return []
+        heading = survey.reach[long_.name][0].pose[2]
+        grip = survey.reach[short.name][1]
+        hand = hand_point(short, grip)
+        poses = [
+            p
+            for p in self.im.candidate_stands(hand)
+            if abs(math.remainder(p[2] - heading, 2 * math.pi)) < 1e-6 and not any(np.allclose(p, t) for t in tried)
+        ]
+        stands = []
+        for pose in poses:
+            if self.im.hand_reach(pose, [hand])[0] > REACH_TOLERANCE:
+                continue
+            nav = self.im.walk(start, pose)
+            if nav.reachable:
+                stands.append(Stand(tuple(pose), int(len(nav.neurons)), float(nav.length), 0.0))
+        return sorted(stands, key=lambda st: st.walk_neurons)
 
     def _draw_stand(self, stand: Stand, short, long_, point) -> tuple[Stand, ImaginedDraw]:
         """Where to draw the long stick from, and the imagined draw: from where the robot grasps
@@ -534,6 +586,35 @@ class Executive:
         """Whether the robot expects ``a`` and ``b`` to join end to end: both have every perceived
         feature its play found predicts joining (the memory's ``affordances``, robot/affordance.py)."""
         return self.affordance.expects_join(a, b)
+
+    def _coupling_stand(self, start, stand, a, point_a, point_b, b) -> tuple[tuple, int, bool]:
+        """:meth:`_couple_stand` from ``stand``, if the Actor's grasp for coupling (the far end of
+        ``b`` on the TCP's −z side) is found from there; else from the other stands beside the
+        table from which the hand reaches ``a`` and ``b`` (nearest walk first), the first whose
+        grasp is found. A stick lying along the arm's reach from the table's end has no grasp across: the
+        Actor found none three times (magnetic_sticks_003 of seed 101). Returns (pose, walk
+        neurons, whether the grasp was found); not found, the first."""
+        first = self._couple_stand(start, stand, a, point_a, point_b)
+        half = b.length / 2
+        axis = np.array([math.cos(b.pose[2]), math.sin(b.pose[2]), 0.0])
+        ends = [np.asarray(point_b, float) + e * axis for e in (half, -half)]
+        toward = max(ends, key=lambda e: float(np.linalg.norm((e - np.asarray(point_a, float))[:2])))
+        if self.im.coupling_grip(first[0], a, toward) is not None:
+            return (*first, True)
+        # From the stand the couple is made from the hand must reach b's end too (no walk between).
+        hand, hand_b = hand_point(a, point_a), hand_point(b, point_b)
+        others = []
+        for pose in self.im.candidate_stands(hand):
+            if np.allclose(pose, stand.pose) or self.im.hand_reach(pose, [hand, hand_b]).max() > REACH_TOLERANCE:
+                continue
+            nav = self.im.walk(start, pose)
+            if nav.reachable:
+                others.append(Stand(tuple(pose), int(len(nav.neurons)), float(nav.length), 0.0))
+        for other in sorted(others, key=lambda st: st.walk_neurons):
+            found = self._couple_stand(start, other, a, point_a, point_b)
+            if self.im.coupling_grip(found[0], a, toward) is not None:
+                return (*found, True)
+        return (*first, False)
 
     def _couple_stand(self, start, stand, a, point_a, point_b) -> tuple[tuple, int]:
         """Where to stand to grip stick ``a`` for coupling it to the stick at ``point_b``: the

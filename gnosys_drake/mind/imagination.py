@@ -57,6 +57,10 @@ DRAW_STEP = 0.02  # m between the imagined positions of a stick being drawn in
 STAND_GAP = 0.025  # the chassis this far from the table when standing beside it
 FLOOR_OBJECT_CLEARANCE = 0.02  # m a walk keeps from the objects it sees lying on the floor
 REACH_FAR = 1.0  # m: the gap given to a posture that strikes the table (never a reach)
+# m the links from the elbow to the TCP keep from the chassis box: with 3 cm (their radius) the PMP
+# took floor stands whose reach the physical arm did not make (the hand stopped 5 cm from a ball
+# beside the chassis' front corner, floor_reach_000 of seed 101): kept at 5 cm.
+ARM_CHASSIS_CLEARANCE = 0.05
 ARM_TABLE_CLEARANCE = 0.05  # m the arm's link axes keep from the table it sees (the links are 2.8-3 cm in radius)
 
 
@@ -86,6 +90,16 @@ def floor_object_boxes(
         hx, hy = spec.footprint_half_extents()
         boxes.append((x, y, hx + clearance, hy + clearance, yaw))
     return np.array(boxes, float).reshape(-1, 5)
+
+
+def goal_places(scenario: Scenario, positions=None, held: str | None = None) -> np.ndarray:
+    """Where the objects the goal names lie (x, y; ``positions`` name → xyz, else the scenario's
+    poses), but the one held: a walk never goes through them (skills/spatial_map.py ``keep``)."""
+    goal = scenario.goal
+    names = [] if goal is None else [n for n in (goal.object, goal.target) if n and n != held]
+    if positions is None:
+        return np.array([scenario.object(n).pose[:2] for n in names], float).reshape(-1, 2)
+    return np.array([positions[n][:2] for n in names], float).reshape(-1, 2)
 
 
 @dataclass
@@ -176,6 +190,7 @@ class Imagination:
         self.reach_limits = hand_reach_limits(self.scenario, self.stands_at_ends)
         self.stand_y = stand_beside_table(self.scenario)  # the −y side's, where pushing was learnt
         self.spatial.see(floor_object_boxes(self.scenario))
+        self.spatial.keep(goal_places(self.scenario))
         self._walk_transfer = {}
         self._carried: str | None = None  # the object imagined in the hand (:meth:`carrying`)
 
@@ -245,7 +260,7 @@ class Imagination:
         joints = np.concatenate([st.origins[:, 2:], st.p_tcp[:, None, :]], axis=1)  # elbow → TCP
         t = np.linspace(0.0, 1.0, 6)[None, None, :, None]
         pts = (joints[:, :-1, None, :] * (1.0 - t) + joints[:, 1:, None, :] * t).reshape(len(joints), -1, 3)
-        m = ARM_TABLE_CLEARANCE
+        m = ARM_CHASSIS_CLEARANCE
         front = BASE_LENGTH / 2 - ARM_MOUNT_XYZ[0]  # the chassis' front, ahead of the pan axis
         inside = (pts[..., 0] < front + m) & (np.abs(pts[..., 1]) < BASE_WIDTH / 2 + m) & (pts[..., 2] < m)
         return inside.any(axis=1)
@@ -411,6 +426,18 @@ class Imagination:
             return None
         return ImaginedGrip(tuple(turn.stand), turn.then, turn, stand_pose)
 
+    def coupling_grip(self, stand_pose, spec, toward):
+        """Whether the hand can grasp the stick ``spec`` (as perceived) from ``stand_pose`` as the
+        Actor grasps a stick to couple it (skills/grip.py ``plan_stick_grasp_at`` with the far end
+        ``toward`` (3,) of the stick it joins on the TCP's −z side): the grasp, or None."""
+        self.trials += 1
+        x, y, yaw = spec.pose
+        z = self.scenario.table.height + spec.rest_height()
+        c, u = np.array([x, y, z]), np.array([math.cos(yaw), math.sin(yaw), 0.0])
+        return grip_skill.plan_stick_grasp_at(
+            self.scenario, spec, c, u, z, tuple(float(v) for v in stand_pose), HOME_POSTURE, toward=toward
+        )
+
     def drawing_grip(self, stand_pose, spec):
         """Whether the hand can grasp the stick ``spec`` (as perceived) for the drawing grip from
         ``stand_pose`` (skills/grip.py ``plan_drawing_grasp_at``: across, DRAW_GRIP_FROM_END from
@@ -532,12 +559,15 @@ class Imagination:
             v = self.spatial.value_field(np.asarray(from_pose, float)[:2])
             near = np.array([v[self.spatial.map.winner(np.asarray(poses[k][:2]))] for k in order])
             order = order[np.argsort(-near, kind="stable")[:STAND_WALKS]]
-        stands = []
+        stands, through = [], {}
         for k in order:
             nav = self.walk(from_pose, poses[k])
             if nav.reachable:
                 stands.append(Stand(poses[k], int(len(nav.neurons)), float(nav.length), float(gaps[k])))
-        stands.sort(key=lambda st: (st.reach_distance, st.walk_neurons))  # stable: the candidates' order
+                through[id(stands[-1])] = nav.through_kept
+        # A walk that goes through an object the goal names (a stack's target) only if no other
+        # stand is as good (skills/spatial_map.py ``keep``); stable: the candidates' order.
+        stands.sort(key=lambda st: (st.reach_distance, through[id(st)], st.walk_neurons))
         if not self._off_table(point):
             return stands[0] if stands else None
         # A stand on the floor faces its point from anywhere round it, near walls and objects too:
