@@ -288,7 +288,7 @@ def unmeetable_grid(su: PushingSetup, training=None, **kw) -> list[tuple[float, 
 
 
 def _grid(su: PushingSetup, training=None, traps=None, offsets=GRID_OFFSETS, exclude=None) -> list:
-    from gnosys_drake.learning.pushing import EXCLUSION_BAND, HELD_OUT_TRAPS, MEETING_LENGTH
+    from gnosys_drake.learning.pushing import EXCLUSION_BAND, HELD_OUT_TRAPS, TRAP_LENGTH
 
     t = su.scenario.table
     lo, hi = su.get.reach_limits
@@ -297,7 +297,7 @@ def _grid(su: PushingSetup, training=None, traps=None, offsets=GRID_OFFSETS, exc
     traps = HELD_OUT_TRAPS if traps is None else traps
     exclude = EXCLUSION_BAND / length if exclude is None else exclude
     train = np.array([c[0] for c in training] or [np.inf])
-    hole = MEETING_LENGTH / length
+    hole = 0.5 * TRAP_LENGTH / length  # the hole's half length: the ball starts 2 % beyond it
     grid = []
     for trap in traps:
         trap = round(float(trap), 3)
@@ -411,7 +411,7 @@ def compare_exploration(su: PushingSetup, placements, grid, seed: int = 0, modes
 
     out = {}
     for mode in EXPLORATIONS if modes is None else modes:
-        experiences = TrapExperiences(su.model.map.capacity)
+        experiences = TrapExperiences.for_model(su.model, su.scenario.table)
         rng = np.random.default_rng(seed)
         t = time.perf_counter()
         lessons = []

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field
+from dataclasses import fields as dataclass_fields
 
 import numpy as np
 
@@ -339,6 +340,11 @@ class TrapExperiences:
     traps: np.ndarray = None
     count: int = 0
     losses: np.ndarray = None  # (capacity,) ball's x at loss minus the trap's x (NaN: none)
+    # The pushing neurons' places as groove fractions (NaN: an unused slot) and the groove's
+    # length (m), for recalling at any trap what the experiences say a trap does
+    # (:meth:`capture_penalty`); None: no recall (a memory learnt before it).
+    places: np.ndarray = None
+    groove_length: float = None
 
     def __post_init__(self):
         if self.fields is None:
@@ -346,6 +352,13 @@ class TrapExperiences:
             self.traps = np.zeros(self.capacity)
         if self.losses is None:
             self.losses = np.full(self.capacity, np.nan)
+
+    @classmethod
+    def for_model(cls, model: PushingSMS, table) -> "TrapExperiences":
+        """An empty store for ``model``'s neurons on ``table``'s groove (with recall)."""
+        places = np.where(model.active, table.groove_fraction(model.sensory), np.nan)
+        length = float(table.groove_x_range[1] - table.groove_x_range[0])
+        return cls(model.map.capacity, places=places, groove_length=length)
 
     def add(self, trap_at: float, field_values, loss_offset: float = np.nan) -> None:
         if self.count >= self.capacity:
@@ -359,13 +372,38 @@ class TrapExperiences:
         d = trap_at - self.traps[: self.count]
         return np.exp(-(d**2) / (2 * self.sigma_t**2)) / (np.sqrt(2 * np.pi) * self.sigma_t)
 
-    def reward(self, default, traps_present) -> np.ndarray:
-        """17.22: R = R_default + Σ_T Σ_E R_E · relevance(Trap_T, Trap_E)."""
+    def reward(self, default, traps_present, recall: bool = True) -> np.ndarray:
+        """17.22: R = R_default + Σ_T Σ_E R_E · relevance(Trap_T, Trap_E), and, with ``recall``,
+        at every trap present the loss its experiences say a trap causes
+        (:meth:`capture_penalty`)."""
         out = np.array(default, float)
         for trap in traps_present:
             if self.count:
                 out = out + self.relevance(trap) @ self.fields[: self.count]
+            if recall:
+                out = out - self.capture_penalty(trap)
         return out
+
+    def capture_penalty(self, trap_at: float) -> np.ndarray:
+        """What the robot learnt a trap does, recalled at a trap wherever it lies: the ball
+        vanished up to :meth:`capture_halfwidth` from its trap's centre, so every neuron within
+        that of ``trap_at`` gets the loss penalty of an experience (LOSS_PENALTY), and those
+        beyond it its Gaussian tail (LOSS_SIGMA). Zero before any experience (nothing is
+        known of traps then: the robot meets the first one as the chapter's does).
+
+        17.22's relevance weighs an experience by how near its trap was to this one (σ_T, 2 cm
+        of groove fraction), so a trap far from every experience got only the default reward,
+        and the plan pushed the ball across it toward the nearer end (held-out grid: trap 0.40,
+        balls 0.47 and 0.50, lost; traps 0.25 and 0.75 with the memories of seeds 1 and 2).
+        Where a trap makes the ball vanish does not depend on where the trap is; what is worth
+        doing around it does, and that part stays weighed by relevance."""
+        hw = self.capture_halfwidth()
+        if hw is None or self.places is None or self.groove_length is None:
+            return np.zeros(self.n_neurons)
+        d = np.abs(self.places - trap_at) * self.groove_length  # m
+        beyond = np.maximum(d - hw, 0.0)
+        pen = LOSS_PENALTY * np.exp(-(beyond**2) / (2 * LOSS_SIGMA**2))
+        return np.where(np.isfinite(pen), pen, 0.0)
 
     def capture_halfwidth(self) -> float | None:
         """How far from a trap's centre the ball was seen to vanish (None: never seen)."""
@@ -374,17 +412,22 @@ class TrapExperiences:
         return float(np.max(np.abs(seen))) if len(seen) else None
 
     def to_arrays(self) -> dict:
-        return {
+        out = {
             "fields": self.fields,
             "traps": self.traps,
             "count": np.array([self.count]),
             "sigma_t": np.array([self.sigma_t]),
             "losses": self.losses,
         }
+        if self.places is not None and self.groove_length is not None:
+            out["places"] = self.places
+            out["groove_length"] = np.array([self.groove_length])
+        return out
 
     @classmethod
     def from_arrays(cls, a) -> "TrapExperiences":
         fields = np.array(a["fields"])
+        recall = "places" in a and "groove_length" in a
         return cls(
             fields.shape[1],
             fields.shape[0],
@@ -393,6 +436,8 @@ class TrapExperiences:
             np.array(a["traps"]),
             int(a["count"][0]),
             np.array(a["losses"]),
+            np.array(a["places"]) if recall else None,
+            float(np.asarray(a["groove_length"]).ravel()[0]) if recall else None,
         )
 
 
@@ -504,21 +549,34 @@ class PushingBudget:
 # them): the evaluation's own, so training keeps away from them.
 HELD_OUT_TRAPS = tuple(round(0.20 + 0.05 * k, 3) for k in range(13))
 EXCLUSION_BAND = 0.02  # m: no training trap within this of an evaluation trap's centre
-MEETING_LENGTH = 0.05  # m of a hole the ball's centre must reach to be lost (the grid's rule)
+# The hole of a trap as the scenarios build it (world/scenario_schema.py: ``Trap.length``, 10 cm
+# along the groove): the learning's trap worlds and the held-out grid's are made with it, and a
+# ball whose centre passes anywhere over it is lost (``benchmarks/push.py: MentalPusher``). The
+# rule below counted 5 cm of it before (``MEETING_LENGTH``), so traps at 0.25 and 0.75, whose
+# holes reach out of the graspable zones, were left out of the grid as holes no ball could meet.
+TRAP_LENGTH = next(f.default for f in dataclass_fields(Trap) if f.name == "length")
 BALL_OFFSET = (0.07, 0.14)  # groove fractions from the trap to the ball (the grid's offsets span)
 CLEAR_MARGIN = 0.03  # m: a ball this near the table's middle has no clear default end
+# m: a stretch of groove narrower than this between the bands is no interval to draw a training
+# trap from (the meeting rule's true hole and graspable edge leave 1 mm slivers at 0.236 and
+# 0.763, which the stratified order would take first, one trap a side, always at the same place).
+MIN_INTERVAL = 0.005
 
 
-def meetable(table, reach_limits, trap: float, ball: float) -> bool:
-    """Can the ball, pushed toward the trap, meet its hole? True when the hole lies at least
-    partly outside the graspable zone of the end on the trap's side (``reach_limits`` from
-    :func:`hand_reach_limits`); a hole wholly inside it is never reached (the ball is grasped
-    first), so nothing can be learnt there, nor does "away" mean a right first push."""
+def meetable(table, reach_limits, trap: float, ball: float, length: float = TRAP_LENGTH) -> bool:
+    """Can the ball, pushed toward the trap, meet its hole? True when the hole (``length`` m
+    along the groove, the trap's own: default TRAP_LENGTH) lies at least partly outside the
+    graspable zone of the end on the trap's side (the hand's ``reach_limits`` from
+    :func:`hand_reach_limits`, less END_MARGIN: where :meth:`GetTheBall.graspable` says the
+    ball can be had); a hole wholly inside it is never reached (the ball is grasped first), so
+    nothing can be learnt there, nor does "away" mean a right first push. (Before, the rule
+    counted 5 cm of hole from the reach limits themselves: a 0.75 trap's hole begins at
+    x = 0.34 m, the ball is graspable from 0.36, and the ball was lost there.)"""
     lo, hi = reach_limits
-    half = 0.5 * MEETING_LENGTH / (table.groove_x_range[1] - table.groove_x_range[0])
+    half = 0.5 * length / (table.groove_x_range[1] - table.groove_x_range[0])
     if trap < ball:
-        return table.groove_x(trap + half) > lo
-    return table.groove_x(trap - half) < hi
+        return table.groove_x(trap + half) > lo - END_MARGIN
+    return table.groove_x(trap - half) < hi + END_MARGIN
 
 
 def evaluation_trap_places() -> list[float]:
@@ -544,18 +602,18 @@ def training_trap_intervals(table, reach_limits, side: int, avoid=None, band: fl
     length = table.groove_x_range[1] - table.groove_x_range[0]
     f = table.groove_fraction
     lo, hi = reach_limits
-    half = 0.5 * MEETING_LENGTH / length
+    half = 0.5 * TRAP_LENGTH / length
     middle = float(f(table.center[0]))
     clear = CLEAR_MARGIN / length
-    if side > 0:  # ball in (middle + clear, f(hi)); hole's near edge before f(hi) (meetable)
-        a, b = middle + clear + BALL_OFFSET[0], float(f(hi)) + half
+    if side > 0:  # ball in (middle + clear, f(hi)); hole's near edge before the graspable zone (meetable)
+        a, b = middle + clear + BALL_OFFSET[0], float(f(hi + END_MARGIN)) + half
     else:
-        a, b = float(f(lo)) - half, middle - clear - BALL_OFFSET[0]
+        a, b = float(f(lo - END_MARGIN)) - half, middle - clear - BALL_OFFSET[0]
     cuts = sorted((p - band / length, p + band / length) for p in avoid)
     out = [(a, b)]
     for c0, c1 in cuts:
         out = [piece for s0, s1 in out for piece in ((s0, min(s1, c0)), (max(s0, c1), s1)) if piece[1] > piece[0]]
-    return [(float(s0), float(s1)) for s0, s1 in out if s1 - s0 > 1e-4]
+    return [(float(s0), float(s1)) for s0, s1 in out if (s1 - s0) * length >= MIN_INTERVAL]
 
 
 def draw_trap_placements(rng: np.random.Generator, table, reach_limits, n: int, avoid=None) -> list:
@@ -715,7 +773,7 @@ def learn_pushing(
     default, reward_stats = learn_reward_structure(
         model, get, stand_y, get.reach_limits, rng, budget.reward_trials, progress=report("reward trials")
     )
-    experiences = TrapExperiences(model.map.capacity)
+    experiences = TrapExperiences.for_model(model, scenario.table)
     lessons = []
     placements = draw_trap_placements(
         rng if trap_rng is None else trap_rng, scenario.table, get.reach_limits, budget.trap_configs
