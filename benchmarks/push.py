@@ -1,11 +1,11 @@
 """Pushing benchmark (issue 5's acceptance, in numbers), and the evaluation helpers that the
 tests (``tests/test_pushing_*.py``) and the figures share.
 
-``run(quick)`` learns a memory per learning seed, 0, 1 and 2 (quick mode: seed 0 alone, which
-may be the one in ``GNOSYS_MEMORY``): the spatial map, then the pushing phase
-(``BUDGETS["paper"]``, or ``"small"`` in quick mode). On each it measures the figures below;
-under each name the report gives the worst seed's, with ``seeds`` and every seed's own figures
-(``per_seed``):
+``run(quick)`` scores the memories learnt with seeds 0, 1 and 2 (quick mode: seed 0 alone), the
+ones ``bench plan`` and ``bench generalize`` score (``benchmarks/_memories.py``: ``out/memory``
+or ``GNOSYS_MEMORY`` for seed 0, ``out/memory-seed<N>``), each learnt there with the small budget
+if it is not there yet. On each it measures the figures below; under each name the report gives
+the worst seed's, with ``seeds`` and every seed's own figures (``per_seed``):
 
 * ``anticipation_median_cm``: |anticipated − real| ball place over held-out physical pushes
   (a fresh exploration with another seed), and the same over the pushes that moved the ball;
@@ -39,7 +39,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._memories import QUICK_SEEDS, SEEDS, worst_of
+from ._memories import QUICK_SEEDS, SEEDS, memory_folder, worst_of
 
 CHAPTER_TRIALS = 50
 CHAPTER_EXPERIENCES = 8
@@ -465,23 +465,22 @@ WORST_HIGHER = (
 
 
 def run(quick: bool = False) -> dict:
-    """The ``push`` section over memories learnt with seeds 0, 1 and 2 (quick mode: seed 0, which
-    may be the small-budget memory in ``GNOSYS_MEMORY``, the tests' cache)."""
-    import os
+    """The ``push`` section over the memories learnt with seeds 0, 1 and 2 (quick mode: seed 0),
+    in the folders of ``benchmarks/_memories.py`` (learnt there with the small budget when
+    absent). Until issue 14's acceptance the full run learnt a paper-budget memory per seed in
+    the run (three learns of 120 exploration episodes), so its figures were of other memories
+    than the ones ``bench plan`` solved with."""
+    from gnosys_drake.learning.phases import load_or_learn
 
-    from gnosys_drake.learning.phases import learn_memory
-
-    budget = "small" if quick else "paper"
+    budget = "small"
     per_seed = []
     for seed in QUICK_SEEDS if quick else SEEDS:
         t0 = time.perf_counter()
-        if quick and seed == 0 and os.environ.get("GNOSYS_MEMORY"):
-            from gnosys_drake.robot.memory import Memory
-
-            memory = Memory.load(os.environ["GNOSYS_MEMORY"])
-        else:
-            memory = learn_memory(budget, seed=seed)
-        per_seed.append({"seed": seed, **_score(memory, budget, quick, time.perf_counter() - t0)})
+        folder = memory_folder(seed)
+        memory, _ = load_or_learn(folder, budget, seed=seed)
+        score = _score(memory, budget, quick, time.perf_counter() - t0)
+        score["memory"] = {"folder": str(folder), "code": memory.code, "stale": memory.stale_reason()}
+        per_seed.append({"seed": seed, **score})
     section = worst_of(per_seed, WORST_LOWER, WORST_HIGHER)
     section.pop("seed")
     section["seeds"] = len(per_seed)
