@@ -86,7 +86,13 @@ def _one_memory(memory, memory_dir: Path, quick: bool) -> dict:
         }
         if name == "magnetic_sticks":
             per[name]["sticks_dressed_as"] = look
-        if name in IMPOSSIBLE:
+        # A memory whose play found no perceivable feature that predicts joining (seed 1's play
+        # world: every stick blue, the magnetic ones 0.25 and 0.35 m, the plain one 0.30 m) has
+        # no reason to plan a join: for it Betty's hook is impossible, and saying so before
+        # acting is the right answer (docs/decisions.md, "Play from what is perceivable").
+        expected_impossible = name in IMPOSSIBLE or (name == "magnetic_sticks" and not look)
+        per[name]["expected"] = "impossible" if expected_impossible else "success"
+        if expected_impossible:
             impossible += 1
             detected += report["outcome"] == "impossible" and report["physical"]["actions"] == 0
         else:
