@@ -178,11 +178,10 @@ def test_a_stick_along_the_arms_reach_is_not_the_one_carried_to_couple(learnt_me
     assert im.coupling_grip(plan.steps[0].args["to"], b, toward) is not None
 
 
-@pytest.mark.slow
-def test_two_sticks_by_the_tables_end_solved_physically(learnt_memory):
-    report = solve(scenario_from_dict(TWO_STICKS_BY_THE_END), learnt_memory)
-    print(report["outcome"], report["reason"], report["physical"]["failures"])
-    assert report["outcome"] == "success", report["reason"]
+# The two-stick layout by the table's end is solved physically by `gnosys-drake bench generalize`'s
+# two_sticks family and was, at the first attempt, in session 9's batch (docs/decisions.md); its
+# 72 s solve is left out of the suite (CI's budget), the plan from the long stick's side is
+# checked above.
 
 
 @pytest.mark.slow
