@@ -452,14 +452,7 @@ class Executive:
             for p in self.im.candidate_stands(hand)
             if abs(math.remainder(p[2] - heading, 2 * math.pi)) < 1e-6 and not any(np.allclose(p, t) for t in tried)
         ]
-        stands = []
-        for pose in poses:
-            if self.im.hand_reach(pose, [hand])[0] > REACH_TOLERANCE:
-                continue
-            nav = self.im.walk(start, pose)
-            if nav.reachable:
-                stands.append(Stand(tuple(pose), int(len(nav.neurons)), float(nav.length), 0.0))
-        return sorted(stands, key=lambda st: st.walk_neurons)
+        return self.im.reaching_stands(start, poses, [hand], REACH_TOLERANCE)
 
     def _draw_stand(self, stand: Stand, short, long_, point) -> tuple[Stand, ImaginedDraw]:
         """Where to draw the long stick from, and the imagined draw: from where the robot grasps
@@ -603,14 +596,8 @@ class Executive:
             return (*first, True)
         # From the stand the couple is made from the hand must reach b's end too (no walk between).
         hand, hand_b = hand_point(a, point_a), hand_point(b, point_b)
-        others = []
-        for pose in self.im.candidate_stands(hand):
-            if np.allclose(pose, stand.pose) or self.im.hand_reach(pose, [hand, hand_b]).max() > REACH_TOLERANCE:
-                continue
-            nav = self.im.walk(start, pose)
-            if nav.reachable:
-                others.append(Stand(tuple(pose), int(len(nav.neurons)), float(nav.length), 0.0))
-        for other in sorted(others, key=lambda st: st.walk_neurons):
+        poses = [p for p in self.im.candidate_stands(hand) if not np.allclose(p, stand.pose)]
+        for other in self.im.reaching_stands(start, poses, [hand, hand_b], REACH_TOLERANCE):
             found = self._couple_stand(start, other, a, point_a, point_b)
             if self.im.coupling_grip(found[0], a, toward) is not None:
                 return (*found, True)

@@ -543,6 +543,21 @@ class Imagination:
             struck |= self.arm_strikes_table(poses, result.q)
         return np.where(struck, np.maximum(gaps, REACH_FAR), gaps)
 
+    def reaching_stands(self, from_pose, poses, points, tolerance: float) -> list[Stand]:
+        """Of ``poses``, the stands from which the PMP ends within ``tolerance`` of every one of
+        ``points`` (one batched relaxation per point, :meth:`_stand_gaps`: a posture that folds
+        into the chassis does not count) and to which the body can walk from
+        ``from_pose``: nearest walk first (stable: the order of ``poses``)."""
+        if not len(poses):
+            return []
+        gaps = np.max([self._stand_gaps(poses, p, None, None) for p in points], axis=0)
+        stands = []
+        for pose in (poses[k] for k in np.nonzero(gaps <= tolerance)[0]):
+            nav = self.walk(from_pose, pose)
+            if nav.reachable:
+                stands.append(Stand(tuple(pose), int(len(nav.neurons)), float(nav.length), 0.0))
+        return sorted(stands, key=lambda st: st.walk_neurons)
+
     def best_stand(self, from_pose, point, tool: Tool | None = None, orientation=None) -> Stand | None:
         """Where to stand to reach ``point``: among the stands the body can walk to, one from
         which the PMP reaches it with the shortest walk; if none reaches, the one whose PMP ends
