@@ -93,6 +93,38 @@ def learnt_memory_folder(pytestconfig):
 
 
 @pytest.fixture(scope="session")
+def chapter_spatial_map_pickle(pytestconfig):
+    """The bytes of a pickle of ``learn_spatial_map(playground, CHAPTER_STEPS, seed 0)``: the chapter's map
+    (Fig. 17.7), learnt by physical exploration in about a minute.
+
+    test_sms_spatial_map.py and test_move_skill.py each learnt it, which was two minutes of one
+    core in every run; now whichever worker asks first learns it (the others wait on the lock),
+    cached under the pytest cache and keyed like the memory by the learning code's fingerprint.
+    Each module unpickles its own copy (``pickle.loads``), so a test that adapts
+    the map cannot change another's."""
+    import fcntl
+    import pickle
+
+    import numpy as np
+
+    from gnosys_drake.learning.spatial_map import CHAPTER_STEPS, learn_spatial_map
+    from gnosys_drake.provenance import learning_fingerprint
+    from gnosys_drake.world.scenario import load_scenario
+
+    folder = pytestconfig.cache.mkdir(f"gnosys-chapter-map-{learning_fingerprint()}")
+    path = folder / "chapter_map.pkl"
+    with open(folder / "learning.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not path.exists():
+            scenario = load_scenario(pytestconfig.rootpath / "scenarios" / "playground.yaml")
+            learnt = learn_spatial_map(scenario, CHAPTER_STEPS, rng=np.random.default_rng(0))
+            tmp = path.with_suffix(".tmp")
+            tmp.write_bytes(pickle.dumps(learnt))
+            tmp.replace(path)
+    return path.read_bytes()
+
+
+@pytest.fixture(scope="session")
 def learnt_memory(learnt_memory_folder):
     """The learnt :class:`~gnosys_drake.robot.memory.Memory` (spatial map + pushing phase)."""
     from gnosys_drake.robot.memory import Memory

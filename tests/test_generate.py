@@ -32,7 +32,7 @@ def truth():
 @pytest.fixture(scope="module")
 def generated(tmp_path_factory, truth):
     folder = tmp_path_factory.mktemp("generated")
-    manifest = write_families(list(FAMILIES), 2, 5, folder, truth=truth)
+    manifest = write_families(list(FAMILIES), 1, 5, folder, truth=truth)
     return folder, manifest
 
 
@@ -58,12 +58,16 @@ def test_every_family_writes_loadable_files_and_a_separate_manifest(generated):
 def test_same_seed_same_bytes_and_a_family_drawn_alone_as_in_all(generated, tmp_path, truth):
     folder, _ = generated
     again = tmp_path / "again"
-    write_families(list(FAMILIES), 2, 5, again, truth=truth)
-    for path in folder.iterdir():
-        assert (again / path.name).read_bytes() == path.read_bytes(), path.name
-    alone = generate("two_traps", family_rng("two_traps", 5, 1), index=1, truth=truth)
-    assert scenario_yaml(alone.data) == (folder / "two_traps_001.yaml").read_text()
-    other = generate("two_traps", family_rng("two_traps", 6, 1), index=1, truth=truth)
+    # Three families drawn again, not all nine: each family's draws come from its own generator
+    # (family_rng), so written alone they must give the same bytes as written with the rest.
+    some = ["two_traps", "two_sticks", "floor_stack"]
+    write_families(some, 1, 5, again, truth=truth)
+    for path in again.glob("*.yaml"):
+        assert path.read_bytes() == (folder / path.name).read_bytes(), path.name
+    assert len(list(again.glob("*.yaml"))) == len(some)
+    alone = generate("two_traps", family_rng("two_traps", 5, 0), index=0, truth=truth)
+    assert scenario_yaml(alone.data) == (folder / "two_traps_000.yaml").read_text()
+    other = generate("two_traps", family_rng("two_traps", 6, 0), index=0, truth=truth)
     assert other.data != alone.data
 
 

@@ -9,6 +9,7 @@ benchmarks/move.py, which it shares with this test), two goals at a time in work
 processes: ~1 s of CPU a goal, so about 12 s of wall time for the 24 on an idle 2-core
 machine."""
 
+import pickle
 from dataclasses import replace
 from pathlib import Path
 
@@ -18,7 +19,6 @@ from scipy.sparse.csgraph import dijkstra
 
 from gnosys_drake.benchmarks.move import acceptance_scenario, run_physical
 from gnosys_drake.diagram import build_diagram
-from gnosys_drake.learning.spatial_map import CHAPTER_STEPS, learn_spatial_map
 from gnosys_drake.skills.move import KinematicBase, move
 from gnosys_drake.skills.spatial_map import SpatialMap
 from gnosys_drake.world.free_space import BaseFreeSpace, grid_graph  # grid: the oracle
@@ -28,9 +28,9 @@ SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "playground.yaml"
 
 
 @pytest.fixture(scope="module")
-def setting():
+def setting(chapter_spatial_map_pickle):
     sc = load_scenario(SCENARIO)
-    sm, _ = learn_spatial_map(sc, CHAPTER_STEPS, rng=np.random.default_rng(0))
+    sm, _ = pickle.loads(chapter_spatial_map_pickle)  # CHAPTER_STEPS, seed 0
     free = BaseFreeSpace(sc)
     A, cell = grid_graph(free)
     rng = np.random.default_rng(2026)

@@ -2,13 +2,14 @@
 map of the playground, the free space learnt with it, navigation vs an oracle (the true free
 space, which only the tests read)."""
 
+import pickle
 from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.sparse.csgraph import dijkstra
 
-from gnosys_drake.learning.spatial_map import CHAPTER_NEURONS, CHAPTER_STEPS, learn_spatial_map
+from gnosys_drake.learning.spatial_map import CHAPTER_NEURONS, learn_spatial_map
 from gnosys_drake.skills.spatial_map import rollout
 from gnosys_drake.world.free_space import BaseFreeSpace, grid_graph
 from gnosys_drake.world.scenario import load_scenario
@@ -17,10 +18,9 @@ SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "playground.yaml"
 
 
 @pytest.fixture(scope="module")
-def learnt():
-    sc = load_scenario(SCENARIO)
-    sm, info = learn_spatial_map(sc, CHAPTER_STEPS, rng=np.random.default_rng(1))
-    return sc, sm, info
+def learnt(chapter_spatial_map_pickle):
+    sm, info = pickle.loads(chapter_spatial_map_pickle)  # CHAPTER_STEPS, seed 0
+    return load_scenario(SCENARIO), sm, info
 
 
 def test_free_space_geometry():
