@@ -34,6 +34,8 @@ DOWN = ((1.0, 0.0, 0.0), (0.0, 0.0, -1.0))  # the hand's approach axis (TCP x) p
 GRIP_BELOW_TOP = 0.02  # m: a cylinder is held from above this far below its top (the fingers' middle)
 REACH_ABOVE = 0.03  # m over an object's centre the hand goes for a reach goal (the Actor's reach)
 REACH_TOLERANCE = 0.005  # m: a PMP that ends this close counts as a reach (the grasp closes over 2 cm)
+APPROACH_ABOVE = 0.06  # m: the hand comes to this far above a grip or a place, then goes straight to it
+ABOVE_TABLE = 0.10  # m over the table's top: where a hand coming from above turns down
 
 
 @dataclass
@@ -90,6 +92,19 @@ def hand_point(spec, centre) -> np.ndarray:
     return centre
 
 
+def approach_points(grip, orientation, table_height: float) -> list[np.ndarray]:
+    """Where the hand goes, in order, before it goes straight to ``grip`` (the Actor's grasps and
+    placements; the imagination relaxes through the same points from the folded arm): APPROACH_ABOVE
+    over it; from above (``orientation`` DOWN), first turned down high over it, at least ABOVE_TABLE
+    over the table's top: turned low, the fingers sweep an arc out of the folded posture, and beside
+    the table (a cylinder on the floor 11 cm from its edge) they came down on its top, the arm stuck
+    0.44 m from the grip."""
+    pre = np.asarray(grip, float) + [0.0, 0.0, APPROACH_ABOVE]
+    if orientation is DOWN and pre[2] < table_height + ABOVE_TABLE:
+        return [np.array([pre[0], pre[1], table_height + ABOVE_TABLE]), pre]
+    return [pre]
+
+
 def _outside(scenario: Scenario, name: str) -> bool:
     x, y, _ = scenario.object(name).pose
     half = scenario.playground.size / 2
@@ -131,9 +146,18 @@ class Executive:
 
     # -- getting an object into the hand ------------------------------------------------------
 
-    def _direct(self, name: str, start, orientation=None):
+    def _direct(self, name: str, start, orientation=None, close: bool = True):
+        """The stand from which the hand gets ``name`` (grasps it, or, ``close`` False, reaches
+        it), and the object's point. On the floor, judged at the Actor's own points: a grasp through
+        its approach, a reach REACH_ABOVE the object's centre (solve.py ``_do_reach``)."""
         point = _object_point(self.scenario, name)
-        stand = self.im.best_stand(start, hand_point(self.scenario.object(name), point), orientation=orientation)
+        hand, via = hand_point(self.scenario.object(name), point), None
+        if self.im.off_table(point):
+            if close:
+                via = approach_points(hand, orientation, self.scenario.table.height)
+            else:
+                hand = point + [0.0, 0.0, REACH_ABOVE]
+        stand = self.im.best_stand(start, hand, orientation=orientation, via=via)
         return stand, point
 
     def _get(self, name: str, start, close: bool = True, push_only: bool = False) -> Plan:
@@ -141,7 +165,7 @@ class Executive:
         # A cylinder is taken from above (the Actor's grasp): imagined with the hand turned down,
         # or a stand judged with a free wrist fell 8 mm short of it physically.
         above = close and spec.type == "cylinder"
-        stand, point = self._direct(name, start, orientation=DOWN if above else None)
+        stand, point = self._direct(name, start, orientation=DOWN if above else None, close=close)
         if stand is None:
             return Plan("impossible", f"there is nowhere the robot can stand near the {name.replace('_', ' ')}")
         if stand.reach_distance <= REACH_TOLERANCE and not push_only:
@@ -650,7 +674,8 @@ class Executive:
             place_stand_walk = 0
         else:
             with self.im.carrying(name):
-                place_stand = self.im.best_stand(stand.pose, hand, orientation=DOWN)
+                via = approach_points(hand, DOWN, self.scenario.table.height)
+                place_stand = self.im.best_stand(stand.pose, hand, orientation=DOWN, via=via)
             if place_stand is None or place_stand.reach_distance > REACH_TOLERANCE:
                 return Plan(
                     "impossible",
@@ -676,7 +701,10 @@ class Executive:
         last_stand = next((s.args["to"] for s in reversed(got.steps) if s.skill == "move"), start)
         orient = DOWN if spec.type == "cylinder" else None  # put down as it was taken: from above
         with self.im.carrying(name):
-            stand = self.im.best_stand(last_stand, hand_point(spec, place), orientation=orient)
+            hand = hand_point(spec, place)
+            stand = self.im.best_stand(
+                last_stand, hand, orientation=orient, via=approach_points(hand, orient, self.scenario.table.height)
+            )
         if stand is None or stand.reach_distance > REACH_TOLERANCE:
             return Plan(
                 "impossible",

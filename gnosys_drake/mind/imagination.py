@@ -57,10 +57,18 @@ DRAW_STEP = 0.02  # m between the imagined positions of a stick being drawn in
 STAND_GAP = 0.025  # the chassis this far from the table when standing beside it
 FLOOR_OBJECT_CLEARANCE = 0.02  # m a walk keeps from the objects it sees lying on the floor
 REACH_FAR = 1.0  # m: the gap given to a posture that strikes the table (never a reach)
-# m the links from the elbow to the TCP keep from the chassis box: with 3 cm (their radius) the PMP
-# took floor stands whose reach the physical arm did not make (the hand stopped 5 cm from a ball
-# beside the chassis' front corner, floor_reach_000 of seed 101): kept at 5 cm.
-ARM_CHASSIS_CLEARANCE = 0.05
+# m the links from the elbow to the TCP keep from the chassis box: their radius. Judged on the posture
+# the PMP takes from the folded arm (the Actor's start on the floor, :meth:`Imagination._stand_gaps`),
+# 28 floor reaches put physically at their stands: the hand ended ≤ 1.5 mm from its point wherever
+# the links kept ≥ 2.6 cm; 5.8–8.2 mm at 2.2 cm; 1.0 cm at 2.0 cm; 5.0–6.8 cm at < 0.7 cm, the wrist
+# pressing on the chassis with 108 N. (Judged from HOME, 3 cm let through postures the folded start
+# does not take: the hand stopped 5 cm from a ball, floor_reach_000 of seed 101; 5 cm was kept then.)
+ARM_CHASSIS_CLEARANCE = 0.03
+# A stand from which the world refused a reach (skills/reach.py "blocked") is not taken again for a
+# point this close to the refused one, from a pose within BLOCKED_NEAR and BLOCKED_TURN of it.
+BLOCKED_POINT = 0.03  # m
+BLOCKED_NEAR = 0.03  # m
+BLOCKED_TURN = math.radians(10.0)
 ARM_TABLE_CLEARANCE = 0.05  # m the arm's link axes keep from the table it sees (the links are 2.8-3 cm in radius)
 
 
@@ -193,15 +201,21 @@ class Imagination:
         self.spatial.keep(goal_places(self.scenario))
         self._walk_transfer = {}
         self._carried: str | None = None  # the object imagined in the hand (:meth:`carrying`)
+        # (stand pose, point) where the physical arm was stopped short of a reach the PMP made:
+        # the world's word, kept across replans (:meth:`refuse_stand`).
+        self.blocked: list[tuple[tuple, np.ndarray]] = []
 
     # -- the PMP ----------------------------------------------------------------------------
 
-    def relax_from(self, base_pose, points, tool=None, orientation=None, hand_target=None, weights=None) -> RelaxResult:
-        """One batched PMP relaxation from HOME toward ``points`` (N, 3, world) with the base at
-        ``base_pose`` ((3,), or (N, 3): one stand per point): the arm's own model, in the arm's
-        frame. ``tool``: a :class:`Tool` or tip offsets in the TCP frame (3,)/(N, 3); ``orientation``:
-        (axis in the TCP frame, direction in the world), each (3,) or (N, 3); ``hand_target`` (N, 3,
-        world) for the hand field; ``weights`` the fields' (5,)/(N, 5). Counts as one mental trial."""
+    def relax_from(
+        self, base_pose, points, tool=None, orientation=None, hand_target=None, weights=None, start=None
+    ) -> RelaxResult:
+        """One batched PMP relaxation from HOME (or ``start``: (n,) or (N, n) postures) toward
+        ``points`` (N, 3, world) with the base at ``base_pose`` ((3,), or (N, 3): one stand per
+        point): the arm's own model, in the arm's frame. ``tool``: a :class:`Tool` or tip offsets
+        in the TCP frame (3,)/(N, 3); ``orientation``: (axis in the TCP frame, direction in the
+        world), each (3,) or (N, 3); ``hand_target`` (N, 3, world) for the hand field;
+        ``weights`` the fields' (5,)/(N, 5). Counts as one mental trial."""
         self.trials += 1
         # One base pose (3,) for every point, or one per point (N, 3): a batch of stands.
         x, y, th = np.atleast_2d(np.asarray(base_pose, float)).T
@@ -223,7 +237,7 @@ class Imagination:
             fields["hand_target"] = local(hand_target)
         if weights is not None:
             fields["weights"] = weights
-        return pmp_reach(self.chain, HOME, local(points), tool=tool, **fields)
+        return pmp_reach(self.chain, HOME if start is None else start, local(points), tool=tool, **fields)
 
     def arm_strikes_table(self, base_pose, q) -> np.ndarray:
         """(N,) whether the arm in postures ``q`` (N, n), with the base at ``base_pose`` ((3,) or
@@ -521,25 +535,63 @@ class Imagination:
                 return False
         return True
 
-    def _off_table(self, point) -> bool:
+    def off_table(self, point) -> bool:
         """Whether ``point`` lies outside the table's footprint as perceived (on the floor)."""
         table = self.scenario.table
         hx, hy = table.half_extents()
         return abs(point[0] - table.center[0]) > hx or abs(point[1] - table.center[1]) > hy
 
-    def _stand_gaps(self, poses, point, tool, orientation) -> np.ndarray:
+    def refuse_stand(self, pose, point) -> None:
+        """The world stopped the arm short of ``point`` from the base at ``pose``, a reach the PMP
+        made: that stand does not reach that point (:meth:`_stand_gaps`)."""
+        self.blocked.append((tuple(float(v) for v in pose), np.asarray(point, float)[:3].copy()))
+
+    def _refused(self, poses, point) -> np.ndarray:
+        """(N,) whether the world refused a reach near ``point`` from near each of ``poses``."""
+        out = np.zeros(len(poses), bool)
+        for pose, at in self.blocked:
+            if np.linalg.norm(at - np.asarray(point, float)[:3]) > BLOCKED_POINT:
+                continue
+            turn = np.abs((poses[:, 2] - pose[2] + math.pi) % (2 * math.pi) - math.pi)
+            out |= (np.hypot(poses[:, 0] - pose[0], poses[:, 1] - pose[1]) < BLOCKED_NEAR) & (turn < BLOCKED_TURN)
+        return out
+
+    def _stand_gaps(self, poses, point, tool, orientation, via=None) -> np.ndarray:
         """How far short of ``point`` the PMP leaves the hand from each of ``poses``, in one batched
         relaxation (one stand per point); a posture that folds into the chassis, or (for a point
         off the table, on the floor) passes through the table, does not count as reaching it (its
-        distance then is at least REACH_FAR)."""
+        distance then is at least REACH_FAR), nor a stand the world refused (:meth:`refuse_stand`).
+
+        On the floor the reach is imagined as the Actor makes it: from the folded arm it walked
+        with (HOME_POSTURE), through ``via`` (the approach's points, executive.py
+        ``approach_points``), each posture judged against the table, the last one against the
+        chassis too (the one the arm holds: passing 2-3 cm above the chassis on the way, the physical
+        arm went on to grasp the ball, floor_reach_009 of seed 202). From HOME, the PMP's posture beside the chassis
+        was not the one the folded arm takes: the wrist pressed on the chassis (108 N) and the hand
+        stopped 5 cm from a ball the PMP from HOME reached (floor_reach_001 of seed 778)."""
         poses = np.asarray(poses, float).reshape(-1, 3)
-        points = np.repeat(np.asarray(point, float)[None, :3], len(poses), axis=0)
+        n = len(poses)
         if orientation is not None:
-            orientation = tuple(np.repeat(np.asarray(v, float)[None], len(poses), axis=0) for v in orientation)
-        result = self.relax_from(poses, points, tool=tool, orientation=orientation)
+            orientation = tuple(np.repeat(np.asarray(v, float)[None], n, axis=0) for v in orientation)
+        off_table = self.off_table(point)
+        start, struck = None, np.zeros(n, bool)
+        if off_table:
+            start = np.repeat(np.asarray(HOME_POSTURE, float)[None], n, axis=0)
+            for p in via or ():
+                q = self.relax_from(
+                    poses,
+                    np.repeat(np.asarray(p, float)[None, :3], n, axis=0),
+                    tool=tool,
+                    orientation=orientation,
+                    start=start,
+                ).q
+                struck |= self.arm_strikes_table(poses, q)
+                start = q
+        points = np.repeat(np.asarray(point, float)[None, :3], n, axis=0)
+        result = self.relax_from(poses, points, tool=tool, orientation=orientation, start=start)
         gaps = np.where(result.reached, 0.0, result.distance)
-        struck = self.arm_strikes_chassis(result.q)
-        if self._off_table(point):
+        struck |= self.arm_strikes_chassis(result.q) | self._refused(poses, point)
+        if off_table:
             struck |= self.arm_strikes_table(poses, result.q)
         return np.where(struck, np.maximum(gaps, REACH_FAR), gaps)
 
@@ -558,14 +610,15 @@ class Imagination:
                 stands.append(Stand(tuple(pose), int(len(nav.neurons)), float(nav.length), 0.0))
         return sorted(stands, key=lambda st: st.walk_neurons)
 
-    def best_stand(self, from_pose, point, tool: Tool | None = None, orientation=None) -> Stand | None:
+    def best_stand(self, from_pose, point, tool: Tool | None = None, orientation=None, via=None) -> Stand | None:
         """Where to stand to reach ``point``: among the stands the body can walk to, one from
         which the PMP reaches it with the shortest walk; if none reaches, the one whose PMP ends
-        closest (``reach_distance`` > 0: the case-(b) residual). None: nowhere to stand."""
+        closest (``reach_distance`` > 0: the case-(b) residual). None: nowhere to stand. ``via``:
+        the points the hand goes through before ``point`` (on the floor, :meth:`_stand_gaps`)."""
         poses = self.candidate_stands(point)
         if not poses:
             return None
-        gaps = self._stand_gaps(poses, point, tool, orientation)
+        gaps = self._stand_gaps(poses, point, tool, orientation, via)
         reached = np.nonzero(gaps == 0)[0]
         order = reached if len(reached) else np.argsort(gaps, kind="stable")[:3]
         if len(order) > STAND_WALKS:
@@ -583,7 +636,7 @@ class Imagination:
         # A walk that goes through an object the goal names (a stack's target) only if no other
         # stand is as good (skills/spatial_map.py ``keep``); stable: the candidates' order.
         stands.sort(key=lambda st: (st.reach_distance, through[id(st)], st.walk_neurons))
-        if not self._off_table(point):
+        if not self.off_table(point):
             return stands[0] if stands else None
         # A stand on the floor faces its point from anywhere round it, near walls and objects too:
         # the best one the base can arrive at facing that way (the Move skill's own plan of legs;

@@ -32,19 +32,17 @@ from ..skills.grip import grasp_for_drawing, grasp_stick, regrasp
 from ..skills.move import move
 from ..skills.push import GroovePusher
 from ..skills.push_by_value import push_to_an_end
-from ..skills.reach import ball_half_gap, object_pose, preshape, reach, ready_approach, release, tcp_pose
+from ..skills.reach import BLOCKED, ball_half_gap, object_pose, preshape, reach, ready_approach, release, tcp_pose
 from ..world.plant import HOME_POSTURE
 from ..world.ports import object_positions
 from ..world.scenario import RobotStart, Scenario
-from .executive import DOWN, REACH_ABOVE, Executive, Plan, _object_point, hand_point, plan_to_dicts
+from .executive import DOWN, REACH_ABOVE, Executive, Plan, _object_point, approach_points, hand_point, plan_to_dicts
 from .ghost import ImaginedGhost
 from .imagination import Imagination, floor_object_boxes, goal_places
 from .outcomes import physical_outcome, step_record
 
 MAX_REPLANS = 3
 LIFT = 0.12  # m the hand lifts a grasped object to show it is held
-APPROACH_ABOVE = 0.06  # m: the hand comes to this far above a grip or a place, then goes straight to it
-ABOVE_TABLE = 0.10  # m over the table's top: where a hand coming from above turns down
 ARM_FOLD_SECONDS = 1.0  # to fold the empty arm home before a walk
 PLACE_TARGET_MOVED = 0.02  # m: an object to stack on seen this far from where the plan put it has moved
 # The robot looks at the scene this long before it imagines: 17 camera frames at 25 Hz, which
@@ -326,7 +324,9 @@ class Actor:
         # The traps as perceived now (the filter's mean of every frame so far).
         traps = perceived_scenario(self.scenario, self.gd).traps
         scenario = replace(self.scenario, objects=tuple(specs), robot=RobotStart(pose=base), traps=traps)
+        blocked = self.im.blocked
         self.im = Imagination(scenario, self.im.spatial, self.im.pushing)
+        self.im.blocked = blocked  # what the world refused stays refused
         if self.ghost is not None:
             self.ghost.start_from(scenario, self.im)
         self.see_floor()  # as perceived: a stick laid aside on the floor is there now
@@ -426,24 +426,34 @@ class Actor:
             # judged (skills/reach.py ``ready_approach``); None keeps the free wrist.
             orient = ready_approach(self.gd, p)
         grip = hand_point(spec, p)
-        self._approach(grip, orient)
+        self._approach(grip, orient, name)
         if spec.type == "ball":  # the fingers pre-shaped to go round it (skills/reach.py)
             preshape(self.gd, ball_half_gap(spec, self.scenario.table, spec.place == "groove"))
         r = reach(self.gd, grip, orientation=orient, corrections=1)
+        self._refuse_if_blocked(r, grip)
         if self.held() != name:
             raise ActionFailed(f"the hand did not close on the {name} ({r.status}, {r.error:.3f} m off)")
         reach(self.gd, grip + [0.0, 0.0, LIFT], orientation=orient, close_gripper=False, grasp=False)
 
-    def _approach(self, grip, orient) -> None:
-        """Bring the hand APPROACH_ABOVE over ``grip``; from above (``orient`` DOWN), first turn it
-        down high over the point, at least ABOVE_TABLE over the perceived table top: turned low,
-        the fingers sweep an arc out of the folded posture, and beside the table (a cylinder on
-        the floor 11 cm from its edge) they came down on its top, the arm stuck 0.44 m from the grip."""
-        pre = np.asarray(grip, float) + [0.0, 0.0, APPROACH_ABOVE]
-        if orient is DOWN and pre[2] < self.scenario.table.height + ABOVE_TABLE:
-            high = [pre[0], pre[1], self.scenario.table.height + ABOVE_TABLE]
-            reach(self.gd, high, orientation=orient, close_gripper=False, grasp=False)
-        reach(self.gd, pre, orientation=orient, close_gripper=False, grasp=False)
+    def _approach(self, grip, orient, name: str) -> None:
+        """Bring the hand over ``grip`` by the points the imagination judged the stand with
+        (executive.py ``approach_points``); stopped on the way, the stand is refused and the
+        step fails (the hand would go on from where it was stopped)."""
+        for point in approach_points(grip, orient, self.scenario.table.height):
+            r = reach(self.gd, point, orientation=orient, close_gripper=False, grasp=False)
+            if self._refuse_if_blocked(r, grip):
+                raise ActionFailed(
+                    f"the arm was stopped {r.error:.3f} m short of its way to the {name.replace('_', ' ')} "
+                    "(blocked): something holds it back from this stand"
+                )
+
+    def _refuse_if_blocked(self, r, point) -> bool:
+        """A reach the world stopped short of what the PMP reached: the imagination is told that
+        this stand does not reach ``point`` (the replan then stands elsewhere)."""
+        if r.status != BLOCKED:
+            return False
+        self.im.refuse_stand(self.gd.output("base_pose"), point)
+        return True
 
     def _do_regrasp(self, step) -> None:
         """Turn the stick on the table so that a grasp of it gives the pushing grip (skills/grip.py
@@ -486,8 +496,9 @@ class Actor:
     def _do_reach(self, step) -> None:
         p = self.positions()[step.object]
         r = reach(self.gd, p + [0.0, 0.0, REACH_ABOVE], close_gripper=False, grasp=False)
+        self._refuse_if_blocked(r, p + [0.0, 0.0, REACH_ABOVE])
         if not r.reached:
-            raise ActionFailed(f"the hand did not get to the {step.object} ({r.error:.3f} m off)")
+            raise ActionFailed(f"the hand did not get to the {step.object} ({r.status}, {r.error:.3f} m off)")
 
     def _do_place(self, step) -> None:
         spec = self.scenario.object(step.object)
@@ -501,8 +512,9 @@ class Actor:
                 raise ActionFailed(f"the {target} is not where the plan put the {step.object} ({moved:.2f} m away now)")
         grip = hand_point(spec, place)  # the hand where it holds the object with its centre at the place
         orient = DOWN if spec.type == "cylinder" else None
-        self._approach(grip, orient)
+        self._approach(grip, orient, step.object)
         r = reach(self.gd, grip, orientation=orient, close_gripper=False, grasp=False)
+        self._refuse_if_blocked(r, grip)
         if not r.reached and r.error > 0.01:
             raise ActionFailed(f"could not bring the {step.object} to its place ({r.error:.3f} m off)")
 

@@ -47,13 +47,20 @@ GRIP_SECONDS = 0.25
 GRASP_WITHIN = 0.005
 # Closed-loop corrections (physical world) stop once the perceived miss is below this.
 CORRECT_BELOW = 0.001  # m
+# A reach whose PMP got there but whose controlled point, perceived once the arm is still, ended
+# farther than this from the target was stopped by something (the wrist pressing on the chassis:
+# 5.0 cm off, 108 N): "blocked", never "reached". Issue 15's bar for a place reached.
+REACHED_WITHIN = 0.02  # m
+BLOCKED = "blocked"
 
 
 @dataclass
 class ReachResult:
     """The end of one reach.
 
-    ``status`` "reached" or "out_of_reach" (the PMP's equilibrium, case a or b); ``residual``
+    ``status`` "reached" or "out_of_reach" (the PMP's equilibrium, case a or b), or "blocked"
+    (physical world: the PMP reached, but the arm stopped with its controlled point more than the
+    reach's ``within`` from the target: something in the world holds it back); ``residual``
     (3, world frame) the PMP's x_T − x at equilibrium: for a target beyond reach, the direction
     and distance from the closest reachable point to the target; ``distance`` its length;
     ``point`` (3, world) the controlled point (TCP or tool tip) as perceived at the end (in the
@@ -189,6 +196,7 @@ def reach(
     trace: list | None = None,
     grasp_within: float = GRASP_WITHIN,
     corrections: int = 0,
+    within: float = REACHED_WITHIN,
 ) -> ReachResult:
     """Reach ``target`` (world frame) with the PMP, in the world that ``gd`` has.
 
@@ -205,7 +213,8 @@ def reach(
     receives (t, commanded q, measured q) every 10 ms of the relaxation.
     ``corrections`` (physical world): after the arm settles, reach again up to this many times,
     aimed past the target by the perceived miss (the PD arm sags under a load), while the miss
-    exceeds CORRECT_BELOW.
+    exceeds CORRECT_BELOW. ``within`` (physical world): a reach the PMP made whose perceived
+    controlled point ends farther from ``target`` is "blocked".
     """
     _mind(gd)  # a clear error for a diagram without a Mind, before anything moves
     t_start = gd.context.get_time()
@@ -253,8 +262,11 @@ def reach(
         gd.advance(GRIP_SECONDS if gd.world.kind == "physical" else 0.02)
     q = np.array(gd.output("arm_position_measured"))
     point = _controlled_point(gd, from_held, tip, tip_end, q)
+    name = STATUS_NAMES[code if code in (REACHED, OUT_OF_REACH) else OUT_OF_REACH]
+    if physical and code == REACHED and np.linalg.norm(target - point) > within:
+        name = BLOCKED
     return ReachResult(
-        status=STATUS_NAMES[code if code in (REACHED, OUT_OF_REACH) else OUT_OF_REACH],
+        status=name,
         residual=X_WA.rotation() @ status[1:4],
         distance=float(status[4]),
         point=point,
