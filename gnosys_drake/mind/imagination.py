@@ -69,6 +69,14 @@ ARM_CHASSIS_CLEARANCE = 0.03
 BLOCKED_POINT = 0.03  # m
 BLOCKED_NEAR = 0.03  # m
 BLOCKED_TURN = math.radians(10.0)
+# The arm's posture a reach on the floor starts from: the Actor unfolds the arm to the PMP's own
+# start (HOME) after a walk, before it reaches (solve.py ``_unfold``), so the imagined posture is
+# the physical one. From the folded arm the Actor walks with (HOME_POSTURE), the PMP's unfolding
+# pressed the wrist on the chassis (108 N, the hand 5 cm from the ball: floor_reach_001 of seed
+# 778), swung the fingers onto the table's top or into a wall (the hand 0.3-0.45 m short:
+# floor_reach_002, 003 of seed 404), and imagined from it a ball 12 cm from a wall had no stand.
+FLOOR_REACH_START = HOME
+ARM_WALL_CLEARANCE = 0.03  # m the arm's joints keep from a wall's face (the links' radius)
 ARM_TABLE_CLEARANCE = 0.05  # m the arm's link axes keep from the table it sees (the links are 2.8-3 cm in radius)
 
 
@@ -208,7 +216,7 @@ class Imagination:
     # -- the PMP ----------------------------------------------------------------------------
 
     def relax_from(
-        self, base_pose, points, tool=None, orientation=None, hand_target=None, weights=None, start=None
+        self, base_pose, points, tool=None, orientation=None, hand_target=None, weights=None, start=None, record=False
     ) -> RelaxResult:
         """One batched PMP relaxation from HOME (or ``start``: (n,) or (N, n) postures) toward
         ``points`` (N, 3, world) with the base at ``base_pose`` ((3,), or (N, 3): one stand per
@@ -237,7 +245,9 @@ class Imagination:
             fields["hand_target"] = local(hand_target)
         if weights is not None:
             fields["weights"] = weights
-        return pmp_reach(self.chain, HOME if start is None else start, local(points), tool=tool, **fields)
+        return pmp_reach(
+            self.chain, HOME if start is None else start, local(points), tool=tool, record=record, **fields
+        )
 
     def arm_strikes_table(self, base_pose, q) -> np.ndarray:
         """(N,) whether the arm in postures ``q`` (N, n), with the base at ``base_pose`` ((3,) or
@@ -263,6 +273,36 @@ class Imagination:
             (np.abs(wx - table.center[0]) < hx + m) & (np.abs(wy - table.center[1]) < hy + m) & (wz < table.height + m)
         )
         return inside.any(axis=1)
+
+    def arm_strikes_walls(self, base_pose, trajectory) -> np.ndarray:
+        """(N,) whether the arm, unfolding along ``trajectory`` ((K, N, n) postures) with the base
+        at ``base_pose`` ((N, 3)), passes through a wall of the playground (its links' axes, from
+        the shoulder to the TCP, within ARM_WALL_CLEARANCE of a wall's face, below its top; every
+        recorded posture). The PMP's chain knows no walls:
+        from the folded arm the hand swings up and forward before it comes down, and 0.32 m from a
+        wall it went 6 cm into it; the physical wrist stayed folded and the hand stopped 0.32 m
+        short of its point over a ball (floor_reach_010 of seed 303)."""
+        qs = np.asarray(trajectory, float)
+        k, n, dof = qs.shape
+        st = self.chain.state(qs.reshape(-1, dof))
+        joints = np.concatenate([st.origins[:, 1:], st.p_tcp[:, None, :]], axis=1)
+        t = np.linspace(0.0, 1.0, 4)[None, None, :, None]
+        pts = (joints[:, :-1, None, :] * (1.0 - t) + joints[:, 1:, None, :] * t).reshape(k, n, -1, 3)
+        x, y, th = (np.asarray(base_pose, float).reshape(-1, 3)[:, i][None, :, None] for i in range(3))
+        c, s = np.cos(th), np.sin(th)
+        wx = x + c * ARM_MOUNT_XYZ[0] + c * pts[..., 0] - s * pts[..., 1]
+        wy = y + s * ARM_MOUNT_XYZ[0] + s * pts[..., 0] + c * pts[..., 1]
+        wz = pts[..., 2] + ARM_MOUNT_XYZ[2]
+        ground = self.scenario.playground
+        face = ground.size / 2 - ground.wall_thickness / 2 - ARM_WALL_CLEARANCE
+        inside = (np.maximum(np.abs(wx), np.abs(wy)) > face) & (wz < ground.wall_height + ARM_WALL_CLEARANCE)
+        table = self.scenario.table
+        hx, hy = table.half_extents()
+        m = ARM_TABLE_CLEARANCE
+        inside |= (
+            (np.abs(wx - table.center[0]) < hx + m) & (np.abs(wy - table.center[1]) < hy + m) & (wz < table.height + m)
+        )
+        return inside.any(axis=(0, 2))
 
     def arm_strikes_chassis(self, q) -> np.ndarray:
         """(N,) whether the arm in postures ``q`` (N, n) folds into the robot's own chassis: a
@@ -562,13 +602,12 @@ class Imagination:
         off the table, on the floor) passes through the table, does not count as reaching it (its
         distance then is at least REACH_FAR), nor a stand the world refused (:meth:`refuse_stand`).
 
-        On the floor the reach is imagined as the Actor makes it: from the folded arm it walked
-        with (HOME_POSTURE), through ``via`` (the approach's points, executive.py
-        ``approach_points``), each posture judged against the table, the last one against the
-        chassis too (the one the arm holds: passing 2-3 cm above the chassis on the way, the physical
-        arm went on to grasp the ball, floor_reach_009 of seed 202). From HOME, the PMP's posture beside the chassis
-        was not the one the folded arm takes: the wrist pressed on the chassis (108 N) and the hand
-        stopped 5 cm from a ball the PMP from HOME reached (floor_reach_001 of seed 778)."""
+        On the floor the reach is imagined as the Actor makes it: from FLOOR_REACH_START, through
+        ``via`` (the approach's points, executive.py ``approach_points``), each relaxation's
+        unfolding judged against the walls and the table (:meth:`arm_strikes_walls`), its end
+        against the table, the last one's against the chassis too (the one the arm holds: passing
+        2-3 cm above the chassis on the way, the physical arm went on to grasp the ball,
+        floor_reach_009 of seed 202)."""
         poses = np.asarray(poses, float).reshape(-1, 3)
         n = len(poses)
         if orientation is not None:
@@ -576,19 +615,22 @@ class Imagination:
         off_table = self.off_table(point)
         start, struck = None, np.zeros(n, bool)
         if off_table:
-            start = np.repeat(np.asarray(HOME_POSTURE, float)[None], n, axis=0)
+            start = np.repeat(np.asarray(FLOOR_REACH_START, float)[None], n, axis=0)
             for p in via or ():
-                q = self.relax_from(
+                moved = self.relax_from(
                     poses,
                     np.repeat(np.asarray(p, float)[None, :3], n, axis=0),
                     tool=tool,
                     orientation=orientation,
                     start=start,
-                ).q
-                struck |= self.arm_strikes_table(poses, q)
-                start = q
+                    record=True,
+                )
+                struck |= self.arm_strikes_table(poses, moved.q) | self.arm_strikes_walls(poses, moved.trajectory.q)
+                start = moved.q
         points = np.repeat(np.asarray(point, float)[None, :3], n, axis=0)
-        result = self.relax_from(poses, points, tool=tool, orientation=orientation, start=start)
+        result = self.relax_from(poses, points, tool=tool, orientation=orientation, start=start, record=off_table)
+        if off_table:
+            struck |= self.arm_strikes_walls(poses, result.trajectory.q)
         gaps = np.where(result.reached, 0.0, result.distance)
         struck |= self.arm_strikes_chassis(result.q) | self._refused(poses, point)
         if off_table:
@@ -620,13 +662,34 @@ class Imagination:
             return None
         gaps = self._stand_gaps(poses, point, tool, orientation, via)
         reached = np.nonzero(gaps == 0)[0]
+        if self.off_table(point):
+            # On the floor the base may not arrive facing a stand's way (beside walls and objects:
+            # below): the stands the PMP ends within the grasp's reach of count too, the exact ones
+            # first (their sort), or a ball whose exact stands all faced a corner had none
+            # (floor_reach_016 of seed 303).
+            reached = np.nonzero(gaps <= GRASP_WITHIN)[0]
         order = reached if len(reached) else np.argsort(gaps, kind="stable")[:3]
         if len(order) > STAND_WALKS:
             # Walks only to the STAND_WALKS stands the map puts nearest (one value field from
-            # here, 17.20: the graph's distances are the same both ways), not to every one.
+            # here, 17.20: the graph's distances are the same both ways), not to every one; on
+            # the floor, the next nearest ones if the base can arrive at none of those (all 12
+            # nearest faced a wall's corner the base cannot turn in, floor_reach_007 of seed 404).
             v = self.spatial.value_field(np.asarray(from_pose, float)[:2])
             near = np.array([v[self.spatial.map.winner(np.asarray(poses[k][:2]))] for k in order])
-            order = order[np.argsort(-near, kind="stable")[:STAND_WALKS]]
+            order = order[np.argsort(-near, kind="stable")]
+            if self.off_table(point):
+                for at in range(0, len(order), STAND_WALKS):
+                    found = self._walked_stands(from_pose, poses, order[at : at + STAND_WALKS], gaps, point)
+                    if found is not None:
+                        return found
+                return None
+            order = order[:STAND_WALKS]
+        return self._walked_stands(from_pose, poses, order, gaps, point)
+
+    def _walked_stands(self, from_pose, poses, order, gaps, point) -> Stand | None:
+        """Of the stands ``order`` (indices into ``poses``), the best the body can walk to (and, on
+        the floor, arrive at facing its way): least reach distance first (``gaps``), then walks not
+        through an object the goal names, then the shortest walk."""
         stands, through = [], {}
         for k in order:
             nav = self.walk(from_pose, poses[k])

@@ -38,7 +38,7 @@ from ..world.ports import object_positions
 from ..world.scenario import RobotStart, Scenario
 from .executive import DOWN, REACH_ABOVE, Executive, Plan, _object_point, approach_points, hand_point, plan_to_dicts
 from .ghost import ImaginedGhost
-from .imagination import Imagination, floor_object_boxes, goal_places
+from .imagination import FLOOR_REACH_START, Imagination, floor_object_boxes, goal_places
 from .outcomes import physical_outcome, step_record
 
 MAX_REPLANS = 3
@@ -426,34 +426,46 @@ class Actor:
             # judged (skills/reach.py ``ready_approach``); None keeps the free wrist.
             orient = ready_approach(self.gd, p)
         grip = hand_point(spec, p)
-        self._approach(grip, orient, name)
+        self._unfold(grip)
+        stopped = self._approach(grip, orient)
         if spec.type == "ball":  # the fingers pre-shaped to go round it (skills/reach.py)
             preshape(self.gd, ball_half_gap(spec, self.scenario.table, spec.place == "groove"))
         r = reach(self.gd, grip, orientation=orient, corrections=1)
-        self._refuse_if_blocked(r, grip)
         if self.held() != name:
-            raise ActionFailed(f"the hand did not close on the {name} ({r.status}, {r.error:.3f} m off)")
+            raise ActionFailed(self._missed(f"the hand did not close on the {name}", r, stopped, grip))
         reach(self.gd, grip + [0.0, 0.0, LIFT], orientation=orient, close_gripper=False, grasp=False)
 
-    def _approach(self, grip, orient, name: str) -> None:
+    def _unfold(self, point) -> None:
+        """Before a reach on the floor, bring the arm from the folded walking posture to the PMP's
+        own start (imagination.py FLOOR_REACH_START), a joint move straight up and out of the way:
+        the reach from there is the one the imagination judged the stand with."""
+        if self.im.off_table(point):
+            self.gd.command(arm_position=np.asarray(FLOOR_REACH_START, float))
+            self.gd.advance(ARM_FOLD_SECONDS)
+
+    def _approach(self, grip, orient):
         """Bring the hand over ``grip`` by the points the imagination judged the stand with
-        (executive.py ``approach_points``); stopped on the way, the stand is refused and the
-        step fails (the hand would go on from where it was stopped)."""
+        (executive.py ``approach_points``). Returns the first of those reaches the world stopped
+        short ("blocked"), or None: the hand goes on from there (a few cm behind, the last reach
+        still gets there), and the step's failure, if it fails, says so."""
+        stopped = None
         for point in approach_points(grip, orient, self.scenario.table.height):
             r = reach(self.gd, point, orientation=orient, close_gripper=False, grasp=False)
-            if self._refuse_if_blocked(r, grip):
-                raise ActionFailed(
-                    f"the arm was stopped {r.error:.3f} m short of its way to the {name.replace('_', ' ')} "
-                    "(blocked): something holds it back from this stand"
-                )
+            stopped = stopped or (r if r.status == BLOCKED else None)
+        return stopped
 
-    def _refuse_if_blocked(self, r, point) -> bool:
-        """A reach the world stopped short of what the PMP reached: the imagination is told that
-        this stand does not reach ``point`` (the replan then stands elsewhere)."""
-        if r.status != BLOCKED:
-            return False
-        self.im.refuse_stand(self.gd.output("base_pose"), point)
-        return True
+    def _missed(self, what: str, r, stopped, point) -> str:
+        """The failure of a step whose last reach ``r`` (to ``point``) missed, in words; if the world
+        stopped the arm on the way (``stopped``) or there (``r`` blocked), the imagination is told
+        that this stand does not reach ``point`` (the replan then stands elsewhere)."""
+        why = f"{what} ({r.status}, {r.error:.3f} m off)"
+        if stopped is not None:
+            why += f"; the arm was stopped {stopped.error:.3f} m short on its way there (blocked)"
+        # On the floor only: by the table a stand is one of few (the groove's, the pushing grip's)
+        # and a grasp there that missed was made again from it (docs/decisions.md).
+        if (stopped is not None or r.status == BLOCKED) and self.im.off_table(point):
+            self.im.refuse_stand(self.gd.output("base_pose"), point)
+        return why
 
     def _do_regrasp(self, step) -> None:
         """Turn the stick on the table so that a grasp of it gives the pushing grip (skills/grip.py
@@ -495,10 +507,13 @@ class Actor:
 
     def _do_reach(self, step) -> None:
         p = self.positions()[step.object]
-        r = reach(self.gd, p + [0.0, 0.0, REACH_ABOVE], close_gripper=False, grasp=False)
-        self._refuse_if_blocked(r, p + [0.0, 0.0, REACH_ABOVE])
+        # Closed loop once (skills/reach.py ``corrections``): the PD arm sags a centimetre or two
+        # held out low, and a place is reached within REACHED_WITHIN or it is not reached.
+        point = p + [0.0, 0.0, REACH_ABOVE]
+        self._unfold(point)
+        r = reach(self.gd, point, close_gripper=False, grasp=False, corrections=1)
         if not r.reached:
-            raise ActionFailed(f"the hand did not get to the {step.object} ({r.status}, {r.error:.3f} m off)")
+            raise ActionFailed(self._missed(f"the hand did not get to the {step.object}", r, None, point))
 
     def _do_place(self, step) -> None:
         spec = self.scenario.object(step.object)
@@ -512,11 +527,11 @@ class Actor:
                 raise ActionFailed(f"the {target} is not where the plan put the {step.object} ({moved:.2f} m away now)")
         grip = hand_point(spec, place)  # the hand where it holds the object with its centre at the place
         orient = DOWN if spec.type == "cylinder" else None
-        self._approach(grip, orient, step.object)
+        self._unfold(grip)
+        stopped = self._approach(grip, orient)
         r = reach(self.gd, grip, orientation=orient, close_gripper=False, grasp=False)
-        self._refuse_if_blocked(r, grip)
         if not r.reached and r.error > 0.01:
-            raise ActionFailed(f"could not bring the {step.object} to its place ({r.error:.3f} m off)")
+            raise ActionFailed(self._missed(f"could not bring the {step.object} to its place", r, stopped, grip))
 
     def _do_release(self, step) -> None:
         if self.pusher is not None and self.held() == self.joined_tools.get(step.object, (step.object,))[0]:
