@@ -191,9 +191,9 @@ def test_the_stack_past_its_target_solved_physically(learnt_memory):
     assert report["outcome"] == "success", report["reason"]
 
 
-# floor_reach_001 of seed 778: a ball 15 cm off the table's +x end, by its −y corner. From HOME the
-# PMP judged every stand "0.01 m beyond the hand's reach" or folded into the chassis; from the
-# folded arm the Actor walks with, it reaches from beside the table's −y side.
+# floor_reach_001 of seed 778: a ball 15 cm off the table's +x end, by its −y corner. Imagined from
+# HOME with the wrist kept 5 cm from the chassis, every stand was "0.01 m beyond the hand's reach"
+# or folded into the chassis; with 3 cm, the reach from the folded arm pressed the wrist on it.
 BALL_BY_THE_TABLES_END = {
     "name": "ball_by_the_tables_end",
     "seed": 551249922,
@@ -201,40 +201,32 @@ BALL_BY_THE_TABLES_END = {
     "robot": {"pose": [-0.2146, -0.9882, -1.6931]},
     "goal": {"type": "reach", "object": "red_ball"},
 }
-# A stand beside it from which the PMP reaches REACH_ABOVE over the ball with the wrist 7 mm from
-# the chassis box: physically the wrist presses on the chassis and the hand stops 5 cm short.
+# A stand beside it: from the folded arm (HOME_POSTURE) the PMP reaches REACH_ABOVE over the ball
+# with the wrist 7 mm from the chassis box, and physically the wrist presses on the chassis.
 PRESSING_STAND = (1.0965, -0.5025, np.pi / 2)
 
 
-def _folded_reach(im, stand, point):
-    """The posture the PMP takes from the folded arm (the Actor's start after a walk)."""
-    from gnosys_drake.world.plant import HOME_POSTURE
-
-    return im.relax_from(stand, np.asarray(point, float)[None], start=HOME_POSTURE)
-
-
-def test_a_floor_reach_is_imagined_from_the_folded_arm(learnt_memory):
+def test_a_floor_reach_is_imagined_from_where_the_actor_starts_it(learnt_memory):
     from gnosys_drake.mind.executive import REACH_ABOVE
+    from gnosys_drake.mind.imagination import FLOOR_REACH_START
 
     s, im, plan = _plan(learnt_memory, BALL_BY_THE_TABLES_END)
     assert plan.feasible, plan.reason
     move, reach = plan.steps
     assert move.skill == "move" and reach.skill == "reach"
-    point = np.asarray(s.object("red_ball").pose[:2] + (s.object("red_ball").radius + REACH_ABOVE,))
-    r = _folded_reach(im, move.args["to"], point)
+    ball = s.object("red_ball")
+    point = np.array([*ball.pose[:2], ball.radius + REACH_ABOVE])
+    r = im.relax_from(move.args["to"], point[None], start=FLOOR_REACH_START, record=True)
     assert r.reached[0] and not im.arm_strikes_chassis(r.q)[0]
-    # The pressing stand's folded posture is the one that struck the chassis physically.
-    r = _folded_reach(im, PRESSING_STAND, point)
-    assert r.reached[0] and im.arm_strikes_chassis(r.q)[0]
+    assert not im.arm_strikes_walls(np.array([move.args["to"]]), r.trajectory.q)[0]
 
 
 def test_a_stand_the_world_refused_is_not_taken_again(learnt_memory):
-    from gnosys_drake.mind.executive import hand_point
+    from gnosys_drake.mind.executive import REACH_ABOVE
 
     s, im, plan = _plan(learnt_memory, BALL_BY_THE_TABLES_END)
     first = plan.steps[0].args["to"]
-    point = hand_point(s.object("red_ball"), np.asarray(plan.steps[1].args["at"])) + [0.0, 0.0, 0.03]
-    im.refuse_stand(first, point)
+    im.refuse_stand(first, np.asarray(plan.steps[1].args["at"]) + [0.0, 0.0, REACH_ABOVE])
     again = Executive(s, im, JoinAffordance.from_memory(learnt_memory)).plan()
     assert again.feasible, again.reason
     pose = np.asarray(again.steps[0].args["to"])
@@ -242,27 +234,27 @@ def test_a_stand_the_world_refused_is_not_taken_again(learnt_memory):
 
 
 def test_a_reach_stopped_by_the_chassis_is_blocked_not_reached(learnt_memory):
-    """Physically, at the pressing stand: the PMP reaches, the wrist presses on the chassis and
-    the hand stops 5 cm over the ball's side; the reach says so."""
+    """Physically, at the pressing stand: from the folded arm the PMP reaches, the wrist presses on
+    the chassis and the hand stops 5 cm from its point; the reach says "blocked". With the arm first
+    unfolded to the PMP's start (as the Actor does on the floor), it is reached."""
     from gnosys_drake.diagram import build_diagram
     from gnosys_drake.mind.executive import REACH_ABOVE
+    from gnosys_drake.mind.imagination import FLOOR_REACH_START
     from gnosys_drake.robot.mind import Mind
     from gnosys_drake.skills.reach import BLOCKED, REACHED_WITHIN, reach
 
     data = {**BALL_BY_THE_TABLES_END, "robot": {"pose": list(PRESSING_STAND)}}
     gd = build_diagram(scenario_from_dict(data), "physical", mind=Mind())
     gd.advance(0.3)
-    ball = np.asarray(gd.output("object_poses")[:3])
-    r = reach(gd, ball + [0.0, 0.0, REACH_ABOVE], close_gripper=False, grasp=False)
+    point = np.asarray(gd.output("object_poses")[:3]) + [0.0, 0.0, REACH_ABOVE]
+    r = reach(gd, point, close_gripper=False, grasp=False)
     assert r.status == BLOCKED and not r.reached, (r.status, r.error)
     assert r.error > REACHED_WITHIN
-    # From a stand the folded arm reaches it from, it is reached within REACHED_WITHIN.
-    gd = build_diagram(
-        scenario_from_dict({**data, "robot": {"pose": [1.1389, 0.1504, 4.4506]}}), "physical", mind=Mind()
-    )
-    gd.advance(0.3)
-    r = reach(gd, ball + [0.0, 0.0, REACH_ABOVE], close_gripper=False, grasp=False)
-    assert r.reached and r.error < 0.005, (r.status, r.error)
+    gd = build_diagram(scenario_from_dict(data), "physical", mind=Mind())
+    gd.command(arm_position=np.asarray(FLOOR_REACH_START, float))
+    gd.advance(1.0)
+    r = reach(gd, point, close_gripper=False, grasp=False)
+    assert r.reached and r.error < REACHED_WITHIN, (r.status, r.error)
 
 
 @pytest.mark.slow

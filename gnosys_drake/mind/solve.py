@@ -238,6 +238,7 @@ class Actor:
         # the sticks joined to it).
         self.joined_tools: dict[str, tuple[str, tuple[str, ...]]] = {}
         self.draws = []  # skills.draw.DrawResult of each draw, in order
+        self._step_base: tuple | None = None  # the base pose the current step began from (run)
         # What the robot knows of joining; a couple the world refuses is learnt from here (the
         # caller's memory is not changed, like the pushing model's experiences in ``im``).
         self.affordance = JoinAffordance.from_memory(memory)
@@ -271,6 +272,7 @@ class Actor:
         self.last_plan = plan
         for step in plan.steps:
             start = self.gd.context.get_time()
+            self._step_base = tuple(float(v) for v in self.gd.output("base_pose"))
             try:
                 getattr(self, f"_do_{step.skill}")(step)
             except ActionFailed as exc:
@@ -464,7 +466,9 @@ class Actor:
         # On the floor only: by the table a stand is one of few (the groove's, the pushing grip's)
         # and a grasp there that missed was made again from it (docs/decisions.md).
         if (stopped is not None or r.status == BLOCKED) and self.im.off_table(point):
-            self.im.refuse_stand(self.gd.output("base_pose"), point)
+            # Where the step began: pressing on something, the arm pushed the base 3 cm back
+            # (floor_reach_000 of seed 101), and the stand refused must be the one walked to.
+            self.im.refuse_stand(self._step_base, point)
         return why
 
     def _do_regrasp(self, step) -> None:
