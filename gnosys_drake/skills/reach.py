@@ -52,6 +52,9 @@ CORRECT_BELOW = 0.001  # m
 # 5.0 cm off, 108 N): "blocked", never "reached". Issue 15's bar for a place reached.
 REACHED_WITHIN = 0.02  # m
 BLOCKED = "blocked"
+# A corrected reach whose aim (past the target) was out of reach, the controlled point this close
+# to the target itself, reached it: within the PMP's own grasp tolerance.
+CORRECT_WITHIN = GRASP_WITHIN
 
 
 @dataclass
@@ -265,6 +268,10 @@ def reach(
     name = STATUS_NAMES[code if code in (REACHED, OUT_OF_REACH) else OUT_OF_REACH]
     if physical and code == REACHED and np.linalg.norm(target - point) > within:
         name = BLOCKED
+    elif physical and attempt > 0 and code == OUT_OF_REACH and np.linalg.norm(target - point) <= CORRECT_WITHIN:
+        # A correction aims past the target by the miss: its PMP may end 1 mm short of that aim
+        # ("out of reach") with the hand at the target itself (floor_reach_011 of seed 404, twice).
+        name = STATUS_NAMES[REACHED]
     return ReachResult(
         status=name,
         residual=X_WA.rotation() @ status[1:4],
