@@ -257,8 +257,8 @@ def test_a_reach_stopped_by_the_chassis_is_blocked_not_reached(learnt_memory):
     assert r.reached and r.error < REACHED_WITHIN, (r.status, r.error)
 
 
-@pytest.mark.slow
 def test_the_ball_by_the_tables_end_solved_physically(learnt_memory):
+    """Main imagined it impossible; 10–21 s a solve here (under 60 s: not slow)."""
     report = solve(scenario_from_dict(BALL_BY_THE_TABLES_END), learnt_memory)
     print(report["outcome"], report["reason"], report["physical"]["failures"])
     assert report["outcome"] == "success", report["reason"]
