@@ -80,9 +80,15 @@ def test_push_move_reach_recording_plays_the_imagined_push_beside_the_real_one(p
 
 @pytest.mark.xfail(
     strict=True,
-    reason="sticks touch static surfaces only by their support spheres: the pushing stick cuts the groove's lip",
+    reason="the ball grasp presses the 50 g ball ~2.8 mm into the groove's floor (3.6–4.9 before the grasp stopped "
+    "on contact): the pads' squeeze above the ball's widest wedges it down, and SAP's near-rigid regime softens "
+    "light objects' contacts (threshold 0.3 fixes it but breaks the magnets' bonds; docs/decisions.md, "
+    "'Full contact geometry of tools')",
 )
 def test_push_move_reach_keeps_objects_within_2mm(push_move_reach):
+    """Full contact geometry (docs/decisions.md, "Full contact geometry of tools"): the sloping
+    pushing stick rests on no lip and the stick put down level is not dropped; what is left is
+    the ball pressed into the groove's floor by the grasp."""
     assert push_move_reach[1]["physical"]["max_penetration_mm"] <= PENETRATION_BOUND_MM
 
 

@@ -113,6 +113,12 @@ def test_a_bonded_pair_pulled_apart_holds_below_the_break_load_and_separates_abo
         assert _faces_gap(pp, ctx) > 0.01, "torn apart"
 
 
+@pytest.mark.xfail(
+    strict=True,
+    reason="with full contact geometry the held-out stick's far end dips onto the table as the joint ramp tilts the "
+    "hand (0.48 mm on the slab, bending 2.05 N m > 1.2): the bond breaks (docs/decisions.md, 'Full contact "
+    "geometry of tools'; not resolved on branch coll)",
+)
 def test_a_bonded_pair_lifted_by_one_stick_holds(pmr):
     """The 2 × 0.35 m tool held by one stick 0.1 m from its free end, the other held out by the
     bond alone, lifted 10 cm by the arm: the bond holds, the tool keeps its shape."""

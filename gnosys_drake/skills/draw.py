@@ -39,7 +39,7 @@ import numpy as np
 
 from ..pmp.katana import HOME, HOME_FOLDED, katana_chain
 from ..pmp.relaxation import reach as pmp_reach
-from .grip import held_across, turn_held_stick
+from .grip import glide, held_across, turn_held_stick
 from .reach import (
     ACROSS_FROM_ABOVE,
     GRASP_WITHIN,
@@ -69,6 +69,7 @@ REACH_MARGIN = 0.05  # m beyond the drawn stick's middle the hand must reach for
 STALL = 0.004  # m: a tip that moved less than this in a step cannot come closer
 MAX_PLACEMENTS = 5  # times the tip is put down beyond the stick (first + retries)
 MAX_STEPS = 40
+CARRY_SECONDS = 2.0  # s of a glide that carries the held stick aside (lay_aside)
 GRASP_ACROSS = ACROSS_FROM_ABOVE  # the stick grasp's wrist field (TCP z along x)
 
 
@@ -301,12 +302,12 @@ class Drawer:
         self._tip_to(tip, self.top + LIFT)
         spot = self._aside_spot(avoid)
         if spot is not None:
-            self._tip_to(spot, self.top + LIFT)
+            self._carry_to(spot, self.top + LIFT)
             self._tip_to(spot, self.top + TIP_HEIGHT + 0.004)
             return
-        # Over the floor, beside the chassis on the side with more room to the wall: a stick
-        # hanging over the table's edge would be held by its support points only and could end
-        # half inside the table (its body does not touch static surfaces, plant.filter_flat_contacts).
+        # Over the floor, beside the chassis on the side with more room to the wall: a stick let
+        # go over the table's edge would rest on it or slide off it where it may lie in the
+        # base's way.
         X_WA = arm_base_pose(self.gd.output("base_pose"))
         left = X_WA.rotation().matrix()[:, 1]
         base = self.arm_base()
@@ -314,7 +315,21 @@ class Drawer:
         room = [min(half - abs((base + s * 0.6 * left)[k]) for k in (0, 1)) for s in (1.0, -1.0)]
         side = 1.0 if room[0] >= room[1] else -1.0
         over = base + side * 0.45 * left - 0.05 * X_WA.rotation().matrix()[:, 0]
-        self._tip_to(over, base[2] + 0.10)
+        self._carry_to(over, base[2] + 0.10)
+
+    def _carry_to(self, point, z) -> None:
+        """Carry the held stick's tip to ``point`` at height ``z`` in a CARRY_SECONDS glide of the
+        joints to the PMP's posture for it (skills/grip.py ``glide``), then settle there with a
+        reach. The reach alone swung the arm 0.8 rad round in half a second, and the short stick,
+        held by the fingers' friction, slipped out and fell flat onto the table (2.3 mm deep)."""
+        gd = self.gd
+        q0 = np.asarray(gd.output("arm_position_measured"), float)
+        X_AW = arm_base_pose(gd.output("base_pose")).inverse()
+        goal = X_AW @ np.array([point[0], point[1], z], float)
+        result = pmp_reach(self.chain, q0, np.atleast_2d(goal), tool=held_tool(gd))
+        if result.reached[0]:
+            glide(gd, q0, result.q[0], CARRY_SECONDS)
+        self._tip_to(point, z)
 
     def _aside_spot(self, avoid):
         """Among tip spots around the arm, the one whose fallen stick keeps farthest (at least

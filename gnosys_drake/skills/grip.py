@@ -282,11 +282,12 @@ def glide(gd, q_from, q_to, seconds: float) -> None:
     gd.advance(TURN_STEP_SECONDS / 2)  # the PD arm catches up
 
 
-def untwist_held_stick(gd, lifted, rolled, down_to: float) -> None:
+def untwist_held_stick(gd, lifted, rolled, down_to: float | None) -> None:
     """The way back of :func:`turn_held_stick`: from the grip's posture pitch back to ``rolled``,
     roll back to ``lifted`` (the stick level, across the arm's plane, as it was grasped), then
     lower the hand until the stick's axis is at ``down_to`` (world z): put down where it can be
-    let go lying flat, instead of falling from the grip onto the arm or off the table."""
+    let go lying flat, instead of falling from the grip onto the arm or off the table. With
+    ``down_to`` None the hand stays where the roll back left it (the caller lowers it)."""
     # First straight up, the stick as it is: its tip was beside the pushed ball in the groove,
     # and the way back to the rolled posture would sweep it through the ball.
     hand = tcp_pose(gd)
@@ -315,6 +316,8 @@ def untwist_held_stick(gd, lifted, rolled, down_to: float) -> None:
     q_back = q.copy()
     q_back[4] = lifted[4]
     glide(gd, q, q_back, 2 * TURN_STEP_SECONDS)
+    if down_to is None:
+        return
     hand = tcp_pose(gd)
     z_world = tuple(hand.rotation().matrix()[:, 2])
     at = hand.translation().copy()
