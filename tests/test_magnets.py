@@ -113,12 +113,6 @@ def test_a_bonded_pair_pulled_apart_holds_below_the_break_load_and_separates_abo
         assert _faces_gap(pp, ctx) > 0.01, "torn apart"
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="with full contact geometry the held-out stick's far end dips onto the table as the joint ramp tilts the "
-    "hand (0.48 mm on the slab, bending 2.05 N m > 1.2): the bond breaks (docs/decisions.md, 'Full contact "
-    "geometry of tools'; not resolved on branch coll)",
-)
 def test_a_bonded_pair_lifted_by_one_stick_holds(pmr):
     """The 2 × 0.35 m tool held by one stick 0.1 m from its free end, the other held out by the
     bond alone, lifted 10 cm by the arm: the bond holds, the tool keeps its shape."""
@@ -141,7 +135,12 @@ def test_a_bonded_pair_lifted_by_one_stick_holds(pmr):
     gd.world.supervise(gd.world_context)
     assert gd.world.joined and gd.output("held_object")[0] == 1
     X_ab = pp.object_pose(ctx, "stick_a").inverse() @ pp.object_pose(ctx, "stick_b")
-    q_up, gap = ArmOracle().closest(pp.base_pose(ctx), point + [0.0, 0.0, 0.10])
+    # Straight up: of the postures that put the TCP 10 cm higher, the one nearest the grasp's in
+    # joint space (the interpolation then keeps the hand's orientation; another branch of the
+    # 5-joint arm's IK turns the wrist by a radian on the way and swings the far end down onto
+    # the table: 4.6 N m, docs/decisions.md, "Full collision geometry at threshold 0.3").
+    ups = [ArmOracle().closest(pp.base_pose(ctx), point + [0.0, 0.0, 0.10], seed=s) for s in range(6)]
+    q_up, gap = min((up for up in ups if up[1] < 1e-4), key=lambda up: float(np.linalg.norm(up[0] - q)))
     assert gap < 1e-4
     peak = 0.0
     for k in range(150):  # the posture changes over 1 s, as a reach's would (a step would jerk it)
