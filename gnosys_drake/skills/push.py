@@ -22,9 +22,8 @@ import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 
 from ..pmp.katana import katana_chain
-from ..pmp.relaxation import reach as pmp_reach
 from ..world.ports import object_positions
-from .grip import glide, held_across, turn_held_stick, untwist_held_stick
+from .grip import LEVEL_ABOVE, PUT_DOWN_ABOVE, held_across, lay_held_stick_level, turn_held_stick, untwist_held_stick
 
 # The pushing grip and postures (push_posture.py, which grip.py imports too), also named here.
 from .push_posture import GRIP_FROM_TIP as GRIP_FROM_TIP
@@ -33,17 +32,13 @@ from .push_posture import PUSH_TIP_IN_TCP as PUSH_TIP_IN_TCP
 from .push_posture import STICK_TILT as STICK_TILT
 from .push_posture import TIP_ABOVE_GROOVE, push_slope, pushing_postures, pushing_stand_y
 from .push_posture import pushing_postures_reachable as pushing_postures_reachable
-from .reach import arm_base_pose, held_tool, object_pose, tcp_pose
+from .reach import object_pose
 
 TIP_CLEARANCE = 0.010  # gap between the stick's side and the ball when the stick goes in
 PUSH_SPEED = 0.2  # m/s, the base's speed while pushing
 TRAVEL_SPEED = 0.35  # m/s, the base's speed while repositioning
 SETTLE = 0.2  # s to let the arm settle after a posture change
 IN_OUT_SECONDS = 0.3  # s over which the stick is eased into the groove and out of it (_ease)
-PUT_DOWN_ABOVE = 0.005  # m of air under the stick put down before it is let go (put_down)
-LEVEL_ABOVE = 0.04  # m above that the stick is levelled first
-LOWER_SPEED = 0.15  # m/s at which the stick is lowered to be put down
-LOWER_MIN_SECONDS = 0.5
 # A pushed ball rolls on after the stick stops (its damping time constant is about 0.25 s: it
 # still moves 6 cm/s 0.15 s after the slide and ends up ~2 cm further). Perception reads the
 # push's result once the ball is at rest, so that a push's outcome does not depend on how long
@@ -279,29 +274,7 @@ class GroovePusher:
         self._lay_level(down_to)
 
     def _lay_level(self, z: float) -> None:
-        """Bring the held stick level with its axis at height ``z`` (world), where it is: the
-        PMP's tool field puts its far end at ``z`` while the hand field keeps the hand over where
-        it is, at the height that puts the stick's axis there too (both from the perceived pose
-        of the stick in the hand); the arm glides to the posture the PMP imagines."""
-        gd = self.gd
-        X_WS = object_pose(gd, self.stick_index)
-        p_WT = tcp_pose(gd).translation()
-        centre, u = X_WS.translation(), X_WS.rotation().matrix()[:, 0]
-        beside = centre + float(np.dot(p_WT - centre, u)) * u  # the axis' point next to the hand
-        far = max((-1, 1), key=lambda e: float(np.linalg.norm(centre + e * self.stick.length / 2 * u - p_WT)))
-        tip = centre + far * self.stick.length / 2 * u
-        hand = p_WT + [0.0, 0.0, z - beside[2]]
-        X_AW = arm_base_pose(gd.output("base_pose")).inverse()
-        q0 = np.asarray(gd.output("arm_position_measured"), float)
-        result = pmp_reach(
-            self.chain,
-            q0,
-            np.atleast_2d(X_AW @ np.array([tip[0], tip[1], z])),
-            tool=held_tool(gd, far),
-            hand_target=np.atleast_2d(X_AW @ hand),
-        )
-        seconds = max(LOWER_MIN_SECONDS, abs(z - beside[2]) / LOWER_SPEED)
-        glide(gd, q0, result.q[0], seconds)
+        lay_held_stick_level(self.gd, self.chain, self.stick_index, self.stick.length, z)
 
     def _ease(self, q_from, q_to) -> None:
         """Command the arm from ``q_from`` to ``q_to`` along a cosine ramp over IN_OUT_SECONDS, then
