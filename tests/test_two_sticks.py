@@ -128,13 +128,8 @@ def test_two_sticks_solved_physically(repo_root, two_sticks_report):
     assert report["physical"]["resets"] == 0, report["physical"]["reset_what"]  # the grips by manipulation
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the ball grasp presses the ball into the groove's floor (SAP's near-rigid softening), and the drawing "
-    "stick let go at its ~50° slope falls flat when the arm folds, ~2.1 mm (docs/decisions.md, 'Full contact "
-    "geometry of tools')",
-)
 def test_two_sticks_keeps_objects_within_2mm(two_sticks_report):
     """Both sticks touch the table with their full shapes; the long one pushes without cutting the
-    groove's lip and is put down level. What is left: the short stick's fall after the draw."""
+    groove's lip and is put down level, the short one is laid aside level after the draw (not let
+    go at the drawing grip's slope, where it fell flat: 2.06 mm)."""
     assert two_sticks_report["physical"]["max_penetration_mm"] <= PENETRATION_BOUND_MM, two_sticks_report["physical"]
