@@ -7,7 +7,8 @@ skill
    roll it was grasped with: a 5-joint arm cannot slide a stick sideways and keep it aligned),
    until X's end facing Y is CARRY_GAP (1 cm) short of Y's end facing X;
 2. puts X end to end with Y by two PMP reaches of the held stick's end (from 1.5 cm above, then
-   onto it), the hand field keeping the stick on the line of Y;
+   onto it), the hand field keeping the stick on the line of Y, then re-aimed by the held
+   end's perceived sideways offset from that line;
 3. watches: it lifts the hand and compares, by the perceived object poses only, whether Y went up
    with X at the same relative pose (a rigid join) or stayed where it lay.
 
@@ -56,6 +57,13 @@ JOIN_KEPT = 0.012  # m
 # lay), a stick's end came to 5.2 mm of the other's and the refusal was not taken as evidence
 # (two more attempts); the ends of sticks that do join are drawn together from farther.
 ENDS_MET = 0.006  # m
+# The reach onto the table leaves the held end off the other's line sideways: the executive's
+# couple of two plain sticks (Betty's hook layout) ended 8.8 mm off across the line (its
+# controlled point, forward kinematics of the measured arm, 1.3 mm in the PMP), the held stick's
+# perceived pose in the hand within 1 mm of its true one. So up to SIDE_CORRECTIONS reaches
+# re-aim by the perceived sideways offset of the held end while it exceeds SIDE_WITHIN.
+SIDE_CORRECTIONS = 2
+SIDE_WITHIN = 0.002  # m
 
 
 @dataclass
@@ -157,6 +165,17 @@ def bring_end_to_end(gd, other: str, above: float | None = APPROACH_ABOVE) -> tu
             grasp=False,
             corrections=corrections,
         )
+    # 3. Close sideways: aim past the goal by how far the held end stands off the other's line,
+    #    across it and level (along the line the gap is the reach's to close).
+    across = X_WO.rotation().matrix()[:, 1] * np.array([1.0, 1.0, 0.0])
+    across /= np.linalg.norm(across)
+    aim, aim_hand = goal @ end_h, (goal @ X_HT).translation()
+    for _ in range(SIDE_CORRECTIONS):
+        side = float(across @ (goal @ end_h - object_pose(gd, ih) @ end_h))
+        if abs(side) < SIDE_WITHIN:
+            break
+        aim, aim_hand = aim + side * across, aim_hand + side * across
+        reach(gd, aim, tip_end=eh, hand_target=aim_hand, close_gripper=False, grasp=False)
     X_WH, X_WO = object_pose(gd, ih), object_pose(gd, io)
     miss = float(np.linalg.norm(X_WH @ end_h - X_WO @ np.array([eo * spec_o.length / 2, 0.0, 0.0])))
     return eh, eo, miss
