@@ -354,9 +354,9 @@ class Drawer:
     def _aside_posture(self, avoid):
         """Among tip spots around the arm (at LIFT over the table), the one whose posture, with
         the wrist rolled back by the drawing grip's roll, puts the held stick (its perceived pose
-        in the hand) wholly over the table ASIDE_MARGIN in from the edges and farthest (at least
-        ASIDE_CLEAR) from the drawn stick and the other objects; the PMP (the held stick as its
-        tool) must reach the spot. (spot, rolled posture), or None if there is none."""
+        in the hand) wholly over the table ASIDE_MARGIN in from the edges and at least ASIDE_CLEAR
+        from the drawn stick and the other objects, nearest the arm (then farthest from them);
+        the PMP (the held stick as its tool) must reach the spot. (spot, rolled posture), or None if there is none."""
         lifted, rolled = getattr(self, "_turn", (None, None))
         if lifted is None:
             return None
@@ -404,8 +404,11 @@ class Drawer:
             if not all(on_table(e) for e in ends):
                 continue
             gap = min(_segment_distance(ends[0][:2], ends[1][:2], *seg) for seg in segments)
-            if gap >= ASIDE_CLEAR and (best is None or gap > best[0]):
-                best = (gap, tips[k], q)
+            # Nearest the arm first: a spot 0.60 m out that the PMP reached, the arm did not (the
+            # hand stopped 18 cm up, the lowering with it, and the stick fell: 3.78 mm deep).
+            key = (round(float(np.linalg.norm(tips[k][:2] - base[:2])), 3), -gap)
+            if gap >= ASIDE_CLEAR and (best is None or key < best[0]):
+                best = (key, tips[k], q)
         return None if best is None else (best[1], best[2])
 
     def _segment(self, index):
