@@ -216,3 +216,28 @@ def deactivate_all_constraints(pp: PlaygroundPlant, context) -> None:
     release_grasp(pp, context)
     for bond in pp.magnet_bonds:
         break_bond(pp.plant, context, bond)
+
+
+def filter_flat_contacts(pp: PlaygroundPlant, scene_graph) -> None:
+    """Let sticks and cylinders rest on the static surfaces through their support spheres only.
+
+    Their main shape still touches everything else (the ball, the hand, other objects).
+    """
+    from pydrake.geometry import CollisionFilterDeclaration, GeometrySet
+
+    plant = pp.plant
+    inspector = scene_graph.model_inspector()
+    static = []
+    for instance in (pp.table, plant.GetModelInstanceByName("enclosure"), *pp.obstacles):
+        for index in plant.GetBodyIndices(instance):
+            static += plant.GetCollisionGeometriesForBody(plant.get_body(index))
+    flat = []
+    for spec in pp.scenario.objects:
+        if spec.type in ("stick", "cylinder"):
+            for gid in plant.GetCollisionGeometriesForBody(pp.object_bodies[spec.name]):
+                if inspector.GetName(gid).endswith("collision") and "support" not in inspector.GetName(gid):
+                    flat.append(gid)
+    if flat and static:
+        scene_graph.collision_filter_manager().Apply(
+            CollisionFilterDeclaration().ExcludeBetween(GeometrySet(flat), GeometrySet(static))
+        )

@@ -54,7 +54,6 @@ def _model(name: str, links: str, static: bool, pose=(0.0, 0.0, 0.0)) -> str:
 TABLE_RGBA = (0.72, 0.55, 0.36, 1.0)
 GROOVE_RGBA = (0.55, 0.40, 0.26, 1.0)
 PIT_RGBA = (0.08, 0.08, 0.08, 1.0)
-EDGE_STRIP = 0.02  # m: the width of the table top's strips along the groove's lips and the edges
 WALL_RGBA = (0.85, 0.85, 0.8, 1.0)
 FLOOR_RGBA = (0.6, 0.65, 0.6, 1.0)
 
@@ -70,18 +69,12 @@ def table_sdf(table: Table, trap_intervals: list[tuple[float, float]]) -> str:
     parts = [_box("pedestal", (0, 0, bottom / 2), (L, W, bottom), TABLE_RGBA)]
     slab_w = (W - gw) / 2
     slab_h = H - bottom
-    # Each side slab is three boxes along y: a strip at the groove's lip, the middle, a strip at
-    # the table's edge. Point contact gives one point per pair of geometries, so a stick lying
-    # across both edges of one slab (tip in the groove, back over the table's edge) is held at
-    # one edge and sinks into the other (8.8 mm measured); with the edges in boxes of their own
-    # each has its own contact (docs/decisions.md, "Full contact geometry of tools").
-    strip = min(EDGE_STRIP, slab_w / 3)
     for side, sign in (("left", 1.0), ("right", -1.0)):
-        inner = gw / 2
-        for piece, width in (("lip", strip), ("middle", slab_w - 2 * strip), ("edge", strip)):
-            centre = (0, sign * (inner + width / 2), bottom + slab_h / 2)
-            parts.append(_box(f"slab_{side}_{piece}", centre, (L, width, slab_h), TABLE_RGBA))
-            inner += width
+        parts.append(
+            _box(
+                f"slab_{side}", (0, sign * (gw / 2 + slab_w / 2), bottom + slab_h / 2), (L, slab_w, slab_h), TABLE_RGBA
+            )
+        )
     for end, sign in (("minus", -1.0), ("plus", 1.0)):
         parts.append(
             _box(
@@ -149,10 +142,8 @@ def _inertia(mass: float, unit: UnitInertia) -> str:
 
 # Flat faces resting on flat faces (a stick lying on the table, a cylinder standing on the floor)
 # get a single contact point from point contact, and the object slowly tips and sinks. Small
-# support spheres at the corners of such faces, flush with them, give it a proper support
-# polygon. The main shape touches the static surfaces as well, so a stick across the table's edge
-# or sloping into the groove rests on the edge or the lip instead of passing through it
-# (docs/decisions.md, "Contact", "Full contact geometry of tools").
+# support spheres at the corners of such faces give it a proper support polygon; the world
+# filters the flat geometry against the static surfaces (docs/decisions.md, "Contact").
 SUPPORT_RADIUS = 0.002
 
 
