@@ -62,8 +62,8 @@ class ReachResult:
     """The end of one reach.
 
     ``status`` "reached" or "out_of_reach" (the PMP's equilibrium, case a or b), or "blocked"
-    (physical world: the PMP reached, but the arm stopped with its controlled point more than the
-    reach's ``within`` from the target: something in the world holds it back); ``residual``
+    (physical world: the PMP reached, but the arm stopped with its controlled point more than
+    REACHED_WITHIN from the target: something in the world holds it back); ``residual``
     (3, world frame) the PMP's x_T − x at equilibrium: for a target beyond reach, the direction
     and distance from the closest reachable point to the target; ``distance`` its length;
     ``point`` (3, world) the controlled point (TCP or tool tip) as perceived at the end (in the
@@ -199,7 +199,6 @@ def reach(
     trace: list | None = None,
     grasp_within: float = GRASP_WITHIN,
     corrections: int = 0,
-    within: float = REACHED_WITHIN,
 ) -> ReachResult:
     """Reach ``target`` (world frame) with the PMP, in the world that ``gd`` has.
 
@@ -216,8 +215,8 @@ def reach(
     receives (t, commanded q, measured q) every 10 ms of the relaxation.
     ``corrections`` (physical world): after the arm settles, reach again up to this many times,
     aimed past the target by the perceived miss (the PD arm sags under a load), while the miss
-    exceeds CORRECT_BELOW. ``within`` (physical world): a reach the PMP made whose perceived
-    controlled point ends farther from ``target`` is "blocked".
+    exceeds CORRECT_BELOW. In the physical world a reach the PMP made whose perceived controlled
+    point ends farther than REACHED_WITHIN from ``target`` is "blocked".
     """
     _mind(gd)  # a clear error for a diagram without a Mind, before anything moves
     t_start = gd.context.get_time()
@@ -266,7 +265,7 @@ def reach(
     q = np.array(gd.output("arm_position_measured"))
     point = _controlled_point(gd, from_held, tip, tip_end, q)
     name = STATUS_NAMES[code if code in (REACHED, OUT_OF_REACH) else OUT_OF_REACH]
-    if physical and code == REACHED and np.linalg.norm(target - point) > within:
+    if physical and code == REACHED and np.linalg.norm(target - point) > REACHED_WITHIN:
         name = BLOCKED
     elif physical and attempt > 0 and code == OUT_OF_REACH and np.linalg.norm(target - point) <= CORRECT_WITHIN:
         # A correction aims past the target by the miss: its PMP may end 1 mm short of that aim
