@@ -78,12 +78,13 @@ def test_push_move_reach_recording_plays_the_imagined_push_beside_the_real_one(p
     assert len({round(t, 3) for t, _ in ghost}) > len(push["path"])
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="sticks touch static surfaces only by their support spheres: the pushing stick cuts the groove's lip",
-)
 def test_push_move_reach_keeps_objects_within_2mm(push_move_reach):
-    assert push_move_reach[1]["physical"]["max_penetration_mm"] <= PENETRATION_BOUND_MM
+    """Full contact geometry (docs/decisions.md, "Full contact geometry of tools"): the sloping
+    pushing stick rests on no lip, the stick put down level is not dropped, and the ball grasp's
+    squeeze does not press the ball into the groove's floor (SAP's near-rigid threshold 0.3)."""
+    physical = push_move_reach[1]["physical"]
+    print(f"push_move_reach: deepest {physical['max_penetration_mm']:.3f} mm ({physical['max_penetration_object']})")
+    assert physical["max_penetration_mm"] <= PENETRATION_BOUND_MM, physical
 
 
 def test_playground_reach_physically(repo_root, learnt_memory, tmp_path):
@@ -97,6 +98,9 @@ def test_playground_reach_physically(repo_root, learnt_memory, tmp_path):
     assert report["outcome"] == "success", report["reason"]
     assert report["physical"]["failed_attempts"] == 0, report["physical"]["failures"]
     assert report["physical"]["resets"] == 0, "a reach without a tool writes nothing into the world"
+    ph = report["physical"]
+    print(f"playground: deepest {ph['max_penetration_mm']:.3f} mm ({ph['max_penetration_object']})")
+    assert report["physical"]["max_penetration_mm"] <= PENETRATION_BOUND_MM, report["physical"]
     ball = np.array(report["final"]["objects"]["red_ball"])
     assert np.hypot(*(ball[:2] - s.object("red_ball").pose[:2])) < 0.01, "the walk did not knock the ball"
     tracks = animation_tracks(html.read_text())
@@ -124,6 +128,9 @@ def test_the_trap_cases_physically(repo_root, learnt_memory, name):
     assert report["physical"]["failed_attempts"] == 0, report["physical"]["failures"]
     assert report["physical"]["contradictions"] == 0
     assert report["physical"]["resets"] == 0, report["physical"]["reset_what"]  # the grip by manipulation
+    ph = report["physical"]
+    print(f"{name}: deepest {ph['max_penetration_mm']:.3f} mm ({ph['max_penetration_object']})")
+    assert report["physical"]["max_penetration_mm"] <= PENETRATION_BOUND_MM, report["physical"]
 
 
 def test_stacking_physically(repo_root, learnt_memory):
@@ -133,5 +140,8 @@ def test_stacking_physically(repo_root, learnt_memory):
     y, p = (np.array(a["final"]["objects"][n]) for n in ("yellow_cylinder", "purple_cylinder"))
     assert np.hypot(*(y[:2] - p[:2])) < 0.02 and abs(y[2] - p[2] - 0.09) < 0.01, "resting on the purple one"
     assert a["physical"]["resets"] == 0 and a["physical"]["reset_what"] == []
+    assert a["physical"]["failed_attempts"] == 0, a["physical"]["failures"]
+    print(f"stacking: deepest {a['physical']['max_penetration_mm']:.3f} mm ({a['physical']['max_penetration_object']})")
+    assert a["physical"]["max_penetration_mm"] <= PENETRATION_BOUND_MM, a["physical"]
     b = solve(s, learnt_memory)
     assert _strip_timing(a) == _strip_timing(b), "same seed, same physical run"

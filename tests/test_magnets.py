@@ -135,7 +135,12 @@ def test_a_bonded_pair_lifted_by_one_stick_holds(pmr):
     gd.world.supervise(gd.world_context)
     assert gd.world.joined and gd.output("held_object")[0] == 1
     X_ab = pp.object_pose(ctx, "stick_a").inverse() @ pp.object_pose(ctx, "stick_b")
-    q_up, gap = ArmOracle().closest(pp.base_pose(ctx), point + [0.0, 0.0, 0.10])
+    # Straight up: of the postures that put the TCP 10 cm higher, the one nearest the grasp's in
+    # joint space (the interpolation then keeps the hand's orientation; another branch of the
+    # 5-joint arm's IK turns the wrist by a radian on the way and swings the far end down onto
+    # the table: 4.6 N m, docs/decisions.md, "Full collision geometry at threshold 0.3").
+    ups = [ArmOracle().closest(pp.base_pose(ctx), point + [0.0, 0.0, 0.10], seed=s) for s in range(6)]
+    q_up, gap = min((up for up in ups if up[1] < 1e-4), key=lambda up: float(np.linalg.norm(up[0] - q)))
     assert gap < 1e-4
     peak = 0.0
     for k in range(150):  # the posture changes over 1 s, as a reach's would (a step would jerk it)

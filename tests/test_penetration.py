@@ -1,14 +1,14 @@
-"""The penetration measure (issue 13 item 3, its judge): how deep objects go into the static
-surfaces during a physical run.
+"""The penetration measure and the contact geometry it judges (issue 13 item 3): how deep
+objects go into the static surfaces during a physical run.
 
-The penetration monitor (world/penetration.py) samples every 40 ms of a physical run: point-pair
-penetrations of objects into the table, groove, floor and walls, and, by signed distance, the
-pairs the world filters out of contact (a stick's or cylinder's main shape against the static
-surfaces: today only its support spheres touch them). The solve report carries the deepest as
-``physical.max_penetration_mm``. These tests put objects into the table to show the measure is
-real, and read it where today's contact geometry holds and where it does not; the bound over
-a whole solve is read off Push–Move–Reach's physical run in test_executive_physical.py (one
-solve for all its checks).
+The penetration monitor (world/penetration.py) samples every 20 ms of a physical run the
+point-pair penetrations of objects into the table, groove, floor and walls; sticks and
+cylinders touch those with their full shapes (and corner support spheres), so what it reads is
+what contact sees. The solve report carries the deepest as ``physical.max_penetration_mm``.
+These tests put objects into the table to show the measure is real, and read it where a stick
+rests or is let go across the table's edge; the ≤ 2 mm bound over whole example solves is
+asserted in each paradigm's physical test (test_executive_physical.py, test_two_sticks.py,
+test_tool_paradigms.py: one solve for all its checks).
 """
 
 import numpy as np
@@ -18,6 +18,8 @@ from solve_helpers import example_scenario
 
 from gnosys_drake.diagram import build_diagram
 from gnosys_drake.world.penetration import PENETRATION_PERIOD, PenetrationMonitor
+
+BOUND_MM = 2.0  # issue 13 item 3: no object deeper into the table, groove or floor
 
 
 def _query(gd):
@@ -35,8 +37,7 @@ def test_a_stick_put_into_the_table_reads_as_deep_as_it_went(repo_root):
     depth, _, _ = gd.world.max_penetration(gd.world_context)
     assert depth * 1000 <= 0.5
     # 6 mm down into the table top, in the context: the monitor's query reads it (the stick's
-    # bottom face, 6.5 mm below where it was placed with its 0.5 mm of air), although the
-    # stick's box is filtered out of contact with the table.
+    # bottom face, 6.5 mm below where it was placed with its 0.5 mm of air).
     sunk = RigidTransform(X.rotation(), X.translation() - [0.0, 0.0, 0.0065])
     gd.world.pp.set_object_pose(gd.world.plant_context(gd.world_context), "short_stick", sunk)
     got, which = monitor.deepest(_query(gd))
@@ -81,17 +82,26 @@ def test_sticks_and_cylinders_at_rest_read_little(repo_root, name):
     assert gd.world.max_penetration(gd.world_context)[0] * 1000 <= 0.5
 
 
-def test_the_measure_sees_a_stick_pass_into_the_tables_edge(repo_root):
-    """Today's contact geometry lets a stick pass into the table: let go across the table's edge
-    (0.30 m along y, its centre 3 cm over the table), only its inner end's support spheres find
-    the table and it tips through the edge (docs/decisions.md, "Contact geometry of tools":
-    109 mm). The measure reads it."""
+@pytest.mark.parametrize("centre_in", [0.03, -0.04], ids=["centre_on_the_table", "centre_over_the_floor"])
+def test_a_stick_let_go_across_the_tables_edge_does_not_pass_into_it(repo_root, centre_in):
+    """A 0.30 m stick let go across the table's edge (along y, its centre 3 cm in or 4 cm out):
+    with corner spheres alone its inner end's spheres found the table and it tipped through the
+    edge (109 mm, 58 mm). Its box touches the table now: it rests on the edge within 2 mm, or
+    slides off it and falls 0.4 m to the floor, whose impact dents it by what one 2 ms step at
+    ~2.8 m/s lets through (2.2 mm; docs/decisions.md, "Full contact geometry of tools")."""
     s = example_scenario(repo_root, "two_sticks")
     gd = build_diagram(s, "physical")
     ctx = gd.world.plant_context(gd.world_context)
     edge_y = s.table.center[1] - s.table.width / 2
-    X = RigidTransform(RollPitchYaw(0.0, 0.0, -np.pi / 2), [0.3, edge_y + 0.03, s.table.height + 0.0105])
+    X = RigidTransform(RollPitchYaw(0.0, 0.0, -np.pi / 2), [0.3, edge_y + centre_in, s.table.height + 0.0105])
     gd.world.pp.set_object_pose(ctx, "short_stick", X)
     gd.advance(1.5)
     depth, _, name = gd.world.max_penetration(gd.world_context)
-    assert name == "short_stick" and depth > 0.02
+    z = gd.output("object_poses_true").reshape(-1, 7)[s.object_names().index("short_stick"), 2]
+    print(f"centre {centre_in:+.2f} m in: deepest {1000 * depth:.2f} mm ({name}), the stick's centre at z = {z:.3f} m")
+    if centre_in > 0:
+        assert z > s.table.height, "it stays on the table"
+        assert depth * 1000 <= BOUND_MM
+    else:
+        assert z < 0.02, "it slid off onto the floor"
+        assert depth * 1000 <= 2 * BOUND_MM, "the fall's impact, not a pass through the edge"

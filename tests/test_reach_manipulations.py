@@ -162,11 +162,10 @@ def test_d_magnetic_sticks_couple_end_to_end(repo_root):
     X_BT = true_pose(gd, ib).inverse() @ tcp_pose(gd)
     end_b = np.array([-length_b / 2, 0.0, 0.0])
     # From 1.5 cm above, to 3 mm above it (corrected), then set down: held by contact the fingers
-    # wrap the stick's sides down to the table, and pressed onto it with a correction the lower
-    # finger loaded the fresh bond with the arm's push (1.22 N·m, over BREAK_MOMENT: it broke and
-    # the ends stayed apart). Set down without one, the bond may still break under the press
-    # (1.28 N·m measured) and the magnets join the touching ends again; let go 3 mm up instead,
-    # the pair landed joined 3.7 mm off end to end (docs/decisions.md, "Grasping by contact").
+    # wrap the stick's sides down to the table. The carry brings b's end within the magnets'
+    # range of a's, whose end is drawn up to b's: the ends meet tilted, and the bond lays them
+    # flush (world/magnets.py; held at the pose they met in, the pair lay on the table as a tent,
+    # its centre 2.7 mm off end to end).
     for lift, corrections in ((0.015, 0), (0.003, 1), (0.0, 0)):
         X = RigidTransform([0.0, 0.0, lift]) @ X_WB_goal
         r = reach(
@@ -179,9 +178,13 @@ def test_d_magnetic_sticks_couple_end_to_end(repo_root):
             corrections=corrections,
         )
         assert r.reached
-    assert gd.world.joined == {("red_stick_a", "red_stick_b")}, "the magnets joined"
+    # Joined when the ends met; the set-down's bending (b's far end, tilted in the fingers, on
+    # the table) may tear the fresh bond and the magnets join the touching ends again at rest:
+    # the join is judged once the pair lies still.
+    assert gd.world.magnet_events and gd.world.magnet_events[0]["event"] == "join", "the magnets joined"
     release(gd)
     gd.advance(0.5)
+    assert gd.world.joined == {("red_stick_a", "red_stick_b")}, "joined, lying on the table"
     error = X_AB.inverse() @ true_pose(gd, ia).inverse() @ true_pose(gd, ib)
     print(
         f"coupled: {1000 * np.linalg.norm(error.translation()):.2f} mm, "

@@ -23,7 +23,7 @@ def test_defaults_are_this_projects_plant():
     assert plant.time_step() == DEFAULT_PLANT["time_step"] == 0.002
     assert plant.get_contact_model().name == "kPoint"
     assert plant.get_discrete_contact_approximation().name == "kSap"
-    assert plant.get_sap_near_rigid_threshold() == 1.0  # MultibodyPlantConfig's own default kept
+    assert plant.get_sap_near_rigid_threshold() == DEFAULT_PLANT["sap_near_rigid_threshold"] == 0.3
 
 
 def test_physics_section_sets_the_plant_and_the_simulator():

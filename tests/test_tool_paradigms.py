@@ -24,6 +24,8 @@ from gnosys_drake.robot.memory import Memory
 from gnosys_drake.world.examples import sticks_dressed_as
 from gnosys_drake.world.scenario import load_scenario
 
+PENETRATION_BOUND_MM = 2.0  # issue 13 item 3: no object deeper into the table, groove or floor
+
 # Play saw two blue magnetic sticks and a plain red one, all 0.30 m: only colour can tell.
 BLUE_WORLD = PlayWorld(("red", "blue", "blue"), (0.30, 0.30, 0.30), (False, True, True))
 
@@ -171,3 +173,5 @@ def test_magnetic_sticks_physically(repo_root, learnt_memory):
     # no contradiction, no failed attempt (measured: 0 and 0; docs/decisions.md, Play).
     assert report["physical"]["actions"] == len(report["plan"])
     assert report["physical"]["failed_attempts"] == 0
+    assert report["physical"]["resets"] == 0, report["physical"]["reset_what"]
+    assert report["physical"]["max_penetration_mm"] <= PENETRATION_BOUND_MM, report["physical"]

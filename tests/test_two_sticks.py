@@ -25,6 +25,8 @@ from gnosys_drake.skills.reach import held_tool, object_pose, reach, release, tc
 from gnosys_drake.world.plant import HOME_POSTURE
 from gnosys_drake.world.scenario import _check_robot, load_scenario
 
+PENETRATION_BOUND_MM = 2.0  # issue 13 item 3: no object deeper into the table, groove or floor
+
 
 def _scenario(repo_root, name="two_sticks"):
     return load_scenario(repo_root / "scenarios" / f"{name}.yaml")
@@ -85,6 +87,8 @@ def test_the_short_stick_draws_the_long_one_within_reach(repo_root, long_pose):
     gap = _segment_distance(*seg(X_short, 0.30), *seg(X_long, 0.70))
     assert gap > 0.03, f"the short stick fell {gap:.3f} m from the long one"
     gd.end_task()
+    depth, when, which = gd.world.max_penetration(gd.world_context)
+    print(f"deepest penetration {1000 * depth:.2f} mm ({which}, at {when:.2f} s)")
 
     # The hand now grasps the long stick across, from above, where it lies, as the Actor grasps a
     # stick to push with (skills/grip.py: across its axis at its perceived yaw).
@@ -122,3 +126,12 @@ def test_two_sticks_solved_physically(repo_root, two_sticks_report):
     long_start = np.array(s.object("long_stick").pose[:2])
     assert np.linalg.norm(np.array(final["objects"]["long_stick"][:2]) - long_start) > 0.2, "the long stick was used"
     assert report["physical"]["resets"] == 0, report["physical"]["reset_what"]  # the grips by manipulation
+
+
+def test_two_sticks_keeps_objects_within_2mm(two_sticks_report):
+    """Both sticks touch the table with their full shapes; the long one pushes without cutting the
+    groove's lip and is put down level, the short one is laid aside level after the draw (not let
+    go at the drawing grip's slope, where it fell flat: 2.06 mm)."""
+    physical = two_sticks_report["physical"]
+    print(f"two_sticks: deepest {physical['max_penetration_mm']:.3f} mm ({physical['max_penetration_object']})")
+    assert two_sticks_report["physical"]["max_penetration_mm"] <= PENETRATION_BOUND_MM, two_sticks_report["physical"]

@@ -110,8 +110,9 @@ def test_grasped_stick_follows_the_hand_and_stays_where_released(pmr, oracle):
     index = pmr.object_names().index("blue_stick")
     assert gd.output("held_object")[0] == index
     X_TS = X_WT.inverse() @ pp.object_pose(ctx, "blue_stick")
-    # Carry it: lift the arm and swing it round.
-    q_up = q + np.array([0.8, -0.3, 0.0, 0.0, 0.0])
+    # Carry it: lift the arm and swing it round (up: swung down, the stick would press into the
+    # table, which it touches with its full shape).
+    q_up = q + np.array([0.8, 0.3, 0.0, 0.0, 0.0])
     gd.command(arm_position=q_up)
     gd.advance(1.5)
     gd.command(base_velocity=[0.0, 0.0, 0.0])

@@ -485,7 +485,7 @@ class Executive:
         walk along the table's side with the short stick held: never round an end, where the
         held stick would sweep the table's corner). Returns the stand tried first and its draw
         when none works (its shortfall is the reason's)."""
-        first = self.im.imagine_draw(stand.pose, short.length, point, long_.thickness)
+        first = self.im.imagine_draw(stand.pose, short.length, point, long_.thickness, long_)
         if first.drawn is not None:
             return stand, first
         heading = stand.pose[2]
@@ -497,7 +497,7 @@ class Executive:
             and abs(p[1 - along] - stand.pose[1 - along]) < 1e-6
         ]
         for pose in sorted(ahead, key=lambda p: abs(p[along] - point[along])):
-            draw = self.im.imagine_draw(pose, short.length, point, long_.thickness)
+            draw = self.im.imagine_draw(pose, short.length, point, long_.thickness, long_)
             if draw.drawn is None:
                 continue
             nav = self.im.walk(stand.pose, pose)

@@ -54,6 +54,12 @@ HAND_ROOM = draw_skill.DRAW_GRIP_FROM_END  # m of stick a grip needs behind the 
 # the learnt grip's place (to 1 %) and the tip's case-(b) residual is what the tool lacks.
 HAND_HOLD = 100.0
 DRAW_STEP = 0.02  # m between the imagined positions of a stick being drawn in
+# How far the drawn stick may end from where it was imagined drawn to, and turned, with the push
+# grasp that follows still planned from the ready posture (imagine_draw): the draw ends 1-2 cm
+# off its place and turns a few degrees; at the place drawn to without it the plan flipped within
+# 1 cm (two sticks: no grasp 1.4 cm off, a failed attempt and a walk of 8 cm).
+DRAWN_MARGIN = 0.02
+DRAWN_TURN = math.radians(5.0)
 STAND_GAP = 0.025  # the chassis this far from the table when standing beside it
 FLOOR_OBJECT_CLEARANCE = 0.02  # m a walk keeps from the objects it sees lying on the floor
 REACH_FAR = 1.0  # m: the gap given to a posture that strikes the table (never a reach)
@@ -379,14 +385,16 @@ class Imagination:
         )
         return np.where(result.reached, 0.0, result.distance).reshape(n, 2).max(axis=1)
 
-    def imagine_draw(self, stand_pose, tool_length: float, centre, thickness: float) -> ImaginedDraw:
+    def imagine_draw(self, stand_pose, tool_length: float, centre, thickness: float, drawn=None) -> ImaginedDraw:
         """Draw the stick lying at ``centre`` (3,) toward the robot at ``stand_pose`` with a held
         stick of ``tool_length`` in the drawing grip (skills/draw.py), by one batched PMP
         relaxation over the draw's path: does the tip get behind the stick (APPROACH_BEYOND past
         its far face, lifted and down on the table); to which places along the line toward the
         arm can the tip press it on (its far face, at the drawing height), one after the other;
         and at which of them does the hand reach the stick's middle with the grasp's wrist field.
-        The stick is drawn DRAW_PAST_REACH beyond the first such place, or to the last."""
+        The stick is drawn DRAW_PAST_REACH beyond the first such place, or to the last; given the
+        drawn stick's spec ``drawn``, to the place nearest that one where the push grasp that
+        follows is planned with margin (:meth:`push_grasp_with_margin`), if there is one."""
         table = self.scenario.table
         top = table.height
         x, y, th = stand_pose
@@ -445,7 +453,35 @@ class Imagination:
         # can): held across, the drawing tip presses on right up to the table's edge, where the
         # stick would be too near the arm for the grasp across it and the pushing grip.
         k = ok[ok <= ok[0] + int(round(DRAW_PAST_REACH / DRAW_STEP))][-1]
+        if drawn is not None:
+            # Nearest the place first, and on toward the arm before back at the same distance.
+            for j in sorted(ok, key=lambda j: (abs(j - k), -j)):
+                if self.push_grasp_with_margin(stand_pose, drawn, path[j]):
+                    k = j
+                    break
         return ImaginedDraw(path[k], behind, float(hand[k]), crossing)
+
+    def push_grasp_with_margin(self, stand_pose, spec, centre) -> bool:
+        """Whether the push grasp of the stick ``spec`` (skills/grip.py ``plan_stick_grasp_at``,
+        ``for_push``, from the ready posture at ``stand_pose``) is planned with the stick's centre
+        at ``centre`` and at DRAWN_MARGIN from it either way along x and y, and turned DRAWN_TURN
+        either way: where a drawn stick may end (the Actor grasps it where it perceives it)."""
+        z = self.scenario.table.height + spec.rest_height()
+        stand_pose = tuple(float(v) for v in stand_pose)
+        c = np.array([centre[0], centre[1], z])
+        d = DRAWN_MARGIN
+        places = [(0.0, 0.0, 0.0), (d, 0.0, 0.0), (-d, 0.0, 0.0), (0.0, d, 0.0), (0.0, -d, 0.0)]
+        places += [(0.0, 0.0, DRAWN_TURN), (0.0, 0.0, -DRAWN_TURN)]
+        for dx, dy, turn in places:
+            yaw = spec.pose[2] + turn
+            u = np.array([math.cos(yaw), math.sin(yaw), 0.0])
+            at = c + [dx, dy, 0.0]
+            if (
+                grip_skill.plan_stick_grasp_at(self.scenario, spec, at, u, z, stand_pose, HOME_POSTURE, for_push=True)
+                is None
+            ):
+                return False
+        return True
 
     def pushing_grip(self, stand_pose, spec) -> ImaginedGrip | None:
         """How to grasp the stick ``spec`` (its perceived pose) so that the pushing grip follows by

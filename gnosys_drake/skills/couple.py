@@ -5,9 +5,10 @@ skill
 
 1. carries X toward Y by walking the base (the arm keeps its posture, so X keeps the yaw and
    roll it was grasped with: a 5-joint arm cannot slide a stick sideways and keep it aligned),
-   until X's end facing Y is a few millimetres short of Y's end facing X;
+   until X's end facing Y is CARRY_GAP (1 cm) short of Y's end facing X;
 2. puts X end to end with Y by two PMP reaches of the held stick's end (from 1.5 cm above, then
-   onto it), the hand field keeping the stick on the line of Y;
+   onto it), the hand field keeping the stick on the line of Y, then re-aimed by the held
+   end's perceived sideways offset from that line;
 3. watches: it lifts the hand and compares, by the perceived object poses only, whether Y went up
    with X at the same relative pose (a rigid join) or stayed where it lay.
 
@@ -27,6 +28,14 @@ from pydrake.math import RigidTransform, RotationMatrix
 from .reach import held_index, object_pose, perceive_held, reach, tcp_pose
 
 APPROACH_GAP = 0.0015  # m left between the two ends when the reach puts them together
+# The carry leaves the ends this far apart along the line; the reaches close the rest. Carried to
+# APPROACH_GAP itself, the base's servo (2 mm tolerance) and the grip's pitch changing on the
+# walk left the held end up to 2.8 mm *past* the other's end, above it: the reach down set it on
+# the other's end corner and pushed that stick 12 mm away, so plain pairs' ends never met within
+# ENDS_MET (12.9–17.2 mm) once the held stick's box touched the table, and play learnt no rule
+# (docs/decisions.md, "Full collision geometry at threshold 0.3"). 1 cm short: 2.3–3.0 mm plain,
+# 1.3–1.5 mm magnetic (drawn together).
+CARRY_GAP = 0.01  # m
 APPROACH_ABOVE = 0.015  # m: the first reach stops this far above the final pose
 OBSERVE_LIFT = 0.05  # m the hand lifts to see whether the other stick comes along
 DRIVE_SPEED = 0.2  # m/s, the base's speed while carrying the held stick
@@ -48,6 +57,13 @@ JOIN_KEPT = 0.012  # m
 # lay), a stick's end came to 5.2 mm of the other's and the refusal was not taken as evidence
 # (two more attempts); the ends of sticks that do join are drawn together from farther.
 ENDS_MET = 0.006  # m
+# The reach onto the table leaves the held end off the other's line sideways: the executive's
+# couple of two plain sticks (Betty's hook layout) ended 8.8 mm off across the line (its
+# controlled point, forward kinematics of the measured arm, 1.3 mm in the PMP), the held stick's
+# perceived pose in the hand within 1 mm of its true one. So up to SIDE_CORRECTIONS reaches
+# re-aim by the perceived sideways offset of the held end while it exceeds SIDE_WITHIN.
+SIDE_CORRECTIONS = 2
+SIDE_WITHIN = 0.002  # m
 
 
 @dataclass
@@ -128,8 +144,10 @@ def bring_end_to_end(gd, other: str, above: float | None = APPROACH_ABOVE) -> tu
     X_WH, X_WO = object_pose(gd, ih), object_pose(gd, io)
     eh, eo = facing_ends(X_WH, X_WO)
     goal = end_to_end_pose(X_WO, spec_o.length, eo, held.length, eh)
-    # 1. Carry: the base walks the held stick over to its goal (horizontal offset only).
-    drive_base_by(gd, (goal.translation() - X_WH.translation())[:2])
+    # 1. Carry: the base walks the held stick over to CARRY_GAP short of its goal (horizontal
+    #    offset only).
+    carry = end_to_end_pose(X_WO, spec_o.length, eo, held.length, eh, gap=CARRY_GAP)
+    drive_base_by(gd, (carry.translation() - X_WH.translation())[:2])
     perceive_held(gd)  # the carry moved the hand: see the held stick in it again (8 frames)
     # 2. Two reaches of the held stick's end; the hand target keeps the grasp's place along the
     #    stick, so tip and hand together set the stick's line.
@@ -147,6 +165,17 @@ def bring_end_to_end(gd, other: str, above: float | None = APPROACH_ABOVE) -> tu
             grasp=False,
             corrections=corrections,
         )
+    # 3. Close sideways: aim past the goal by how far the held end stands off the other's line,
+    #    across it and level (along the line the gap is the reach's to close).
+    across = X_WO.rotation().matrix()[:, 1] * np.array([1.0, 1.0, 0.0])
+    across /= np.linalg.norm(across)
+    aim, aim_hand = goal @ end_h, (goal @ X_HT).translation()
+    for _ in range(SIDE_CORRECTIONS):
+        side = float(across @ (goal @ end_h - object_pose(gd, ih) @ end_h))
+        if abs(side) < SIDE_WITHIN:
+            break
+        aim, aim_hand = aim + side * across, aim_hand + side * across
+        reach(gd, aim, tip_end=eh, hand_target=aim_hand, close_gripper=False, grasp=False)
     X_WH, X_WO = object_pose(gd, ih), object_pose(gd, io)
     miss = float(np.linalg.norm(X_WH @ end_h - X_WO @ np.array([eo * spec_o.length / 2, 0.0, 0.0])))
     return eh, eo, miss

@@ -17,8 +17,10 @@ of the hand, 5 cm from its back end: the very tool the executive imagined with,
 4. stops when the stick is at the target, or when the tip stops (it can come no closer, or
    slipped) and the PMP says the hand reaches the stick's middle (with the grasp's wrist
    orientation) from where the robot stands;
-5. lays the drawing stick down out of the way (its tip on the table beside the drawn stick's
-   end, where its fall clears the other objects), ready to be let go.
+5. lays the drawing stick down out of the way: carried to where, rolled back level across the
+   arm's plane (the way back of the drawing grip's roll), it lies wholly on the table clear of
+   the drawn stick and the other objects, rolled there and lowered level to just above the
+   table, ready to be let go.
 
 The drawing grip is reached by manipulation, like the pushing grip (docs/decisions.md, "Grips by
 manipulation"): the hand grasps the stick across from above DRAW_GRIP_FROM_END from one end,
@@ -39,7 +41,7 @@ import numpy as np
 
 from ..pmp.katana import HOME, HOME_FOLDED, katana_chain
 from ..pmp.relaxation import reach as pmp_reach
-from .grip import held_across, turn_held_stick
+from .grip import LEVEL_ABOVE, PUT_DOWN_ABOVE, glide, held_across, lay_held_stick_level, turn_held_stick
 from .reach import (
     ACROSS_FROM_ABOVE,
     GRASP_WITHIN,
@@ -49,6 +51,7 @@ from .reach import (
     object_pose,
     reach,
     stick_tip_position,
+    tcp_pose,
 )
 
 DRAW_GRIP_FROM_END = 0.05  # the hand holds the drawing stick this far from its back end
@@ -69,6 +72,10 @@ REACH_MARGIN = 0.05  # m beyond the drawn stick's middle the hand must reach for
 STALL = 0.004  # m: a tip that moved less than this in a step cannot come closer
 MAX_PLACEMENTS = 5  # times the tip is put down beyond the stick (first + retries)
 MAX_STEPS = 40
+CARRY_SECONDS = 2.0  # s of a glide that carries the held stick aside (lay_aside)
+ROLL_BACK_SECONDS = 1.5  # s of the glide that rolls the drawing stick back level (lay_aside)
+ASIDE_CLEAR = 0.05  # m the laid stick keeps from the drawn stick and the other objects
+ASIDE_MARGIN = 0.04  # m the laid stick keeps from the table's edges
 GRASP_ACROSS = ACROSS_FROM_ABOVE  # the stick grasp's wrist field (TCP z along x)
 
 
@@ -179,7 +186,7 @@ class Drawer:
                 f"the drawing grip is out of the arm's reach ({1000 * result.distance[0]:.0f} mm short) with the "
                 f"{self.tool.name}'s tip {reach_len:.2f} m from the hand"
             )
-        turn_held_stick(gd, result.q[0])
+        self._turn = turn_held_stick(gd, result.q[0])
         if held_index(gd) != self.tool_index:
             raise RuntimeError(f"the {self.tool.name} fell from the hand while turning into the drawing grip")
         gd.advance(0.2)
@@ -293,20 +300,34 @@ class Drawer:
     # -- after ------------------------------------------------------------------------------
 
     def lay_aside(self, avoid=()) -> None:
-        """Lift the tip and put it down where, when the hand lets go, the stick falls clear of
-        the drawn stick and of the objects named in ``avoid``: on the table if the PMP finds a
-        tip spot whose fallen stick (pivoting on its tip, its back end swinging down toward the
-        arm) lies wholly on the table top, else over the floor beside the robot."""
+        """Lift the tip and lay the stick down where, let go, it lies flat and clear of the drawn
+        stick and of the objects named in ``avoid``: the tip carried (at LIFT) to a spot whose
+        posture, with the wrist rolled back by the drawing grip's roll, holds the stick level
+        across the arm's plane wholly on the table (:meth:`_aside_posture`); rolled back there
+        and lowered level to PUT_DOWN_ABOVE over the table (skills/grip.py
+        ``lay_held_stick_level``). Let go in the drawing grip, its tip on the table at the grip's
+        ~50° slope, the stick leaned on the open fingers and fell flat when the arm folded
+        (2.06 mm into the table; docs/decisions.md). With no such spot, over the floor beside the
+        robot."""
         tip = self.tip()
         self._tip_to(tip, self.top + LIFT)
-        spot = self._aside_spot(avoid)
-        if spot is not None:
-            self._tip_to(spot, self.top + LIFT)
-            self._tip_to(spot, self.top + TIP_HEIGHT + 0.004)
+        found = self._aside_posture(avoid)
+        if found is not None:
+            spot, q_rolled = found
+            self._carry_to(spot, self.top + LIFT)
+            # The roll turns the stick about the approach axis, from the arm's plane to across
+            # it: its tip rises from LIFT all the way (the slope's sine times the roll's cosine).
+            q = np.asarray(self.gd.output("arm_position_measured"), float)
+            q_back = q.copy()
+            q_back[4] = q_rolled[4]
+            glide(self.gd, q, q_back, ROLL_BACK_SECONDS)
+            down_to = self.top + self.tool.thickness / 2 + PUT_DOWN_ABOVE
+            lay_held_stick_level(self.gd, self.chain, self.tool_index, self.tool.length, down_to + LEVEL_ABOVE)
+            lay_held_stick_level(self.gd, self.chain, self.tool_index, self.tool.length, down_to)
             return
-        # Over the floor, beside the chassis on the side with more room to the wall: a stick
-        # hanging over the table's edge would be held by its support points only and could end
-        # half inside the table (its body does not touch static surfaces, plant.filter_flat_contacts).
+        # Over the floor, beside the chassis on the side with more room to the wall: a stick let
+        # go over the table's edge would rest on it or slide off it where it may lie in the
+        # base's way.
         X_WA = arm_base_pose(self.gd.output("base_pose"))
         left = X_WA.rotation().matrix()[:, 1]
         base = self.arm_base()
@@ -314,12 +335,32 @@ class Drawer:
         room = [min(half - abs((base + s * 0.6 * left)[k]) for k in (0, 1)) for s in (1.0, -1.0)]
         side = 1.0 if room[0] >= room[1] else -1.0
         over = base + side * 0.45 * left - 0.05 * X_WA.rotation().matrix()[:, 0]
-        self._tip_to(over, base[2] + 0.10)
+        self._carry_to(over, base[2] + 0.10)
 
-    def _aside_spot(self, avoid):
-        """Among tip spots around the arm, the one whose fallen stick keeps farthest (at least
-        5 cm) from the drawn stick and the other objects, lies wholly on the table, and whose
-        tip the PMP (with the held stick as its tool) reaches; None if there is none."""
+    def _carry_to(self, point, z) -> None:
+        """Carry the held stick's tip to ``point`` at height ``z`` in a CARRY_SECONDS glide of the
+        joints to the PMP's posture for it (skills/grip.py ``glide``), then settle there with a
+        reach. The reach alone swung the arm 0.8 rad round in half a second, and the short stick,
+        held by the fingers' friction, slipped out and fell flat onto the table (2.3 mm deep)."""
+        gd = self.gd
+        q0 = np.asarray(gd.output("arm_position_measured"), float)
+        X_AW = arm_base_pose(gd.output("base_pose")).inverse()
+        goal = X_AW @ np.array([point[0], point[1], z], float)
+        result = pmp_reach(self.chain, q0, np.atleast_2d(goal), tool=held_tool(gd))
+        if result.reached[0]:
+            glide(gd, q0, result.q[0], CARRY_SECONDS)
+        self._tip_to(point, z)
+
+    def _aside_posture(self, avoid):
+        """Among tip spots around the arm (at LIFT over the table), the one whose posture, with
+        the wrist rolled back by the drawing grip's roll, puts the held stick (its perceived pose
+        in the hand) wholly over the table ASIDE_MARGIN in from the edges and at least ASIDE_CLEAR
+        from the drawn stick and the other objects, nearest the arm (then farthest from them);
+        the PMP (the held stick as its tool) must reach the spot. (spot, rolled posture), or None if there is none."""
+        lifted, rolled = getattr(self, "_turn", (None, None))
+        if lifted is None:
+            return None
+        roll_back = float(lifted[4] - rolled[4])
         base = self.arm_base()
         X_WA = arm_base_pose(self.gd.output("base_pose"))
         forward = X_WA.rotation().matrix()[:, 0]
@@ -332,34 +373,43 @@ class Drawer:
             if name in names and name not in (self.tool.name, self.target.name):
                 segments.append(self._segment(names.index(name)))
 
-        def on_table(p, margin):
-            return abs(p[0] - cx) <= hx - margin and abs(p[1] - cy) <= hy - margin
+        def on_table(p):
+            return abs(p[0] - cx) <= hx - ASIDE_MARGIN and abs(p[1] - cy) <= hy - ASIDE_MARGIN
 
-        spots = []
+        tips = []
         for angle in np.radians(np.arange(-75.0, 76.0, 5.0)):
-            for radius in (0.52, 0.56, 0.60, 0.64, 0.68):
+            for radius in (0.48, 0.52, 0.56, 0.60, 0.64, 0.68):
                 a = heading + angle
                 tip = base + radius * np.array([math.cos(a), math.sin(a), 0.0])
-                tip[2] = self.top + TIP_HEIGHT + 0.004
-                back = tip + self.tool.length * (base - tip) / np.linalg.norm((base - tip)[:2]) * np.array(
-                    [1.0, 1.0, 0.0]
-                )
-                # The whole fallen stick on the table (5 cm from the edge: it slides as it falls).
-                if not (on_table(tip, 0.03) and on_table(back, 0.05)):
-                    continue
-                gap = min(_segment_distance(tip[:2], back[:2], *s) for s in segments)
-                if gap >= 0.05:
-                    spots.append((gap, tip))
-        if not spots:
+                tip[2] = self.top + LIFT
+                if on_table(tip):
+                    tips.append(tip)
+        if not tips:
             return None
-        spots.sort(key=lambda g: -g[0])
-        tips = np.array([t for _, t in spots])
+        tips = np.array(tips)
         X_AW = X_WA.inverse()
         local = np.array([X_AW @ t for t in tips])
-        reached = pmp_reach(self.chain, HOME, local, tool=held_tool(self.gd)).reached
-        for k in np.flatnonzero(reached):
-            return tips[k]
-        return None
+        result = pmp_reach(self.chain, HOME, local, tool=held_tool(self.gd))
+        X_TS = held_across(self.gd, self.tool_index)
+        half = self.tool.length / 2
+        lower, upper = self.chain.lower, self.chain.upper
+        best = None
+        for k in np.flatnonzero(result.reached):
+            q = np.array(result.q[k], float)
+            q[4] += roll_back
+            if not (lower[4] <= q[4] <= upper[4]):
+                continue
+            X_WS = tcp_pose(self.gd, q) @ X_TS
+            ends = [X_WS @ np.array([e * half, 0.0, 0.0]) for e in (-1.0, 1.0)]
+            if not all(on_table(e) for e in ends):
+                continue
+            gap = min(_segment_distance(ends[0][:2], ends[1][:2], *seg) for seg in segments)
+            # Nearest the arm first: a spot 0.60 m out that the PMP reached, the arm did not (the
+            # hand stopped 18 cm up, the lowering with it, and the stick fell: 3.78 mm deep).
+            key = (round(float(np.linalg.norm(tips[k][:2] - base[:2])), 3), -gap)
+            if gap >= ASIDE_CLEAR and (best is None or key < best[0]):
+                best = (key, tips[k], q)
+        return None if best is None else (best[1], best[2])
 
     def _segment(self, index):
         spec = self.scenario.objects[index]

@@ -38,6 +38,7 @@ from .reach import (
     ReachResult,
     arm_base_pose,
     held_index,
+    held_tool,
     object_pose,
     preshape,
     reach,
@@ -60,6 +61,10 @@ TURN_CLEAR = 0.05  # m the hand rises above the grip's hand height before turnin
 TURN_STEPS = 5  # joint-space waypoints from the rolled grasp posture to the grip's posture
 TURN_STEP_SECONDS = 0.5
 UNTWIST_RAISE = 0.15  # m the hand rises before rolling a stick back level (untwist_held_stick)
+PUT_DOWN_ABOVE = 0.005  # m of air under a stick put down level before it is let go
+LEVEL_ABOVE = 0.04  # m above that the stick is levelled first
+LOWER_SPEED = 0.15  # m/s at which a levelled stick is lowered to be put down
+LOWER_MIN_SECONDS = 0.5
 
 
 @dataclass
@@ -282,11 +287,12 @@ def glide(gd, q_from, q_to, seconds: float) -> None:
     gd.advance(TURN_STEP_SECONDS / 2)  # the PD arm catches up
 
 
-def untwist_held_stick(gd, lifted, rolled, down_to: float) -> None:
+def untwist_held_stick(gd, lifted, rolled, down_to: float | None) -> None:
     """The way back of :func:`turn_held_stick`: from the grip's posture pitch back to ``rolled``,
     roll back to ``lifted`` (the stick level, across the arm's plane, as it was grasped), then
     lower the hand until the stick's axis is at ``down_to`` (world z): put down where it can be
-    let go lying flat, instead of falling from the grip onto the arm or off the table."""
+    let go lying flat, instead of falling from the grip onto the arm or off the table. With
+    ``down_to`` None the hand stays where the roll back left it (the caller lowers it)."""
     # First straight up, the stick as it is: its tip was beside the pushed ball in the groove,
     # and the way back to the rolled posture would sweep it through the ball.
     hand = tcp_pose(gd)
@@ -315,11 +321,41 @@ def untwist_held_stick(gd, lifted, rolled, down_to: float) -> None:
     q_back = q.copy()
     q_back[4] = lifted[4]
     glide(gd, q, q_back, 2 * TURN_STEP_SECONDS)
+    if down_to is None:
+        return
     hand = tcp_pose(gd)
     z_world = tuple(hand.rotation().matrix()[:, 2])
     at = hand.translation().copy()
     at[2] = down_to
     reach(gd, at, tool=None, orientation=((0.0, 0.0, 1.0), z_world), close_gripper=False, grasp=False)
+
+
+def lay_held_stick_level(gd, chain, index: int, length: float, z: float) -> None:
+    """Bring the held stick ``index`` (of ``length``) level with its axis at height ``z``
+    (world), where it is: the PMP's tool field puts its far end at ``z`` while the hand field
+    keeps the hand over where it is, at the height that puts the stick's axis there too (both
+    from the perceived pose of the stick in the hand); the arm glides to the posture the PMP
+    imagines, at LOWER_SPEED. Lowered in one fast reach instead, a stick hanging 9.9° in the hand
+    struck the table with its low end 2.2 mm deep, and a joined tool slipped from the fingers
+    (docs/decisions.md, "Full contact geometry of tools")."""
+    X_WS = object_pose(gd, index)
+    p_WT = tcp_pose(gd).translation()
+    centre, u = X_WS.translation(), X_WS.rotation().matrix()[:, 0]
+    beside = centre + float(np.dot(p_WT - centre, u)) * u  # the axis' point next to the hand
+    far = max((-1, 1), key=lambda e: float(np.linalg.norm(centre + e * length / 2 * u - p_WT)))
+    tip = centre + far * length / 2 * u
+    hand = p_WT + [0.0, 0.0, z - beside[2]]
+    X_AW = arm_base_pose(gd.output("base_pose")).inverse()
+    q0 = np.asarray(gd.output("arm_position_measured"), float)
+    result = pmp_reach(
+        chain,
+        q0,
+        np.atleast_2d(X_AW @ np.array([tip[0], tip[1], z])),
+        tool=held_tool(gd, far),
+        hand_target=np.atleast_2d(X_AW @ hand),
+    )
+    seconds = max(LOWER_MIN_SECONDS, abs(z - beside[2]) / LOWER_SPEED)
+    glide(gd, q0, result.q[0], seconds)
 
 
 def plan_drawing_grasp_at(scenario, spec, c, u, axis_z: float, base_pose, q0, from_end: float):

@@ -23,7 +23,7 @@ from pydrake.math import RigidTransform, RotationMatrix
 
 from ..pmp.katana import katana_chain
 from ..world.ports import object_positions
-from .grip import held_across, turn_held_stick, untwist_held_stick
+from .grip import LEVEL_ABOVE, PUT_DOWN_ABOVE, held_across, lay_held_stick_level, turn_held_stick, untwist_held_stick
 
 # The pushing grip and postures (push_posture.py, which grip.py imports too), also named here.
 from .push_posture import GRIP_FROM_TIP as GRIP_FROM_TIP
@@ -38,6 +38,7 @@ TIP_CLEARANCE = 0.010  # gap between the stick's side and the ball when the stic
 PUSH_SPEED = 0.2  # m/s, the base's speed while pushing
 TRAVEL_SPEED = 0.35  # m/s, the base's speed while repositioning
 SETTLE = 0.2  # s to let the arm settle after a posture change
+IN_OUT_SECONDS = 0.3  # s over which the stick is eased into the groove and out of it (_ease)
 # A pushed ball rolls on after the stick stops (its damping time constant is about 0.25 s: it
 # still moves 6 cm/s 0.15 s after the slide and ends up ~2 cm further). Perception reads the
 # push's result once the ball is at rest, so that a push's outcome does not depend on how long
@@ -262,13 +263,37 @@ class GroovePusher:
         turn = getattr(self, "_turn", None)
         if turn is None:
             return
-        top = self.scenario.table.height
-        untwist_held_stick(self.gd, *turn, down_to=top + self.stick.thickness / 2 + 0.005)
+        down_to = self.scenario.table.height + self.stick.thickness / 2 + PUT_DOWN_ABOVE
+        untwist_held_stick(self.gd, *turn, down_to=None)
+        # Rolled back, the stick is not quite level in the hand (Push–Move–Reach's 0.70 m stick:
+        # 9.9°, its low end 12 cm below the high one), and a reach lowered it 0.5 m in 0.6 s, so its
+        # low end struck the table 2.2 mm deep, and Betty's hook's joined tool slipped from the
+        # fingers on the way down and fell (7.3 mm). Levelled, lowered in glides at LOWER_SPEED
+        # (docs/decisions.md, "Full contact geometry of tools").
+        self._lay_level(down_to + LEVEL_ABOVE)
+        self._lay_level(down_to)
+
+    def _lay_level(self, z: float) -> None:
+        lay_held_stick_level(self.gd, self.chain, self.stick_index, self.stick.length, z)
+
+    def _ease(self, q_from, q_to) -> None:
+        """Command the arm from ``q_from`` to ``q_to`` along a cosine ramp over IN_OUT_SECONDS, then
+        let it settle. Stepped, the put-in swung the tip down at ~2 m/s past its posture onto the
+        groove's near lip, and the lift out of the groove tore the stick from the fingers when
+        its tip caught under the lip (trap_case_2: the stick fell across the groove, and the ball's
+        grasp missed twice beside it; docs/decisions.md, "Full contact geometry of tools")."""
+        gd = self.gd
+        q_from, q_to = np.asarray(q_from, float), np.asarray(q_to, float)
+        steps = max(1, int(round(IN_OUT_SECONDS / 0.02)))
+        for k in range(1, steps + 1):
+            s = 0.5 - 0.5 * np.cos(np.pi * k / steps)
+            gd.command(arm_position=(1.0 - s) * q_from + s * q_to)
+            gd.advance(0.02)
+        gd.advance(SETTLE)
 
     def lift(self) -> None:
         if self.down_side:
-            self.gd.command(arm_position=self.q_high)
-            self.gd.advance(SETTLE)
+            self._ease(self.q_low, self.q_high)
             self.down_side = 0
 
     def push(self, side: int, displacement: float) -> PushOutcome:
@@ -286,8 +311,7 @@ class GroovePusher:
         if self.down_side != side:
             self.lift()
             self._drive_to(start_x, TRAVEL_SPEED)
-            gd.command(arm_position=self.q_low)
-            gd.advance(SETTLE)
+            self._ease(self.q_high, self.q_low)
             self.down_side = side
         else:
             # Along the groove on the ball's own side: approach it no faster than a push.

@@ -55,6 +55,16 @@ BLOCKED = "blocked"
 # A corrected reach whose aim (past the target) was out of reach, the controlled point this close
 # to the target itself, reached it: within the PMP's own grasp tolerance.
 CORRECT_WITHIN = GRASP_WITHIN
+# A grasp stops where the hand meets the object (physical world): the hand is blocked when its
+# measured TCP lags the PMP's commanded one by more than BLOCKED_LAG and moved less than
+# BLOCKED_STILL in the last supervision (10 ms). A ball in the groove is grasped with the pads
+# above its widest (``ball_half_gap``): the TCP stops ~3 cm above the ball's centre, the PMP's
+# target, and the PD arm, driven on, pressed the 50 g ball 3.6–4.9 mm into the groove's floor
+# (20 N; docs/decisions.md, "Full contact geometry of tools"). Blocked, the arm is held where
+# it is and the fingers close there; no correction is aimed past the target (the miss is
+# contact, not the sag of a loaded arm).
+BLOCKED_LAG = 0.006  # m
+BLOCKED_STILL = 0.0005  # m per 10 ms
 
 
 @dataclass
@@ -70,7 +80,8 @@ class ReachResult:
     physical world where the PD arm actually is); ``target`` (3, world); ``seconds`` simulated
     time the reach took (relaxation, settling, closing the gripper); ``q`` the measured joint
     angles at the end; ``tool_tip`` (3) the controlled point in the TCP frame (zeros: the hand);
-    ``held`` the index of the object in the hand at the end (−1: none).
+    ``held`` the index of the object in the hand at the end (−1: none); ``stopped_on_contact``
+    the hand was stopped on its way by contact (``stop_on_contact``) and closed there.
     """
 
     status: str
@@ -82,6 +93,7 @@ class ReachResult:
     q: np.ndarray
     tool_tip: np.ndarray
     held: int
+    stopped_on_contact: bool = False
 
     @property
     def reached(self) -> bool:
@@ -199,6 +211,7 @@ def reach(
     trace: list | None = None,
     grasp_within: float = GRASP_WITHIN,
     corrections: int = 0,
+    stop_on_contact: bool | None = None,
 ) -> ReachResult:
     """Reach ``target`` (world frame) with the PMP, in the world that ``gd`` has.
 
@@ -216,7 +229,11 @@ def reach(
     ``corrections`` (physical world): after the arm settles, reach again up to this many times,
     aimed past the target by the perceived miss (the PD arm sags under a load), while the miss
     exceeds CORRECT_BELOW. In the physical world a reach the PMP made whose perceived controlled
-    point ends farther than REACHED_WITHIN from ``target`` is "blocked".
+    point ends farther than REACHED_WITHIN from ``target`` is "blocked" (unless contact on the
+    object to grasp stopped it, below). ``stop_on_contact`` (default: a grasp with the empty hand
+    in the physical world at a point in the groove): if the hand is blocked on its way
+    (BLOCKED_LAG), hold the arm there and close the fingers (``ReachResult.stopped_on_contact``),
+    instead of driving the PD arm on into what blocks it.
     """
     _mind(gd)  # a clear error for a diagram without a Mind, before anything moves
     t_start = gd.context.get_time()
@@ -237,12 +254,19 @@ def reach(
     hand_w = None if hand_target is None else np.asarray(hand_target, float)
     aim, aim_hand = target, hand_w
     physical = gd.world.kind == "physical"
+    if stop_on_contact is None:
+        stop_on_contact = physical and tool is None and close_gripper and held_index(gd) < 0 and _in_groove(gd, target)
     runs = 1 + (corrections if physical else 0)
+    blocked = False
     for attempt in range(runs):
         hand = None if aim_hand is None else X_AW @ aim_hand
-        status = _relax(gd, X_AW @ aim, tip, ori, hand, trace)
+        status, blocked = _relax(gd, X_AW @ aim, tip, ori, hand, trace, stop_on_contact and physical)
         if physical:
             _settle(gd)
+        if blocked:
+            status = status.copy()
+            status[0] = REACHED  # the hand is at the object: close the fingers where it met it
+            break
         if attempt == runs - 1 or status[0] != REACHED:
             break
         # Closed loop: aim past the target by what the PD arm (sagging under load) fell short.
@@ -265,7 +289,9 @@ def reach(
     q = np.array(gd.output("arm_position_measured"))
     point = _controlled_point(gd, from_held, tip, tip_end, q)
     name = STATUS_NAMES[code if code in (REACHED, OUT_OF_REACH) else OUT_OF_REACH]
-    if physical and code == REACHED and np.linalg.norm(target - point) > REACHED_WITHIN:
+    if physical and code == REACHED and not blocked and np.linalg.norm(target - point) > REACHED_WITHIN:
+        # (A grasp stopped by contact on its object, ``stop_on_contact``, is at the object: the pads
+        # meet a groove ball ~3 cm above its centre, the target, and that is where they close.)
         name = BLOCKED
     elif physical and attempt > 0 and code == OUT_OF_REACH and np.linalg.norm(target - point) <= CORRECT_WITHIN:
         # A correction aims past the target by the miss: its PMP may end 1 mm short of that aim
@@ -281,6 +307,7 @@ def reach(
         q=q,
         tool_tip=tip,
         held=held_index(gd),
+        stopped_on_contact=blocked,
     )
 
 
@@ -343,14 +370,28 @@ def grasp_stick_across(
     return r
 
 
-def _relax(gd, target_arm, tip, ori, hand_arm, trace):
-    """One PMP relaxation (arm base frame) from the measured arm; the PMP's status at its end."""
+def _in_groove(gd, point) -> bool:
+    """``point`` (world) lies in the table's groove, below the top: where a ball is grasped with
+    the pads above its widest (the default of ``stop_on_contact``; elsewhere a grasp's hand
+    reaches its target)."""
+    table = gd.world.scenario.table
+    x0, x1 = table.groove_x_range
+    return bool(
+        x0 <= point[0] <= x1 and abs(point[1] - table.center[1]) < table.groove_width / 2 and point[2] < table.height
+    )
+
+
+def _relax(gd, target_arm, tip, ori, hand_arm, trace, stop_on_contact=False):
+    """One PMP relaxation (arm base frame) from the measured arm; (the PMP's status at its end,
+    whether the hand was blocked: ``stop_on_contact`` then held the arm where it stopped)."""
     mind = gd.mind
     mind.start_reach(gd.mind_context, target_arm, tool=tip, orientation=ori, hand_target=hand_arm)
-    until = None
-    if trace is not None:
+    last = [None]
+    blocked = [False]
+    commanded_path = []  # (commanded q, its TCP) every supervision of this relaxation
 
-        def until(g):
+    def until(g):
+        if trace is not None:
             trace.append(
                 (
                     g.context.get_time(),
@@ -358,14 +399,31 @@ def _relax(gd, target_arm, tip, ori, hand_arm, trace):
                     np.array(g.output("arm_position_measured")),
                 )
             )
+        if not stop_on_contact:
             return False
+        q = np.array(g.output("arm_position_measured"))
+        at = tcp_pose(g, q).translation()
+        q_cmd = np.array(g.mind.get(g.mind_context, "arm_position"))
+        commanded = tcp_pose(g, q_cmd).translation()
+        commanded_path.append((q_cmd, commanded))
+        moved = np.inf if last[0] is None else float(np.linalg.norm(at - last[0]))
+        last[0] = at
+        if np.linalg.norm(commanded - at) > BLOCKED_LAG and moved < BLOCKED_STILL:
+            # Hold the command the arm had when its TCP was where it stopped: the PD then pulls
+            # it to the contact and no farther (held at the measured angles, the PD's gravity
+            # sag would lean the arm's weight on the object: 2.7 mm into the groove's floor).
+            q_hold = min(commanded_path, key=lambda c: float(np.linalg.norm(c[1] - at)))[0]
+            g.mind.hold_arm(g.mind_context, q_hold)
+            blocked[0] = True
+            return True
+        return False
 
-    gd.advance(mind.tau, until=until)
-    status = mind.get(gd.mind_context, "reach_status")
-    while status[0] == RELAXING:  # the last supervision step may end a hair before τ
+    gd.advance(mind.tau, until=until if (trace is not None or stop_on_contact) else None)
+    status = np.array(mind.get(gd.mind_context, "reach_status"), float)
+    while not blocked[0] and status[0] == RELAXING:  # the last supervision step may end a hair before τ
         gd.advance(0.01)
-        status = mind.get(gd.mind_context, "reach_status")
-    return status
+        status = np.array(mind.get(gd.mind_context, "reach_status"), float)
+    return status, blocked[0]
 
 
 def _controlled_point(gd, from_held, tip, tip_end, q) -> np.ndarray:

@@ -59,7 +59,12 @@ class BaseWorld:
         parser = Parser(plant)
         add_package(parser)
         parser.AddModelsFromString(enclosure_sdf(scenario.playground), "sdf")
-        parser.AddModelsFromString(table_sdf(scenario.table, trap_intervals_in_table_frame(scenario)), "sdf")
+        # The table of one box a slab: the strips are for the objects, which the base world has
+        # none of (the physical world filters them against the chassis, world/plant.py
+        # ``filter_table_strips``), so the chassis meets the same table in both worlds.
+        parser.AddModelsFromString(
+            table_sdf(scenario.table, trap_intervals_in_table_frame(scenario), strips=False), "sdf"
+        )
         for ob in scenario.obstacles:
             parser.AddModelsFromString(obstacle_sdf(ob), "sdf")
         (self.base,) = parser.AddModelsFromUrl(package_url("gnosys_base.sdf"))

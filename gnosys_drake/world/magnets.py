@@ -187,17 +187,17 @@ def _links(pair: MagnetPair) -> list:
 
 
 def form_bond(plant, context, bond: Bond, pair: MagnetPair, body_a, body_b) -> None:
-    """Switch ``bond`` on for ``pair``, its links at the lengths of the pose the ends met in,
-    with the faces' overlap (the contact's penetration, up to a millimetre as the magnets press
-    them together) taken out along the axis: so the bond does not hold the faces pressed into
-    each other, and carries no load at rest (a preload of 6.6 N otherwise, measured)."""
-    X_WA, X_WB = body_a.EvalPoseInWorld(context), body_b.EvalPoseInWorld(context)
-    axis = X_WA.rotation() @ np.array([pair.end_a, 0.0, 0.0])  # out of a's end, toward b
-    overlap = -float((X_WB @ pair.face_b() - X_WA @ pair.face_a()) @ axis)
-    X_WB = RigidTransform(max(overlap, 0.0) * axis) @ X_WB
-    p_A, p_B = _bond_points(pair)
+    """Switch ``bond`` on for ``pair``, its links at the lengths of the two ends *flush*: b at
+    ``pair.X_AB`` in a's frame, the end faces touching face to face, centre on centre. Magnets on
+    flat end faces pull the faces flat against each other, so the joint's rest shape is the
+    straight pair whatever small offset (< JOIN_GAP) and bend (< JOIN_ANGLE) the ends met with;
+    the links draw them flush within a few steps (the free stick moves a fraction of a
+    millimetre). Held at the pose they met in, a pair that met bent by 1° (the held stick
+    tilted in the grip, the other's end lifted to it by the magnets) lay on the table as a tent,
+    its centre 2.7 mm off end to end (docs/decisions.md). Flush, the faces overlap by nothing,
+    so the bond carries no preload at rest either (6.6 N with the contact's overlap kept)."""
     for cid, (p, q) in zip(bond.constraints, _links(pair)):
-        length = float(np.linalg.norm(X_WA @ p - X_WB @ q))
+        length = float(np.linalg.norm(p - pair.X_AB @ q))
         params = DistanceConstraintParams(body_a.index(), p, body_b.index(), q, length, BOND_STIFFNESS, BOND_DAMPING)
         plant.SetDistanceConstraintParams(context, cid, params)
         plant.SetConstraintActiveStatus(context, cid, True)

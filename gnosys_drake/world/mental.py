@@ -21,7 +21,15 @@ from pydrake.systems.primitives import ConstantVectorSource
 from pydrake.systems.rendering import MultibodyPositionToGeometryPose
 
 from .hand import _quat, object_between_fingers
-from .plant import FINGER_CLOSED, FINGER_OPEN, HOME_POSTURE, PlaygroundPlant, add_playground, initial_object_pose
+from .plant import (
+    FINGER_CLOSED,
+    FINGER_OPEN,
+    HOME_POSTURE,
+    PlaygroundPlant,
+    add_playground,
+    filter_table_strips,
+    initial_object_pose,
+)
 from .ports import BASE_MAX_SPEED, BASE_MAX_TURN_RATE, pose_to_vector
 from .scenario import BASE_LENGTH, BASE_WIDTH, Scenario, _footprint_corners, _rect_overlap, table_corners
 
@@ -171,6 +179,7 @@ class MentalWorld:
         plant.set_name("mental_plant")
         plant.RegisterAsSourceForSceneGraph(scene_graph)
         self.pp = add_playground(plant, scenario, grasping=False)
+        filter_table_strips(self.pp, scene_graph)  # the same pairs as the physical world's
         self.plant, self.scene_graph = plant, scene_graph
         self.system = builder.AddNamedSystem("imagination", MentalWorldSystem(self.pp))
         to_pose = builder.AddNamedSystem(

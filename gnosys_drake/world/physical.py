@@ -37,7 +37,7 @@ from .plant import (
     PlaygroundPlant,
     add_playground,
     deactivate_all_constraints,
-    filter_flat_contacts,
+    filter_table_strips,
     release_grasp,
     retarget_grasp,
 )
@@ -71,7 +71,7 @@ class PhysicalWorld:
         self.pp: PlaygroundPlant = add_playground(plant, scenario, grasping=True)
         self.plant, self.scene_graph = plant, scene_graph
         pp = self.pp
-        filter_flat_contacts(pp, scene_graph)
+        filter_table_strips(pp, scene_graph)  # the chassis meets one box a slab, the rest the strips
 
         # Base: saturated velocity command → PD desired state (positions unused, kp = 0).
         limit = np.array([BASE_MAX_SPEED, BASE_MAX_SPEED, BASE_MAX_TURN_RATE])
@@ -139,7 +139,7 @@ class PhysicalWorld:
         builder.ExportOutput(scene_graph.get_query_output_port(), "query_object")
         # A judge, not perception: how deep objects sink into the static surfaces (reports, tests).
         self.penetration = builder.AddNamedSystem(
-            "penetration_monitor", PenetrationMonitor(*object_and_static_geometries(pp, scene_graph))
+            "penetration_monitor", PenetrationMonitor(*object_and_static_geometries(pp))
         )
         builder.Connect(scene_graph.get_query_output_port(), self.penetration.get_input_port())
         builder.ExportOutput(plant.get_contact_results_output_port(), "contact_results")

@@ -27,7 +27,12 @@ from dataclasses import dataclass
 from typing import Any, Callable
 
 # This project's plant settings where they differ from MultibodyPlantConfig().
-DEFAULT_PLANT = {"time_step": 0.002, "contact_model": "point", "discrete_contact_approximation": "sap"}
+DEFAULT_PLANT = {
+    "time_step": 0.002,
+    "contact_model": "point",
+    "discrete_contact_approximation": "sap",
+    "sap_near_rigid_threshold": 0.3,
+}
 
 # Text fields with a closed set of values (Drake's own names). The grasp and the magnets are
 # SAP constraints, which no other discrete approximation supports.

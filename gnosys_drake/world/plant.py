@@ -218,26 +218,38 @@ def deactivate_all_constraints(pp: PlaygroundPlant, context) -> None:
         break_bond(pp.plant, context, bond)
 
 
-def filter_flat_contacts(pp: PlaygroundPlant, scene_graph) -> None:
-    """Let sticks and cylinders rest on the static surfaces through their support spheres only.
+def filter_table_strips(pp: PlaygroundPlant, scene_graph) -> None:
+    """The table's side slabs: the chassis touches each as one box, everything else (the arm,
+    the fingers, the objects) as its three strips (world/sdf_models.py ``table_sdf``).
 
-    Their main shape still touches everything else (the ball, the hand, other objects).
+    The strips are a device of point contact for objects that lie across a slab's edges; the
+    chassis, whose corners go centimetres into the table at a bump, would feel contacts at the
+    strips' inner faces, 2 cm inside the table, where one box gives none (docs/decisions.md,
+    "The chassis and the strips"). So the chassis meets the table as the base world has it.
     """
     from pydrake.geometry import CollisionFilterDeclaration, GeometrySet
+    from pydrake.multibody.tree import BodyIndex
 
     plant = pp.plant
     inspector = scene_graph.model_inspector()
-    static = []
-    for instance in (pp.table, plant.GetModelInstanceByName("enclosure"), *pp.obstacles):
-        for index in plant.GetBodyIndices(instance):
-            static += plant.GetCollisionGeometriesForBody(plant.get_body(index))
-    flat = []
-    for spec in pp.scenario.objects:
-        if spec.type in ("stick", "cylinder"):
-            for gid in plant.GetCollisionGeometriesForBody(pp.object_bodies[spec.name]):
-                if inspector.GetName(gid).endswith("collision") and "support" not in inspector.GetName(gid):
-                    flat.append(gid)
-    if flat and static:
-        scene_graph.collision_filter_manager().Apply(
-            CollisionFilterDeclaration().ExcludeBetween(GeometrySet(flat), GeometrySet(static))
-        )
+    whole, strips = [], []
+    for gid in plant.GetCollisionGeometriesForBody(plant.GetBodyByName("table", pp.table)):
+        name = inspector.GetName(gid).split("::")[-1]
+        if name in ("slab_left_collision", "slab_right_collision"):
+            whole.append(gid)
+        elif name.startswith("slab_"):
+            strips.append(gid)
+    if not strips:
+        return
+    chassis_body = plant.GetBodyByName("base_link", pp.base)
+    chassis = list(plant.GetCollisionGeometriesForBody(chassis_body))
+    static = {pp.table, plant.GetModelInstanceByName("enclosure"), *pp.obstacles}
+    others = []
+    for index in range(plant.num_bodies()):
+        body = plant.get_body(BodyIndex(index))
+        if body.index() in (plant.world_body().index(), chassis_body.index()) or body.model_instance() in static:
+            continue
+        others += plant.GetCollisionGeometriesForBody(body)
+    manager = scene_graph.collision_filter_manager()
+    manager.Apply(CollisionFilterDeclaration().ExcludeBetween(GeometrySet(strips), GeometrySet(chassis)))
+    manager.Apply(CollisionFilterDeclaration().ExcludeBetween(GeometrySet(whole), GeometrySet(others)))

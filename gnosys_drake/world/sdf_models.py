@@ -28,11 +28,15 @@ def _fmt(*values: float) -> str:
     return " ".join(f"{v:.9g}" for v in values)
 
 
-def _box(name: str, center, size, rgba, collide: bool = True, friction: float = SURFACE_FRICTION) -> str:
+def _box(
+    name: str, center, size, rgba, collide: bool = True, friction: float = SURFACE_FRICTION, visual: bool = True
+) -> str:
     geometry = f"<geometry><box><size>{_fmt(*size)}</size></box></geometry>"
     pose = f"<pose>{_fmt(*center)} 0 0 0</pose>"
     visual = (
         f'<visual name="{name}_visual">{pose}{geometry}<material><diffuse>{_fmt(*rgba)}</diffuse></material></visual>'
+        if visual
+        else ""
     )
     if not collide:
         return visual
@@ -54,14 +58,18 @@ def _model(name: str, links: str, static: bool, pose=(0.0, 0.0, 0.0)) -> str:
 TABLE_RGBA = (0.72, 0.55, 0.36, 1.0)
 GROOVE_RGBA = (0.55, 0.40, 0.26, 1.0)
 PIT_RGBA = (0.08, 0.08, 0.08, 1.0)
+EDGE_STRIP = 0.02  # m: the width of the table top's strips along the groove's lips and the edges
 WALL_RGBA = (0.85, 0.85, 0.8, 1.0)
 FLOOR_RGBA = (0.6, 0.65, 0.6, 1.0)
 
 
-def table_sdf(table: Table, trap_intervals: list[tuple[float, float]]) -> str:
+def table_sdf(table: Table, trap_intervals: list[tuple[float, float]], strips: bool = True) -> str:
     """The table as a static model, its link frame at the table's centre on the floor.
 
     ``trap_intervals`` are the traps' (x_min, x_max) in the table frame along the groove.
+    ``strips``: each side slab as three strips for the objects and the arm, and once more as one
+    box for the robot's chassis (below); without them (the base world, which has no objects and
+    no arm) each side slab is one box.
     """
     L, W, H = table.length, table.width, table.height
     gw, floor_z = table.groove_width, table.groove_floor_z
@@ -69,12 +77,29 @@ def table_sdf(table: Table, trap_intervals: list[tuple[float, float]]) -> str:
     parts = [_box("pedestal", (0, 0, bottom / 2), (L, W, bottom), TABLE_RGBA)]
     slab_w = (W - gw) / 2
     slab_h = H - bottom
+    whole = []
     for side, sign in (("left", 1.0), ("right", -1.0)):
-        parts.append(
-            _box(
-                f"slab_{side}", (0, sign * (gw / 2 + slab_w / 2), bottom + slab_h / 2), (L, slab_w, slab_h), TABLE_RGBA
-            )
-        )
+        centre, size = (0, sign * (gw / 2 + slab_w / 2), bottom + slab_h / 2), (L, slab_w, slab_h)
+        if not strips:
+            parts.append(_box(f"slab_{side}", centre, size, TABLE_RGBA))
+            continue
+        # The slab as three boxes along y: a strip at the groove's lip, the middle, a strip at the
+        # table's edge. Point contact gives one point per pair of geometries, so a stick lying
+        # across both edges of one slab (tip in the groove, back over the table's edge) is held
+        # at one edge and sinks into the other (8.8 mm measured); with the edges in boxes of
+        # their own each has its own contact (docs/decisions.md, "Full contact geometry of
+        # tools"). The chassis meets the slab as one box, the same volume (added last, collision
+        # only): the world filters the strips against the chassis and the one box against
+        # everything else (world/plant.py ``filter_table_strips``). A chassis corner centimetres
+        # into the table at a bump touched the middle strip, a contact 2 cm inside the table's
+        # face that one box does not make (docs/decisions.md, "The chassis and the strips").
+        strip = min(EDGE_STRIP, slab_w / 3)
+        inner = gw / 2
+        for piece, width in (("lip", strip), ("middle", slab_w - 2 * strip), ("edge", strip)):
+            centre_piece = (0, sign * (inner + width / 2), bottom + slab_h / 2)
+            parts.append(_box(f"slab_{side}_{piece}", centre_piece, (L, width, slab_h), TABLE_RGBA))
+            inner += width
+        whole.append(_box(f"slab_{side}", centre, size, TABLE_RGBA, visual=False))
     for end, sign in (("minus", -1.0), ("plus", 1.0)):
         parts.append(
             _box(
@@ -100,6 +125,7 @@ def table_sdf(table: Table, trap_intervals: list[tuple[float, float]]) -> str:
         parts.append(
             _box(f"trap_{i}_pit", ((a + b) / 2, 0, bottom + 0.001), (b - a, gw, 0.002), PIT_RGBA, collide=False)
         )
+    parts += whole
     return _model("table", f'<link name="table">{"".join(parts)}</link>', static=True, pose=(*table.center, 0.0))
 
 
@@ -142,8 +168,10 @@ def _inertia(mass: float, unit: UnitInertia) -> str:
 
 # Flat faces resting on flat faces (a stick lying on the table, a cylinder standing on the floor)
 # get a single contact point from point contact, and the object slowly tips and sinks. Small
-# support spheres at the corners of such faces give it a proper support polygon; the world
-# filters the flat geometry against the static surfaces (docs/decisions.md, "Contact").
+# support spheres at the corners of such faces, flush with them, give it a proper support
+# polygon. The main shape touches the static surfaces as well, so a stick across the table's edge
+# or sloping into the groove rests on the edge or the lip instead of passing through it
+# (docs/decisions.md, "Contact", "Full contact geometry of tools").
 SUPPORT_RADIUS = 0.002
 
 
