@@ -22,6 +22,10 @@ import tempfile
 import time
 from pathlib import Path
 
+from gnosys_drake.batch import read_results, run_batch, without_timing
+from gnosys_drake.learning.phases import load_or_learn
+from gnosys_drake.world.examples import scenario_path
+
 WORKERS = 2
 # Researchers batch hundreds of variants; 12 keeps the run near 3 min while each worker's
 # start-up (2-3 s: import Drake, load the memory) is a small part of its ~55 s share.
@@ -39,10 +43,6 @@ def _copies(source: Path, n: int, folder: Path) -> list[Path]:
 
 
 def run(quick: bool = False) -> dict:
-    from gnosys_drake.batch import read_results, run_batch, without_timing
-    from gnosys_drake.learning.phases import load_or_learn
-    from gnosys_drake.world.examples import scenario_path
-
     memory_dir = Path(os.environ.get("GNOSYS_MEMORY") or "out/memory")
     t0 = time.perf_counter()
     _, learnt = load_or_learn(memory_dir, "small", seed=0)

@@ -31,6 +31,12 @@ import tempfile
 import time
 from pathlib import Path
 
+from gnosys_drake.batch import read_results, run_batch
+from gnosys_drake.generate import FAMILIES, read_manifest, write_families
+from gnosys_drake.learning.phases import load_or_learn
+from gnosys_drake.robot.affordance import JoinAffordance
+from gnosys_drake.world.scenario import load_scenario
+
 from ._memories import QUICK_SEEDS, SEEDS, memory_folder
 
 WORKERS = 2
@@ -50,8 +56,6 @@ TARGETS = {
 def run(quick: bool = False, imagined: int | None = None, physical: dict | None = None, memories=None) -> dict:
     """The ``generalize`` section. ``imagined`` (per family and memory), ``physical`` ({memory
     seed: per family}) and ``memories`` (their seeds) override the mode's sizes."""
-    from gnosys_drake.generate import FAMILIES, read_manifest, write_families
-    from gnosys_drake.learning.phases import load_or_learn
 
     sizes = QUICK if quick else FULL
     imagined = sizes["imagined"] if imagined is None else imagined
@@ -119,7 +123,6 @@ def run(quick: bool = False, imagined: int | None = None, physical: dict | None 
 
 def _colour_look(memory) -> str | None:
     """The colour that the memory's play found predicts joining, if its rule has one."""
-    from gnosys_drake.robot.affordance import JoinAffordance
 
     colours = [f.split("=", 1)[1] for f in JoinAffordance.from_memory(memory).rule() if f.startswith("color=")]
     return colours[0] if colours else None
@@ -153,8 +156,6 @@ def _dressed(files, manifest, colour, folder) -> list:
 
 
 def _one_memory(seed, folder, files, manifest, n_physical, tmp) -> dict:
-    from gnosys_drake.batch import read_results, run_batch
-
     out = tmp / f"imagined-{seed}.jsonl"
     t0 = time.perf_counter()
     run_batch(files, folder, out, imagine_only=True, workers=WORKERS, progress=False)
@@ -191,7 +192,6 @@ def _imagined_outcome(record) -> str:
 
 def _balls_lost(record, scenario_file) -> int:
     """Groove balls that ended below the groove floor (in a trap)."""
-    from gnosys_drake.world.scenario import load_scenario
 
     if record.get("status") != "ok":
         return 0

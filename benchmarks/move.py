@@ -31,10 +31,16 @@ from pathlib import Path
 
 import numpy as np
 
+from gnosys_drake._workers import process_pool
+from gnosys_drake.diagram import build_diagram
+from gnosys_drake.learning.spatial_map import CHAPTER_STEPS, learn_spatial_map
+from gnosys_drake.skills.move import KinematicBase, move
+from gnosys_drake.skills.spatial_map import SpatialMap
+from gnosys_drake.world.free_space import BaseFreeSpace, grid_graph
+from gnosys_drake.world.scenario import load_scenario
+
 
 def _playground():
-    from gnosys_drake.world.scenario import load_scenario
-
     here = Path(__file__).resolve()
     for root in (here.parents[1], Path.cwd()):
         path = root / "scenarios" / "playground.yaml"
@@ -63,8 +69,6 @@ def oracle_lengths(free, starts, goals):
     """Shortest start→goal path lengths on the 2 cm grid of the base's free space."""
     from scipy.sparse.csgraph import dijkstra
 
-    from gnosys_drake.world.free_space import grid_graph
-
     A, cell = grid_graph(free)
     shortest = dijkstra(A, directed=False, indices=[cell(g) for g in goals])
     return np.array([shortest[k, cell(s)] for k, s in enumerate(starts)])
@@ -75,17 +79,12 @@ _WORKER: dict = {}
 
 
 def _init_worker(scenario, map_arrays):
-    from gnosys_drake.diagram import build_diagram
-
     _WORKER["scenario"] = scenario
     _WORKER["map"] = map_arrays
     _WORKER["gd"] = build_diagram(scenario, "physical")
 
 
 def _walk(task):
-    from gnosys_drake.skills.move import move
-    from gnosys_drake.skills.spatial_map import SpatialMap
-
     start, goal = task
     gd = _WORKER["gd"]
     sm = SpatialMap.from_arrays(_WORKER["map"])  # a fresh copy a goal
@@ -111,7 +110,6 @@ def run_physical(scenario, map_arrays, starts, goals, workers: int | None = None
             return [_walk(t) for t in tasks]
         finally:
             _WORKER.clear()
-    from gnosys_drake._workers import process_pool
 
     with process_pool(workers, initializer=_init_worker, initargs=(scenario, map_arrays)) as ex:
         return list(ex.map(_walk, tasks, chunksize=1))
@@ -146,11 +144,6 @@ def _score(results, goals, oracle):
 
 
 def run(quick: bool = False) -> dict:
-    from gnosys_drake.learning.spatial_map import CHAPTER_STEPS, learn_spatial_map
-    from gnosys_drake.skills.move import KinematicBase, move
-    from gnosys_drake.skills.spatial_map import SpatialMap
-    from gnosys_drake.world.free_space import BaseFreeSpace
-
     sc = acceptance_scenario()
     free = BaseFreeSpace(sc)
     starts, goals = goals_and_starts(free)

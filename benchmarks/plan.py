@@ -15,6 +15,12 @@ import statistics
 import time
 from pathlib import Path
 
+from gnosys_drake.learning.phases import load_or_learn
+from gnosys_drake.mind.solve import imagine, solve
+from gnosys_drake.robot.affordance import JoinAffordance
+from gnosys_drake.world.examples import scenario_path, sticks_dressed_as
+from gnosys_drake.world.scenario import load_scenario
+
 from ._memories import QUICK_SEEDS, SEEDS, memory_folder, worst_of
 
 IMPOSSIBLE = ("two_traps", "no_long_tool", "outside_playground")
@@ -23,7 +29,6 @@ IMPOSSIBLE = ("two_traps", "no_long_tool", "outside_playground")
 def run(quick: bool = False) -> dict:
     """The ``plan`` section over the memories of ``SEEDS`` (quick: seed 0 alone): under each
     existing name the worst seed's figure, each seed's own section in ``per_seed``."""
-    from gnosys_drake.learning.phases import load_or_learn
 
     per_seed = []
     for seed in QUICK_SEEDS if quick else SEEDS:
@@ -42,11 +47,6 @@ def run(quick: bool = False) -> dict:
 
 
 def _one_memory(memory, memory_dir: Path, quick: bool) -> dict:
-    from gnosys_drake.mind.solve import imagine, solve
-    from gnosys_drake.robot.affordance import JoinAffordance
-    from gnosys_drake.world.examples import scenario_path, sticks_dressed_as
-    from gnosys_drake.world.scenario import load_scenario
-
     stale = memory.stale_reason()
     folder = scenario_path("push_move_reach.yaml").parent
     names = sorted(p.stem for p in folder.glob("*.yaml"))

@@ -40,6 +40,11 @@ import time
 
 import numpy as np
 
+from gnosys_drake.pmp import _kernel
+from gnosys_drake.pmp.katana import HOME, HOME_FOLDED, MIN_TARGET_RADIUS, katana_chain
+from gnosys_drake.pmp.plant import katana_plant
+from gnosys_drake.pmp.relaxation import PMPParams, reach
+
 TOLERANCE = 1e-3  # m: success for both methods
 # IK's box: half-width 0.5 mm per axis, its corners 0.87 mm away. The largest box inside the 1 mm
 # ball (1/√3 mm) is no good: SNOPT stops at the first feasible point, often a corner, within its
@@ -107,11 +112,6 @@ def _rates(ok, near) -> dict:
 
 
 def run(quick: bool = False, seed: int = 20110503) -> dict:
-    from gnosys_drake.pmp import _kernel
-    from gnosys_drake.pmp.katana import HOME, HOME_FOLDED, MIN_TARGET_RADIUS, katana_chain
-    from gnosys_drake.pmp.plant import katana_plant
-    from gnosys_drake.pmp.relaxation import PMPParams, reach
-
     if PMPParams().tolerance != TOLERANCE:
         raise RuntimeError(f"the PMP's tolerance {PMPParams().tolerance} m is not the benchmark's {TOLERANCE} m")
     count = 50 if quick else 1000

@@ -39,6 +39,29 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gnosys_drake.diagram import build_diagram
+from gnosys_drake.learning.phases import learning_scenario, load_or_learn
+from gnosys_drake.learning.pushing import (
+    BUDGETS,
+    EXCLUSION_BAND,
+    HELD_OUT_TRAPS,
+    TRAP_LENGTH,
+    PushingMemory,
+    TrapExperiences,
+    anticipation_errors,
+    evaluation_trap_places,
+    explore_pushing,
+    learn_trap_experience,
+    make_get_the_ball,
+    meetable,
+    stand_beside_table,
+)
+from gnosys_drake.skills.push import GroovePusher
+from gnosys_drake.skills.push_by_value import EXPLORATION, EXPLORATIONS, push_to_an_end
+from gnosys_drake.skills.pushing_model import ANTICIPATIONS
+from gnosys_drake.skills.spatial_map import SpatialMap
+from gnosys_drake.world.scenario import Trap
+
 from ._memories import QUICK_SEEDS, SEEDS, memory_folder, worst_of
 
 CHAPTER_TRIALS = 50
@@ -120,10 +143,6 @@ class PushingSetup:
 
 
 def setup(memory, scenario=None) -> PushingSetup:
-    from gnosys_drake.learning.phases import learning_scenario
-    from gnosys_drake.learning.pushing import PushingMemory, make_get_the_ball, stand_beside_table
-    from gnosys_drake.skills.spatial_map import SpatialMap
-
     scenario = scenario or learning_scenario()
     spatial = SpatialMap.from_arrays(memory.get("spatial_map").arrays)
     return PushingSetup(
@@ -150,7 +169,6 @@ def training_placements(memory) -> list[tuple[float, float]]:
 def training_distance_cm(su: PushingSetup, places=None) -> float | None:
     """The least distance (cm along the groove) from a training trap of the memory to an
     evaluation trap place (default: the held-out grid's and the examples')."""
-    from gnosys_drake.learning.pushing import evaluation_trap_places
 
     t = su.scenario.table
     places = evaluation_trap_places() if places is None else places
@@ -165,10 +183,6 @@ def physical_pusher(scenario, traps=()):
     """A physical world with ``traps`` (groove fractions) and the stick in the pushing grip."""
     from dataclasses import replace
 
-    from gnosys_drake.diagram import build_diagram
-    from gnosys_drake.skills.push import GroovePusher
-    from gnosys_drake.world.scenario import Trap
-
     world = build_diagram(replace(scenario, traps=tuple(Trap(at=t) for t in traps)), "physical")
     pusher = GroovePusher(world, STICK, BALL)
     pusher.take_stick()
@@ -179,15 +193,11 @@ def physical_pusher(scenario, traps=()):
 
 
 def held_out_pushes(scenario, episodes: int = 12, pushes: int = 10, seed: int = HELD_OUT_SEED):
-    from gnosys_drake.learning.pushing import explore_pushing
-
     pusher = physical_pusher(scenario)
     return explore_pushing(pusher, np.random.default_rng(seed), episodes, pushes)
 
 
 def anticipation_stats(model, episodes, moved_threshold: float = 0.005) -> dict:
-    from gnosys_drake.learning.pushing import anticipation_errors
-
     err = anticipation_errors(model, episodes)
     moved = np.concatenate([np.abs(ep["after"] - ep["before"]) for ep in episodes]) > moved_threshold
     return {
@@ -221,8 +231,6 @@ def random_starts(su: PushingSetup, n: int, seed: int) -> np.ndarray:
 
 
 def end_trials(su: PushingSetup, starts, pusher_factory, seed: int = 0) -> list[dict]:
-    from gnosys_drake.skills.push_by_value import push_to_an_end
-
     rng = np.random.default_rng(seed)
     out = []
     reward = su.pushing.reward([])
@@ -272,7 +280,6 @@ def trap_grid(
     its hole at least partly outside the graspable zone of the end on its side). A hole wholly
     inside that zone is never reached (the ball is grasped first), so "away from the trap" is
     not what a right first push means there; :func:`unmeetable_grid` lists them."""
-    from gnosys_drake.learning.pushing import meetable
 
     table, limits = su.scenario.table, su.get.reach_limits
     return [c for c in _grid(su, training, traps, offsets, exclude) if meetable(table, limits, *c)]
@@ -281,15 +288,12 @@ def trap_grid(
 def unmeetable_grid(su: PushingSetup, training=None, **kw) -> list[tuple[float, float]]:
     """The configurations :func:`trap_grid` leaves out: the hole lies wholly where the ball is
     already graspable from the end on the trap's side."""
-    from gnosys_drake.learning.pushing import meetable
 
     table, limits = su.scenario.table, su.get.reach_limits
     return [c for c in _grid(su, training, **kw) if not meetable(table, limits, *c)]
 
 
 def _grid(su: PushingSetup, training=None, traps=None, offsets=GRID_OFFSETS, exclude=None) -> list:
-    from gnosys_drake.learning.pushing import EXCLUSION_BAND, HELD_OUT_TRAPS, TRAP_LENGTH
-
     t = su.scenario.table
     lo, hi = su.get.reach_limits
     length = t.groove_x_range[1] - t.groove_x_range[0]
@@ -313,8 +317,6 @@ def _grid(su: PushingSetup, training=None, traps=None, offsets=GRID_OFFSETS, exc
 
 
 def trap_episode(su: PushingSetup, pusher, trap: float, ball: float, seed: int = 0, with_experiences: bool = True):
-    from gnosys_drake.skills.push_by_value import push_to_an_end
-
     pusher.place_ball(ball)
     reward = su.pushing.reward([trap]) if with_experiences else su.pushing.default_reward
     return push_to_an_end(pusher, su.model, reward, su.get.graspable, np.random.default_rng(seed))
@@ -322,8 +324,6 @@ def trap_episode(su: PushingSetup, pusher, trap: float, ball: float, seed: int =
 
 def mental_trap_pusher(su: PushingSetup, trap: float) -> MentalPusher:
     from dataclasses import replace
-
-    from gnosys_drake.world.scenario import Trap
 
     return MentalPusher(su.model, replace(su.scenario, traps=(Trap(at=trap),)))
 
@@ -368,7 +368,6 @@ def compare_anticipation(su: PushingSetup, held_out, grid, starts: int = 60) -> 
     over ``held_out`` physical pushes, the held-out trap grid's first-push correctness, the
     grid's mental episodes that lose the ball (or reach no end), value-field pushing to an end
     from ``starts`` random starts (mental), and µs per anticipation."""
-    from gnosys_drake.skills.pushing_model import ANTICIPATIONS
 
     model = su.model
     keep = model.anticipation
@@ -406,8 +405,6 @@ def compare_exploration(su: PushingSetup, placements, grid, seed: int = 0, modes
     configurations) from the memory's pushing SMS and default reward; then the held-out grid's
     first-push correctness with what each learnt. Per way: physical trap episodes, experiences
     stored, pushes, exploratory pushes, balls lost, configurations learnt, seconds."""
-    from gnosys_drake.learning.pushing import PushingMemory, TrapExperiences, learn_trap_experience
-    from gnosys_drake.skills.push_by_value import EXPLORATION, EXPLORATIONS
 
     out = {}
     for mode in EXPLORATIONS if modes is None else modes:
@@ -470,7 +467,6 @@ def run(quick: bool = False) -> dict:
     absent). Until issue 14's acceptance the full run learnt a paper-budget memory per seed in
     the run (three learns of 120 exploration episodes), so its figures were of other memories
     than the ones ``bench plan`` solved with."""
-    from gnosys_drake.learning.phases import load_or_learn
 
     budget = "small"
     per_seed = []
@@ -491,7 +487,6 @@ def run(quick: bool = False) -> dict:
 def _score(memory, budget: str, quick: bool, learn_seconds: float) -> dict:
     su = setup(memory)
     params = memory.get("pushing_map").params
-    from gnosys_drake.learning.pushing import BUDGETS
 
     b = BUDGETS[params.get("budget", budget)]  # the budget the memory was learnt with
     # (a) held-out physical pushes

@@ -39,6 +39,14 @@ import time
 import numpy as np
 
 from gnosys_drake.benchmarks._anchors import require
+from gnosys_drake.learning.spatial_map import CHAPTER_NEURONS, CHAPTER_STEPS, learn_spatial_map
+from gnosys_drake.skills.move import KinematicBase, move
+from gnosys_drake.skills.spatial_map import SpatialMap, rollout
+from gnosys_drake.sms.growing_map import GNGParams, GrowingMap
+from gnosys_drake.sms.value_field import goal_reward
+from gnosys_drake.world.examples import scenario_path
+from gnosys_drake.world.free_space import BaseFreeSpace, grid_graph
+from gnosys_drake.world.scenario import load_scenario
 
 #: The published GNG the growing map is measured against (import name → distribution).
 ANCHORS = {"minigng": "minigng==0.1.1"}
@@ -49,7 +57,6 @@ REPEATS = 3
 
 def _ours(X, nodes):
     """A map learnt from zero on X, and its samples/s (wall clock)."""
-    from gnosys_drake.sms.growing_map import GNGParams, GrowingMap
 
     g = GrowingMap(2, 0, 128, GNGParams(max_nodes=nodes, **PARAMS))
     t = time.perf_counter()
@@ -107,8 +114,6 @@ def _value_vs_dijkstra(sm, repeats):
     import scipy.sparse as sp
     from scipy.sparse.csgraph import dijkstra
 
-    from gnosys_drake.sms.value_field import goal_reward
-
     g = sm.map
     graph = sm.graph()
     R = goal_reward(g.sensory, g.active, [1.0, 1.0], sm.sigma_r)
@@ -132,11 +137,6 @@ def _value_vs_dijkstra(sm, repeats):
 
 
 def _spatial_map():
-    from gnosys_drake.learning.spatial_map import CHAPTER_NEURONS, CHAPTER_STEPS, learn_spatial_map
-    from gnosys_drake.world.examples import scenario_path
-    from gnosys_drake.world.free_space import BaseFreeSpace
-    from gnosys_drake.world.scenario import load_scenario
-
     sc = load_scenario(scenario_path("playground.yaml"))
     t = time.perf_counter()
     sm, info = learn_spatial_map(sc, CHAPTER_STEPS, rng=np.random.default_rng(1))
@@ -172,9 +172,6 @@ def navigation_weights(sm, scenario, goals: int = 200, seed: int = 2026) -> dict
     the grid oracle's shortest (``path_ratio_max``, ``path_ratio_median``), the greedy climb's
     own neuron path before smoothing (``neuron_path_ratio_median``), planning ms per goal."""
     from scipy.sparse.csgraph import dijkstra
-
-    from gnosys_drake.skills.spatial_map import SpatialMap, rollout
-    from gnosys_drake.world.free_space import BaseFreeSpace, grid_graph
 
     truth = BaseFreeSpace(scenario)  # the oracle (the robot never reads it)
     rng = np.random.default_rng(seed)
@@ -219,9 +216,6 @@ def move_anticipation(sm, scenario, goals: int = 60, seed: int = 2026) -> dict:
     true free space, nothing in the way: every contradiction is a false one). Per kind: goals
     reached, contradictions, β's median and 10th percentile, and (chapter) how far s_k lay from
     the reference point."""
-    from gnosys_drake.skills.move import KinematicBase, move
-    from gnosys_drake.skills.spatial_map import SpatialMap
-    from gnosys_drake.world.free_space import BaseFreeSpace
 
     truth = BaseFreeSpace(scenario)
     rng = np.random.default_rng(seed)
@@ -262,8 +256,6 @@ def run(quick: bool = False) -> dict:
     qe = g.quantization_error(held) / (HEX * np.sqrt(1.0 / g.n_nodes))
     sm, spatial = _spatial_map()
     vf_ms, dj_ms = _value_vs_dijkstra(sm, 50 if quick else 500)
-    from gnosys_drake.world.examples import scenario_path
-    from gnosys_drake.world.scenario import load_scenario
 
     playground = load_scenario(scenario_path("playground.yaml"))
     weights = navigation_weights(sm, playground, 50 if quick else 200)

@@ -24,16 +24,19 @@ import time
 
 import numpy as np
 
+from gnosys_drake.diagram import build_diagram
+from gnosys_drake.learning.phases import learning_scenario
+from gnosys_drake.skills.push import GroovePusher
+from gnosys_drake.world.examples import scenario_path
+from gnosys_drake.world.plant import HOME_POSTURE
+from gnosys_drake.world.scenario import load_scenario
+
 PUSH_START = 0.15  # the ball's groove fraction before the first push
 PUSH_STEP = 0.06  # m: each timed push's slide (the ball moves about 5 cm)
 
 
 def arm_sweep(seconds: float) -> tuple[float, float, float, object]:
     """(simulated seconds, wall seconds, CPU seconds, world config) of the arm-and-base sweep."""
-    from gnosys_drake.diagram import build_diagram
-    from gnosys_drake.world.examples import scenario_path
-    from gnosys_drake.world.plant import HOME_POSTURE
-    from gnosys_drake.world.scenario import load_scenario
 
     gd = build_diagram(load_scenario(scenario_path("push_move_reach.yaml")), "physical")
     dt = 0.05
@@ -58,9 +61,6 @@ def groove_pushes(pushes: int) -> dict:
     """``pushes`` timed pushes of the ball along the groove from its left side (stick in the
     groove throughout): simulated and wall seconds, how far the ball went, and whether the
     stick stayed in."""
-    from gnosys_drake.diagram import build_diagram
-    from gnosys_drake.learning.phases import learning_scenario
-    from gnosys_drake.skills.push import GroovePusher
 
     gd = build_diagram(learning_scenario().with_traps([]), "physical")
     pusher = GroovePusher(gd, "blue_stick", "green_ball")

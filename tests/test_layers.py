@@ -179,11 +179,7 @@ def test_no_script_imports_the_command_line():
 
 
 def test_imports_inside_functions_say_why():
-    hidden = [
-        imp
-        for imp in ALL
-        if imp.where == "function" and not imp.marked and layer(imp.source) not in {"benchmarks", "package"}
-    ]
+    hidden = [imp for imp in ALL if imp.where == "function" and not imp.marked and layer(imp.source) not in {"package"}]
     assert not hidden, "imports of the package inside functions without '# deferred: why':\n" + "\n".join(
         map(repr, hidden)
     )
