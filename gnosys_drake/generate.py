@@ -71,6 +71,10 @@ FLOOR_CLEARANCE = 0.02  # m a standing chassis keeps from walls, table, obstacle
 # the edge depends on the posture (the imagination keeps the links' axes 5 cm from the table it
 # sees: mind/imagination.py ARM_TABLE_CLEARANCE).
 TABLE_ARM_MARGIN = 0.08
+# m: the same for a wall's inner face: no stand faces a target that near a wall, so the arm
+# reaches it from beside, links passing close to the wall (the generator models the chassis, not
+# the links; a ball 7 cm from a wall: the stands the oracle fits all had the unfolding arm strike it).
+WALL_ARM_MARGIN = TABLE_ARM_MARGIN
 PUSH_GRIP = 0.35  # m: the pushing grip holds the stick this far from its tip (tip in the groove, hand over the table)
 PUSH_MIN_LENGTH = PUSH_GRIP + 0.05  # m: a stick shorter leaves no room for the hand
 DRAW_BEYOND = 0.035  # m past the long stick's far face where the drawing tip goes down
@@ -294,6 +298,10 @@ class Truth:
             off = max(abs(xy[0] - t.center[0]) - hx, abs(xy[1] - t.center[1]) - hy)
             if off < TABLE_ARM_MARGIN:
                 raise Redraw(f"the target on the floor lies {off:.3f} m from the table (would the arm clear its edge?)")
+            inner_face = 0.5 * scenario.playground.size - scenario.playground.wall_thickness
+            off = inner_face - max(abs(xy[0]), abs(xy[1]))
+            if 0.0 <= off < WALL_ARM_MARGIN:
+                raise Redraw(f"the target on the floor lies {off:.3f} m from a wall (would the arm clear it?)")
         inner, outer = self.band(height, approach=approach)
         if outer <= 0.0:
             return False

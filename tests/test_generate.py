@@ -111,6 +111,16 @@ def test_draws_at_a_reach_limit_are_kept_out(truth):
         _expect(truth, {"objects": [{**BALL, "at": 0.5}, stick], "goal": _grasp()})
 
 
+def test_a_floor_target_by_a_wall_is_kept_out_as_one_by_the_table(truth):
+    """The generator models the chassis, not the arm's links: a floor ball 7 cm from a wall (whose
+    stands all have the unfolding arm strike it) is ambiguous, as one that near the table is."""
+    ball = {"name": "red_ball", "type": "ball", "place": "floor"}
+    with pytest.raises(Redraw, match="from a wall"):
+        _expect(truth, {"objects": [{**ball, "pose": [0.4255, -1.3802, 0.0]}], "goal": _grasp("red_ball")})
+    got = _expect(truth, {"objects": [{**ball, "pose": [0.4255, -1.25, 0.0]}], "goal": _grasp("red_ball")})
+    assert got.outcome == "success", got.why
+
+
 @pytest.mark.parametrize(
     "name, outcome",
     [

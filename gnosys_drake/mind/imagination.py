@@ -562,7 +562,7 @@ class Imagination:
             self.spatial.see(saved)
             self._carried = before
 
-    def _clear_of_floor_objects(self, pose, margin: float = 0.04) -> bool:
+    def _clear_of_floor_objects(self, pose, margin: float = FLOOR_OBJECT_CLEARANCE) -> bool:
         """The chassis at ``pose`` keeps ``margin`` from every object lying on the floor (the
         spatial map knows the fixed world; movable objects are seen, not mapped), but the one
         carried (:meth:`carrying`)."""

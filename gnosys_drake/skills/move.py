@@ -362,12 +362,23 @@ def plan_legs(sm: SpatialMap, pose, goal, heading):
     A base that cannot turn to any axis where it stands (beside an object, by the table's corner)
     and finds no way at its own heading first drives straight at that heading to a place nearby
     where it can turn (the nearest of DEPARTURE_NEURONS neurons within DEPARTURE_RADIUS), then
-    plans from there."""
+    plans from there. Objects seen closer to the start than the walk's clearance are shrunk to
+    what the base clears there (:meth:`SpatialMap.leaving`)."""
     pose = np.asarray(pose, float)
+    with sm.leaving(pose, CLEARANCE):
+        return _plan_legs_leaving(sm, pose, goal, heading)
+
+
+def _plan_legs_leaving(sm: SpatialMap, pose, goal, heading):
     legs, nav, why = _plan_legs_from(sm, pose, goal, heading)
     if legs is not None or travel_heading(sm.known, pose) != float(pose[2]) or "inside" in why or "outside" in why:
         return legs, nav, why
     known, own = sm.known, float(pose[2])
+    # The leg out keeps the servo's clearance, unless the start itself lacks it (a base started
+    # 1 cm from the table's corner, where it can neither turn nor keep 2 cm): the base is there.
+    leaving = known.grown(CLEARANCE)
+    if not leaving.is_free(pose[None])[0]:
+        leaving = known
     g = sm.map
     idx = np.nonzero(g.active)[0]
     near = g.sensory[idx]
@@ -376,7 +387,7 @@ def plan_legs(sm: SpatialMap, pose, goal, heading):
         p = near[k]
         if d[k] > DEPARTURE_RADIUS:
             break
-        if not known.grown(CLEARANCE).segment_free(np.r_[pose[:2], own], np.r_[p, own]):
+        if not leaving.segment_free(np.r_[pose[:2], own], np.r_[p, own]):
             continue
         at = np.r_[p, own]
         if travel_heading(known, at) == own:

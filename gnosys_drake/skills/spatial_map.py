@@ -22,6 +22,7 @@ millimetres of the goal (docs/decisions.md, "SMS").
 
 from __future__ import annotations
 
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -122,6 +123,44 @@ class SpatialMap:
         Each call replaces what was seen before; ``to_arrays`` does not save them."""
         self.seen_boxes = np.asarray(boxes, float).reshape(-1, 5)
         self._update_known()
+
+    @contextmanager
+    def leaving(self, pose, clearance: float = 0.0):
+        """Plan within this block as a base that stands at ``pose`` and leaves it: a seen object
+        whose box (the object grown by the walk's clearance) the footprint there, ``clearance``
+        larger on every side, already overlaps is shrunk, for the block, to the largest box round
+        its centre that this footprint clears.
+        The base evidently is there; without this, a robot started 1 cm from a cylinder (closer
+        than the 2 cm clearance) could neither turn nor drive away from where it stood, and every
+        walk from there was "no path" (floor_fetch_012 of seed 15, a stand 1 m away round the
+        table). The rest of the box stays: the walk still goes round the object."""
+        pose = np.asarray(pose, float)[:3]
+        seen = self.seen_boxes
+
+        def clears(boxes) -> bool:
+            return bool(self.free.only(boxes).grown(clearance).is_free(pose[None])[0])
+
+        if not len(seen) or clears(seen):
+            yield
+            return
+        shrunk = seen.copy()
+        for k, box in enumerate(seen):
+            if clears(box[None]):
+                continue
+            # Bisection for the least shrink that frees the footprint (to 0.1 mm); at the bare
+            # centre the object is touching the base, and the box goes to a point.
+            lo, hi = 0.0, float(min(box[2], box[3]))
+            for _ in range(16):
+                mid = 0.5 * (lo + hi)
+                trial = box.copy()
+                trial[2:4] -= mid
+                lo, hi = (lo, mid) if clears(trial[None]) else (mid, hi)
+            shrunk[k, 2:4] -= hi
+        self.see(shrunk)
+        try:
+            yield
+        finally:
+            self.see(seen)
 
     def keep(self, points) -> None:
         """The places (x, y) of seen objects that a walk goes through only when no way is left
