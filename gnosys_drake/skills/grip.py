@@ -322,6 +322,19 @@ def untwist_held_stick(gd, lifted, rolled, down_to: float) -> None:
     reach(gd, at, tool=None, orientation=((0.0, 0.0, 1.0), z_world), close_gripper=False, grasp=False)
 
 
+def tangential_shift(base_pose, c, u, s: float) -> float:
+    """How far (m, along the world's x) the base walks so that the stick whose axis passes through
+    ``c`` along the horizontal unit ``u`` is tangential to the arm at its point ``s`` along it
+    (the foot of the perpendicular from the pan axis): for a stick lying within 30° of x, beside
+    the table's sides; 0 otherwise (a walk along x would not turn it across the arm)."""
+    u = np.asarray(u, float)
+    if abs(u[0]) <= np.cos(np.deg2rad(30.0)):
+        return 0.0
+    pan = arm_base_pose(base_pose).translation()
+    s_foot = float(np.dot((pan - np.asarray(c, float))[:2], u[:2]))
+    return (s - s_foot) / u[0]
+
+
 def plan_drawing_grasp_at(scenario, spec, c, u, axis_z: float, base_pose, q0, from_end: float):
     """The drawing grasp (:func:`grasp_for_drawing`) imagined: (the walk along x that makes the
     stick tangential at the grip, the :class:`StickGrasp` from there) for the grip ``from_end``
@@ -333,7 +346,7 @@ def plan_drawing_grasp_at(scenario, spec, c, u, axis_z: float, base_pose, q0, fr
     for s in sorted((g, -g), key=lambda v: abs(v - s_foot)):
         # z along +u for a grip on the +u side: the tip (the −u end) is then on the TCP's −z side.
         field = ((0.0, 0.0, 1.0), tuple(np.sign(s) * u))
-        shift = (s - s_foot) / u[0] if abs(u[0]) > np.cos(np.deg2rad(30.0)) else 0.0
+        shift = tangential_shift(base_pose, c, u, s)
         stand = np.asarray(base_pose, float) + [shift, 0.0, 0.0]
         plan = plan_stick_grasp_at(scenario, spec, c, u, axis_z, stand, q0, only=[(s, "across", field)])
         if plan is not None:
@@ -552,11 +565,7 @@ def regrasp(gd, index: int, prefer=None) -> Regrasp:
     reach(gd, plan.lay_at, **hold)
     if held_index(gd) != index:
         raise RuntimeError(f"the {name} fell from the hand while it was turned")
-    release(gd)
-    gd.advance(0.3)
-    reach(gd, tcp_pose(gd).translation() + [0.0, 0.0, REGRASP_RISE], **hold)
-    gd.command(arm_position=np.array(HOME_POSTURE, float), gripper=[0.0])
-    gd.advance(1.0)
+    let_go_and_fold(gd, hold, REGRASP_RISE)
     # Where it lies now, perceived: the stand is chosen again for that (laid, the stick was 25 mm
     # along its axis from the imagined place: its lower end met the table first and it pivoted
     # level in the fingers), the imagined one if none of the new ones gives the pushing grip.
@@ -568,6 +577,16 @@ def regrasp(gd, index: int, prefer=None) -> Regrasp:
             break
     walk_to_stand(gd, plan.stand)
     return plan
+
+
+def let_go_and_fold(gd, hold: dict, rise: float) -> None:
+    """Let go of what the hand laid on the table, raise the empty hand ``rise`` (the reach keywords
+    ``hold``: its wrist as it was) clear of it, and fold the arm to the walking posture."""
+    release(gd)
+    gd.advance(0.3)
+    reach(gd, tcp_pose(gd).translation() + [0.0, 0.0, rise], **hold)
+    gd.command(arm_position=np.array(HOME_POSTURE, float), gripper=[0.0])
+    gd.advance(1.0)
 
 
 def walk_to_stand(gd, pose, speed: float = WALK_SPEED) -> None:
