@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -40,7 +40,7 @@ ABOVE_TABLE = 0.10  # m over the table's top: where a hand coming from above tur
 
 @dataclass
 class Step:
-    skill: str  # reach, grasp, release, push, move, couple, place, regrasp
+    skill: str  # reach, grasp, release, push, move, couple, place, regrasp, drag
     object: str | None = None
     args: dict = field(default_factory=dict)
 
@@ -289,6 +289,12 @@ class Executive:
         turn_note = ""
         if any(st.skill == "regrasp" for st in tool["steps"]):
             turn_note = " once it is turned on the table (no grasp of it as it lies gives the pushing grip)"
+        dragged = next((st.object for st in tool["steps"] if st.skill == "drag"), None)
+        if dragged is not None:
+            turn_note = (
+                f" once the {_words(dragged)}, too far in for the drawing grasp, is dragged nearer on the table and "
+                "draws it in"
+            )
         reason = (
             f"the {ball.replace('_', ' ')} is out of reach in the groove; the {tool['name'].replace('_', ' ')} "
             f"({tool['length']:.2f} m) can push it {side} to where the hand reaches it{turn_note}, from the table's "
@@ -354,11 +360,26 @@ class Executive:
             found = self._drawing_way(start, short, long_, survey, point)
             if found is None:
                 continue
-            stand, draw_stand, draw = found
-            steps = [
-                Step("move", None, {"to": stand.pose, "walk_neurons": stand.walk_neurons}),
-                Step("grasp", short.name, {"at": survey.reach[short.name][1]}),
-            ]
+            stand, drag, draw_stand, draw = found
+            steps = [Step("move", None, {"to": stand.pose, "walk_neurons": stand.walk_neurons})]
+            at = survey.reach[short.name][1]
+            if drag is not None:  # too far in for the drawing grasp: dragged nearer on the table first
+                at = np.array([drag.laid[0], drag.laid[1], at[2]])
+                steps.append(
+                    Step(
+                        "drag",
+                        short.name,
+                        {
+                            "grip": drag.grasp.at,
+                            "to": drag.to,
+                            "pitch_deg": math.degrees(drag.pitch),
+                            "shift": drag.shift,
+                            "at": at,
+                            "yaw": drag.laid[2],
+                        },
+                    )
+                )
+            steps.append(Step("grasp", short.name, {"at": at}))
             walk = stand.walk_neurons
             if draw_stand is not stand:  # along the table's side, the short stick in the hand
                 steps.append(Step("move", None, {"to": draw_stand.pose, "walk_neurons": draw_stand.walk_neurons}))
@@ -440,27 +461,47 @@ class Executive:
 
     def _drawing_way(self, start, short, long_, survey: "ToolSurvey", point):
         """Where to grasp the short stick for drawing the long one in, and where to draw from:
-        (grasp stand, draw stand, ImaginedDraw), or None (what failed goes to ``survey``). First
-        the short stick's own stand (the nearest walk); if the drawing grasp or the draw fails
-        from there, the stands beside the table on the long stick's side, facing as its stand
-        does, from which the hand reaches the short stick (generated layouts: a short stick by
-        the table's end grasped from the end stand, the long one by the groove 0.5 m in from
-        the side: the draw along the end's line never got behind it, "0.34 m short")."""
+        (grasp stand, Drag or None, draw stand, ImaginedDraw), or None (what failed goes to
+        ``survey``). First the short stick's own stand (the nearest walk); if the drawing grasp or
+        the draw fails from there, the stands beside the table on the long stick's side, facing as
+        its stand does, from which the hand reaches the short stick (generated layouts: a short
+        stick by the table's end grasped from the end stand, the long one by the groove 0.5 m in
+        from the side: the draw along the end's line never got behind it, "0.34 m short"). If none
+        works, the short stick dragged nearer first from each of those stands (skills/drag.py: it
+        lay 0.41–0.55 m from the pan axis, too far out for the drawing grasp), then grasped and
+        drawn with where it is imagined to lie after."""
         stand, _ = survey.reach[short.name]
+        stands = [stand, *self._stands_on_side(start, short, long_, survey, [stand.pose])]
         first = None  # what failed from the short stick's own stand: the reason's
-        for k, grasp_stand in enumerate([stand, *self._stands_on_side(start, short, long_, survey, [stand.pose])]):
-            if self.im.drawing_grip(grasp_stand.pose, short) is None:
-                first = first if k else ("ungrippable", None)
+        for grasp_stand in stands:
+            found, failed = self._draw_from(grasp_stand, short, long_, point)
+            if found is not None:
+                return (grasp_stand, None, *found)
+            first = first or failed
+        for grasp_stand in stands:
+            drag = self.im.drag_nearer(grasp_stand.pose, short)
+            if drag is None:
                 continue
-            draw_stand, draw = self._draw_stand(grasp_stand, short, long_, point)
-            if draw.drawn is not None:
-                return grasp_stand, draw_stand, draw
-            first = first if k else ("draw", draw)
+            found, _ = self._draw_from(grasp_stand, replace(short, pose=drag.laid), long_, point)
+            if found is not None:
+                return (grasp_stand, drag, *found)
+            survey.dragged.append((short, long_))
         if first[0] == "draw":
             survey.draws.append((short, long_, first[1]))
         else:
             survey.ungrippable.append((short, long_))
         return None
+
+    def _draw_from(self, grasp_stand: Stand, short, long_, point):
+        """The drawing grasp of ``short`` (as it lies) from ``grasp_stand`` and the draw of
+        ``long_`` after it (:meth:`_draw_stand`): ((draw stand, ImaginedDraw), None), or (None,
+        what failed: ("ungrippable", None) or ("draw", the ImaginedDraw))."""
+        if self.im.drawing_grip(grasp_stand.pose, short) is None:
+            return None, ("ungrippable", None)
+        draw_stand, draw = self._draw_stand(grasp_stand, short, long_, point)
+        if draw.drawn is None:
+            return None, ("draw", draw)
+        return (draw_stand, draw), None
 
     def _stands_on_side(self, start, short, long_, survey: "ToolSurvey", tried) -> list[Stand]:
         """Stands beside the table facing as the long stick's own stand does (on its side), from
@@ -567,6 +608,10 @@ class Executive:
                     f", and the {_words(short.name)} that could draw it in lies too far out for the hand to grasp it "
                     "across (the fingers would close along a line so steep that the lower one meets the table)"
                 )
+                if any(sh.name == short.name and lg.name == s.name for sh, lg in survey.dragged):
+                    why += "; dragged nearer on the table, it would still draw nothing in"
+                else:
+                    why += ", nor to drag it nearer with the approach pitched down"
             elif not got:
                 why += ", and no stick the robot can get could draw it in"
             parts.append(f"the {_words(s.name)} ({s.length:.2f} m) is long enough, but {why}")
@@ -734,7 +779,8 @@ class ToolSurvey:
     the hand's best stand and the stick's point), ``short`` (name → m the PMP's tip ends short
     of the pushing posture with that stick; 0 long enough), ``pair_short`` (the same for two
     sticks end to end), ``draws`` ((short, long, ImaginedDraw) that drew nothing), ``ungrippable`` ((short, long)
-    whose drawing grasp the PMP does not find), ``options``
+    whose drawing grasp the PMP does not find), ``dragged`` ((short, long) that drew nothing even dragged
+    nearer first), ``options``
     the ways found."""
 
     sticks: list
@@ -743,6 +789,7 @@ class ToolSurvey:
     pair_short: dict = field(default_factory=dict)
     draws: list = field(default_factory=list)
     ungrippable: list = field(default_factory=list)  # (short, long): the short stick cannot be grasped to draw
+    dragged: list = field(default_factory=list)  # (short, long): dragged nearer, the short stick still draws nothing
     options: list = field(default_factory=list)
 
     def in_reach(self, name: str) -> bool:

@@ -150,6 +150,13 @@ class ImaginedGhost:
             self.held.pop(k, None)
             self.base = np.asarray(a["stand"], float)
             self.arm = np.array(HOME_POSTURE, float)
+        elif step.skill == "drag" and k is not None:
+            # The stick dragged nearer on the table (skills/drag.py), the base back where it stood.
+            at = np.asarray(a["at"], float)
+            self.objects[7 * k : 7 * k + 7] = pose_to_vector(
+                RigidTransform(RotationMatrix.MakeZRotation(float(a.get("yaw", 0.0))), at)
+            )
+            self.arm = np.array(HOME_POSTURE, float)
         elif step.skill == "release":
             for index in list(self.held):
                 X_WO = self._tcp() @ self.held.pop(index)

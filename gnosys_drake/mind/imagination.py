@@ -30,6 +30,7 @@ from ..pmp.kinematics import Tool
 from ..pmp.relaxation import RelaxResult
 from ..pmp.relaxation import reach as pmp_reach
 from ..robot.memory import MemoryFileError
+from ..skills import drag as drag_skill
 from ..skills import draw as draw_skill
 from ..skills import grip as grip_skill
 from ..skills import move as move_skill
@@ -505,6 +506,17 @@ class Imagination:
             self.scenario, spec, c, u, z, tuple(stand_pose), HOME_POSTURE, draw_skill.DRAW_GRIP_FROM_END
         )
         return None if found is None else found[1]
+
+    def drag_nearer(self, stand_pose, spec):
+        """Whether the hand can drag the stick ``spec`` (as perceived) nearer on the table from
+        ``stand_pose`` (skills/drag.py ``plan_drag``: grasped across with the approach pitched,
+        pulled along the arm's radial to DRAG_TO from the pan axis): the :class:`Drag` (its
+        ``laid`` is where the stick is imagined to lie after), or None."""
+        self.trials += 1
+        x, y, yaw = spec.pose
+        z = self.scenario.table.height + spec.rest_height()
+        c, u = np.array([x, y, z]), np.array([math.cos(yaw), math.sin(yaw), 0.0])
+        return drag_skill.plan_drag(self.scenario, spec, c, u, z, tuple(float(v) for v in stand_pose), HOME_POSTURE)
 
     # -- the spatial map --------------------------------------------------------------------
 

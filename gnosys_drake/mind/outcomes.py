@@ -47,6 +47,8 @@ def imagined_outcome(step, kind: str | None = None) -> dict:
         return {"held": step.object, "object_at": _r(a["at"])}
     if step.skill == "regrasp":  # the stick laid down turned, the hand empty
         return {"base": _r(a["stand"]), "held": None, "object_at": _r(a["at"])}
+    if step.skill == "drag":  # the stick dragged nearer, the hand empty, the base where it was
+        return {"held": None, "object_at": _r(a["at"])}
     if step.skill == "release":
         return {"held": None}
     if step.skill == "couple":

@@ -27,6 +27,7 @@ from ..diagram import build_diagram
 from ..robot.affordance import ACTING, JoinAffordance
 from ..robot.mind import Mind
 from ..skills.couple import ENDS_MET, couple
+from ..skills.drag import drag
 from ..skills.draw import DRAW_GRIP_FROM_END, draw_in
 from ..skills.grip import grasp_for_drawing, grasp_stick, regrasp
 from ..skills.move import move
@@ -484,6 +485,21 @@ class Actor:
         swing = step.args.get("swing_deg")
         try:
             regrasp(self.gd, self.scenario.object_names().index(name), None if swing is None else math.radians(swing))
+        except RuntimeError as exc:
+            raise ActionFailed(str(exc)) from None
+
+    def _do_drag(self, step) -> None:
+        """Drag the stick nearer on the table (skills/drag.py: grasped across with the approach
+        pitched, pulled along the arm's radial, let go), where the drawing grasp then works.
+        Planned again from what is perceived now, the imagined pitch first."""
+        name = step.object
+        if self.held() is not None:
+            raise ActionFailed(f"the hand holds the {self.held()}: it cannot drag the {name}")
+        self.gd.command(arm_position=np.array(HOME_POSTURE, float), gripper=[0.0])
+        self.gd.advance(ARM_FOLD_SECONDS)
+        pitch = step.args.get("pitch_deg")
+        try:
+            drag(self.gd, self.scenario.object_names().index(name), None if pitch is None else math.radians(pitch))
         except RuntimeError as exc:
             raise ActionFailed(str(exc)) from None
 
