@@ -654,7 +654,10 @@ class Actor:
         tool = step.args["with"]
         if self.held() != tool:
             raise ActionFailed(f"the hand does not hold the {tool}")
-        result = draw_in(self.gd, tool, step.object, step.args["draw_to"], avoid=self.scenario.object_names())
+        try:
+            result = draw_in(self.gd, tool, step.object, step.args["draw_to"], avoid=self.scenario.object_names())
+        except RuntimeError as exc:  # the drawing grip out of reach, or the stick fell while turning into it
+            raise ActionFailed(str(exc)) from None
         self.draws.append(result)
         # Each extra time the tip had to be put down is the world disagreeing with the plan's
         # one smooth draw (the stick slipped away or turned): counted as a contradiction.

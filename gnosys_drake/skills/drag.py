@@ -5,8 +5,8 @@ A stick lying 0.41–0.55 m from the arm's pan axis (0.25–0.39 m in from the t
 be grasped by the usual across grasp (skills/grip.py): the PMP, asked only for the stick across
 the fingers, takes an approach nearly level out there, and the fingers close along a line
 steeper than CLOSING_STEEPEST (the lower one lands on the table). The arm can grasp it across
-all the same with its approach pitched DRAG_PITCHES down (its three lifts give the TCP's place
-and pitch in the arm's plane; the wrist roll then turns the fingers across the stick): the
+all the same with its approach pitched down (skills/grip.py PITCHES: its three lifts give the TCP's
+place and pitch in the arm's plane, the wrist roll turns the fingers across the stick): the
 closing line is then 90° − pitch steep, as in the grasps that hold nearer in (40–47°).
 
 Such a grasp is used to *drag* the stick, not to lift it: the hand closes across it at the point
@@ -33,28 +33,26 @@ from .grip import (
     CLOSING_STEEPEST,
     END_MARGIN,
     GRASP_ABOVE,
+    PITCHES,
     StickGrasp,
-    glide,
+    approach_field,
+    close_on_stick,
+    grasp_hold,
     laid_on_table,
     let_go_and_fold,
+    roll_across,
     stick_axis,
     tangential_shift,
     walk_along_x,
 )
-from .reach import GRASP_WITHIN, arm_base_pose, held_index, object_pose, preshape, reach, stick_half_width
+from .reach import GRASP_WITHIN, arm_base_pose, held_index, object_pose, reach
 
-# The approach's pitch below the horizontal, tried in this order (the closing line is 90° − pitch
-# steep: 45° is the middle of the grasps measured to hold, 30° CLOSING_STEEPEST's limit). At 0.45–0.50
-# m from the pan axis the PMP meets 40–45° exactly, at 0.55 m 35° (the arm's 0.33 m from shoulder
-# to wrist is the limit).
-DRAG_PITCHES = np.deg2rad([45.0, 40.0, 35.0, 30.0])
 # m from the pan axis to the dragged stick's grip point when it is let go, tried in this order: the
 # drawing grasp (the PMP's own approach, 5 cm from an end) closes at most CLOSING_STEEPEST steep to
 # about 0.38 m out.
 DRAG_TO = (0.34, 0.30)
 DRAG_STEP = 0.04  # m the hand pulls per reach
 DRAG_LEAST = 0.03  # m: a stick this near DRAG_TO already is not dragged
-DRAG_HOLD_SECONDS = 1.0  # s for the wrist roll that turns the fingers across the stick
 DRAG_MOVED = 0.6  # of the planned pull the stick must have come, or the drag failed
 DRAG_RISE = 0.08  # m the empty hand rises after letting go
 
@@ -81,44 +79,13 @@ class Drag:
         return float(np.linalg.norm((self.path[-1] - self.path[0])[:2]))
 
 
-def approach_field(radial, pitch: float) -> tuple:
-    """The wrist field of a pitched grasp: the TCP's x (the approach) along the horizontal unit
-    ``radial`` (world, away from the pan axis), ``pitch`` below the horizontal."""
-    r = np.asarray(radial, float)
-    return ((1.0, 0.0, 0.0), tuple(np.cos(pitch) * r - np.sin(pitch) * np.array([0.0, 0.0, 1.0])))
-
-
-def roll_across(chain, q, R_WA, u) -> np.ndarray | None:
-    """``q`` with its wrist roll turned so that the TCP's z lies along ±``u`` (world; the
-    fingers, closing along the TCP's y, then close across a stick along ``u``), the sense whose
-    roll is nearer ``q``'s and within the joint's limits; None if neither is. The roll turns
-    about the TCP's x (the approach), so neither the TCP's place nor its approach changes."""
-    u = np.asarray(u, float)
-    lower, upper = chain.lower[4], chain.upper[4]
-    best = None
-    for sense in (1.0, -1.0):
-        R = R_WA @ chain.state(q).R_tcp[0]
-        y, z = R[:, 1], R[:, 2]
-        delta = float(np.arctan2(-np.dot(sense * u, y), np.dot(sense * u, z)))
-        for sign in (1.0, -1.0):  # the joint's sense about the TCP's x, found by FK
-            cand = np.asarray(q, float).copy()
-            cand[4] = np.remainder(cand[4] + sign * delta + np.pi, 2 * np.pi) - np.pi
-            if not lower <= cand[4] <= upper:
-                continue
-            z_new = (R_WA @ chain.state(cand).R_tcp[0])[:, 2]
-            if np.dot(z_new, sense * u) > np.cos(np.deg2rad(2.0)):
-                if best is None or abs(cand[4] - q[4]) < abs(best[4] - q[4]):
-                    best = cand
-    return best
-
-
 def plan_drag(scenario, spec, c, u, axis_z: float, base_pose, q0, prefer=None) -> Drag | None:
     """Imagine dragging the stick ``spec`` (its axis through ``c`` along the horizontal unit ``u``
     at height ``axis_z``) nearer, from the base at ``base_pose`` (the arm at ``q0``), with the PMP
     and the robot's own body only: the walk along x that makes the stick tangential to the arm at
     its middle (beside the table's sides; :func:`~gnosys_drake.skills.grip.tangential_shift`),
     the first pull DRAG_TO that leaves the stick on the table (``laid_on_table``), and the first
-    pitch of DRAG_PITCHES (``prefer`` first) at which the PMP gets the hand over the grip, to it
+    pitch of PITCHES (``prefer`` first) at which the PMP gets the hand over the grip, to it
     and along the whole pull within GRASP_WITHIN, its closing line no steeper than
     CLOSING_STEEPEST. None: no drag (or the stick is already within DRAG_LEAST of DRAG_TO)."""
     c, u = np.asarray(c, float), np.asarray(u, float)
@@ -135,7 +102,7 @@ def plan_drag(scenario, spec, c, u, axis_z: float, base_pose, q0, prefer=None) -
     radial = (grip - pan) * [1.0, 1.0, 0.0]
     rho = float(np.linalg.norm(radial))
     radial /= rho
-    pitches = list(DRAG_PITCHES)
+    pitches = list(PITCHES)
     if prefer is not None:
         pitches.sort(key=lambda p: abs(p - prefer) > 1e-6)
     for to in DRAG_TO:
@@ -155,14 +122,18 @@ def plan_drag(scenario, spec, c, u, axis_z: float, base_pose, q0, prefer=None) -
             result = pmp_reach(chain, np.asarray(q0, float), local, orientation=field, retry_from=(HOME, HOME_FOLDED))
             if np.max(result.distance) > GRASP_WITHIN:
                 continue
-            q = roll_across(chain, result.q[1], X_WA.rotation().matrix(), u)
-            if q is None:
+            R_WA = X_WA.rotation().matrix()
+            rolled = [(sense, roll_across(chain, result.q[1], R_WA, sense * u)) for sense in (1.0, -1.0)]
+            rolled = [(sense, q) for sense, q in rolled if q is not None]
+            if not rolled:
                 continue
-            R_WT = X_WA.rotation().matrix() @ chain.state(q).R_tcp[0]
-            if abs(R_WT[2, 1]) > np.sin(CLOSING_STEEPEST) + 1e-9:
+            sense, q = min(rolled, key=lambda sq: abs(sq[1][4] - result.q[1][4]))
+            closing = abs((R_WA @ chain.state(q).R_tcp[0])[2, 1])
+            if closing > np.sin(CLOSING_STEEPEST) + 1e-9:
                 continue
-            grasp = StickGrasp(path[0].copy(), (axis, direction), s, "across", q, None)
-            grasp.at[2] = axis_z
+            at = path[0].copy()
+            at[2] = axis_z
+            grasp = StickGrasp(at, (axis, direction), s, "pitched", q, None, tuple(sense * u), float(closing))
             moved = c - pull * radial
             laid = (float(moved[0]), float(moved[1]), float(np.arctan2(u[1], u[0])))
             return Drag(grasp, shift, float(pitch), path, laid)
@@ -187,19 +158,10 @@ def drag(gd, index: int, prefer=None) -> Drag:
     start_x = float(base[0])
     if plan.shift:
         walk_along_x(gd, start_x + plan.shift)
-    hold = {"tool": None, "orientation": plan.grasp.orientation, "close_gripper": False, "grasp": False}
-    reach(gd, plan.path[0] + [0.0, 0.0, GRASP_ABOVE], **hold)
-    # The fingers across the stick: the roll turns about the approach, so the hand stays where it is.
-    q = np.array(gd.output("arm_position_measured"))
-    chain = katana_chain()
-    rolled = roll_across(chain, q, arm_base_pose(gd.output("base_pose")).rotation().matrix(), u)
-    if rolled is None:
-        raise RuntimeError(f"the wrist cannot turn the fingers across the {name} to drag it")
-    glide(gd, q, rolled, DRAG_HOLD_SECONDS)
-    preshape(gd, stick_half_width(spec))
-    r = reach(gd, plan.path[0], tool=None, orientation=plan.grasp.orientation)
+    r = close_on_stick(gd, index, plan.grasp)
     if held_index(gd) != index:
         raise RuntimeError(f"the hand did not close on the {name} to drag it ({r.status}, {r.error:.3f} m off)")
+    hold = grasp_hold(plan.grasp)
     for point in plan.path[1:]:
         reach(gd, point, **hold)
         if held_index(gd) != index:

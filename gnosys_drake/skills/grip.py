@@ -53,6 +53,18 @@ ACROSS_TOLERANCE = np.deg2rad(8.0)  # the fingers' closing line within this of p
 # 1.5 N and the stick slipped out as the hand rose; at 77° (0.49 m, 13°: a generated two-stick
 # layout's drawing stick) the hand closed on nothing three times; at 40–47° every grasp held.
 CLOSING_STEEPEST = np.deg2rad(60.0)
+# A grasp across whose closing line would be steeper than this is made with the approach pitched
+# PITCHES down instead, where the PMP gets there so (the closing line is then 90° − pitch steep):
+# asked for the stick across the fingers only, the PMP takes an approach nearly level far out, and
+# the long stick drawn in to 0.38 m, grasped so at 55°, held through the turn into the pushing grip
+# and fell from the hand at the first push (two_sticks_005 of seed 101). The arm's three lifts set
+# the TCP's place and pitch in its plane; the wrist roll turns the fingers across the stick.
+CLOSING_PITCHED = np.deg2rad(50.0)
+# Tried in this order: 45° the middle of the grasps measured to hold (40–47°), 30° CLOSING_STEEPEST's
+# limit. 0.45–0.50 m from the pan axis the PMP meets 40–45° exactly, 0.55 m 35° (the 0.33 m from
+# shoulder to wrist is the limit).
+PITCHES = np.deg2rad([45.0, 40.0, 35.0, 30.0])
+ROLL_SECONDS = 1.0  # s the wrist takes to roll the fingers across the stick for a pitched grasp
 GRASP_ABOVE = 0.05  # m the hand comes down from
 GRASP_LIFT = 0.08  # m the hand lifts a grasped stick
 TURN_ABOVE = 0.20  # m the hand lifts a grasped stick before turning it into another grip
@@ -66,8 +78,10 @@ UNTWIST_RAISE = 0.15  # m the hand rises before rolling a stick back level (untw
 class StickGrasp:
     """A planned grasp: ``at`` (world, the stick's axis where the hand closes), ``orientation``
     (the wrist field for the reach skill), ``along`` (the grip point along the stick's x axis from
-    its centre), ``family`` ("across" or "along"), ``q`` the PMP's imagined grasp posture, and
-    ``tip_in_tcp`` the hand→tip vector of the stick's end on the TCP's −z side (None if none)."""
+    its centre), ``family`` ("across", "along", or "pitched": across with the approach pitched,
+    ``orientation`` then the approach's field and ``roll_to`` the TCP z's direction), ``q`` the PMP's
+    imagined grasp posture, and ``tip_in_tcp`` the hand→tip vector of the stick's end on the TCP's
+    −z side (None if none)."""
 
     at: np.ndarray
     orientation: tuple
@@ -75,6 +89,14 @@ class StickGrasp:
     family: str
     q: np.ndarray
     tip_in_tcp: np.ndarray | None
+    roll_to: tuple | None = None  # "pitched": where the wrist roll turns the TCP's z before the hand comes down
+    closing: float = 0.0  # sin of the fingers' closing line's steepness from the horizontal
+
+    @property
+    def candidate(self) -> tuple:
+        """This grasp as a candidate for :func:`plan_stick_grasp`'s ``only`` (planned again from
+        what is perceived then)."""
+        return (self.along, self.family, self.orientation, self.roll_to)
 
 
 def stick_axis(gd, index: int) -> tuple[np.ndarray, np.ndarray]:
@@ -161,23 +183,54 @@ def plan_stick_grasp_at(
     """:func:`plan_stick_grasp` for a stick ``spec`` whose axis passes through ``c`` along the
     horizontal unit ``u`` at height ``axis_z``, the base at ``base_pose`` (x, y, θ) and the arm at
     ``q0``: as perceived now (the Actor's grasp) or as imagined (the executive's). Nothing but the
-    stick's perceived pose, the table and the robot's own body."""
+    stick's perceived pose, the table and the robot's own body. A grasp across whose fingers would
+    close steeper than CLOSING_PITCHED is made with the approach pitched down instead where the PMP
+    gets there so (:func:`pitched_variants`: the same grip point, the same tip)."""
     c, u = np.asarray(c, float), np.asarray(u, float)
     X_WA = arm_base_pose(base_pose)
-    X_AW = X_WA.inverse()
-    chain = katana_chain()
-    q0 = np.asarray(q0, float)
     cands = candidate_grasps_at(spec, c, u, X_WA.translation()) if only is None else list(only)
+    args = (scenario, spec, c, u, axis_z, X_WA, np.asarray(q0, float), for_push, toward)
+    grasp = _first_grasp(*args, cands)
+    if grasp is not None and grasp.family == "across" and grasp.closing > np.sin(CLOSING_PITCHED):
+        pitched = _first_grasp(*args, pitched_variants(grasp, X_WA.translation()))
+        if pitched is not None:
+            return pitched
+    return grasp
+
+
+def pitched_variants(grasp: StickGrasp, pan) -> list[tuple]:
+    """The candidates (as :func:`candidate_grasps_at`'s, with the TCP z's direction as a fourth
+    item) of the grasp across ``grasp`` made with the approach pitched PITCHES down in the arm's
+    plane through the grip, the wrist rolled so that the fingers close across the stick as in
+    ``grasp`` (the same TCP z: the same tip)."""
+    radial = (np.asarray(grasp.at, float) - np.asarray(pan, float)) * [1.0, 1.0, 0.0]
+    radial /= np.linalg.norm(radial)
+    return [(grasp.along, "pitched", approach_field(radial, p), grasp.orientation[1]) for p in PITCHES]
+
+
+def _first_grasp(scenario, spec, c, u, axis_z, X_WA, q0, for_push, toward, cands) -> StickGrasp | None:
+    """The first of ``cands`` ((s, family, wrist field[, roll_to])) whose grasp the PMP reaches from
+    ``q0`` within GRASP_WITHIN, its fingers across the stick, their closing line no steeper than
+    CLOSING_STEEPEST (and, ``for_push``, with a tip that gives pushing postures); None if none. A
+    "pitched" candidate's field sets the approach; the wrist roll turns the TCP's z to ``roll_to``."""
     if not cands:
         return None
-    targets = np.array([X_AW @ (c + s * u + [0.0, 0.0, 0.002]) for s, _, _ in cands])
-    fields = np.array([np.concatenate([a, X_AW.rotation() @ np.asarray(d)]) for _, _, (a, d) in cands])
+    X_AW = X_WA.inverse()
+    R_WA = X_WA.rotation().matrix()
+    chain = katana_chain()
+    targets = np.array([X_AW @ (c + cand[0] * u + [0.0, 0.0, 0.002]) for cand in cands])
+    fields = np.array([np.concatenate([cand[2][0], X_AW.rotation() @ np.asarray(cand[2][1])]) for cand in cands])
     result = pmp_reach(chain, q0, targets, orientation=fields, retry_from=(HOME, HOME_FOLDED))
-    R_AT = chain.state(result.q).R_tcp
-    for k, (s, family, field) in enumerate(cands):
+    for k, (s, family, field, *rest) in enumerate(cands):
         if result.distance[k] > GRASP_WITHIN:
             continue
-        R_WT = X_WA.rotation().matrix() @ R_AT[k]
+        q = result.q[k]
+        roll_to = rest[0] if rest else None
+        if roll_to is not None:
+            q = roll_across(chain, q, R_WA, roll_to)
+            if q is None:
+                continue
+        R_WT = R_WA @ chain.state(q).R_tcp[0]
         # The wrist field must hold (a field 180° off is an equilibrium of the PMP too).
         if np.dot(R_WT @ np.asarray(field[0]), field[1]) < np.cos(ACROSS_TOLERANCE):
             continue
@@ -203,8 +256,36 @@ def plan_stick_grasp_at(
             continue
         at = c + s * u
         at[2] = axis_z
-        return StickGrasp(at, field, s, family, result.q[k], tip)
+        return StickGrasp(at, field, s, family, q, tip, roll_to, float(abs(closing[2])))
     return None
+
+
+def approach_field(radial, pitch: float) -> tuple:
+    """The wrist field of a pitched grasp: the TCP's x (the approach) along the horizontal unit
+    ``radial`` (world, away from the pan axis), ``pitch`` below the horizontal."""
+    r = np.asarray(radial, float)
+    return ((1.0, 0.0, 0.0), tuple(np.cos(pitch) * r - np.sin(pitch) * np.array([0.0, 0.0, 1.0])))
+
+
+def roll_across(chain, q, R_WA, direction) -> np.ndarray | None:
+    """``q`` with its wrist roll turned so that the TCP's z points along ``direction`` (world,
+    horizontal: a stick's axis, so that the fingers, closing along the TCP's y, close across it),
+    as near as a roll can (within ACROSS_TOLERANCE) and within the joint's limits; None if not.
+    The roll turns about the TCP's x (the approach): neither the TCP's place nor its approach
+    changes, nor does a PMP relaxation with an approach field turn it."""
+    d = np.asarray(direction, float)
+    R = R_WA @ chain.state(q).R_tcp[0]
+    delta = float(np.arctan2(-np.dot(d, R[:, 1]), np.dot(d, R[:, 2])))
+    best = None
+    for sign in (1.0, -1.0):  # the joint's sense about the TCP's x, found by FK
+        cand = np.asarray(q, float).copy()
+        cand[4] = np.remainder(cand[4] + sign * delta + np.pi, 2 * np.pi) - np.pi
+        if not chain.lower[4] <= cand[4] <= chain.upper[4]:
+            continue
+        z = (R_WA @ chain.state(cand).R_tcp[0])[:, 2]
+        if np.dot(z, d) >= np.cos(ACROSS_TOLERANCE) and (best is None or np.dot(z, d) > best[0]):
+            best = (float(np.dot(z, d)), cand)
+    return None if best is None else best[1]
 
 
 def grasp_stick(
@@ -216,13 +297,31 @@ def grasp_stick(
     plan = plan_stick_grasp(gd, index, for_push, toward, only)
     if plan is None:
         return None, None
-    hold = {"tool": None, "orientation": plan.orientation, "close_gripper": False, "grasp": False}
-    reach(gd, plan.at + [0.0, 0.0, GRASP_ABOVE], **hold)
-    preshape(gd, stick_half_width(gd.world.scenario.objects[index]))
-    r = reach(gd, plan.at + [0.0, 0.0, 0.002], tool=None, orientation=plan.orientation)
+    r = close_on_stick(gd, index, plan)
     if r.held >= 0:
-        reach(gd, plan.at + [0.0, 0.0, GRASP_LIFT], **hold)
+        reach(gd, plan.at + [0.0, 0.0, GRASP_LIFT], **grasp_hold(plan))
     return r, plan
+
+
+def grasp_hold(plan: StickGrasp) -> dict:
+    """The reach keywords that move the hand with ``plan``'s wrist field, the fingers as they are."""
+    return {"tool": None, "orientation": plan.orientation, "close_gripper": False, "grasp": False}
+
+
+def close_on_stick(gd, index: int, plan: StickGrasp) -> ReachResult:
+    """The grasp ``plan`` made: the hand comes GRASP_ABOVE over the grip point with the planned
+    wrist field; a "pitched" grasp then rolls the wrist so that the fingers lie across the stick
+    (:func:`roll_across`, from the measured arm: the roll moves neither the hand nor its
+    approach); the fingers are pre-shaped round the stick, the hand goes down to 2 mm above its
+    axis and closes. Returns the closing reach's result (``held``: what the hand holds)."""
+    reach(gd, plan.at + [0.0, 0.0, GRASP_ABOVE], **grasp_hold(plan))
+    if plan.roll_to is not None:
+        q = np.array(gd.output("arm_position_measured"))
+        rolled = roll_across(katana_chain(), q, arm_base_pose(gd.output("base_pose")).rotation().matrix(), plan.roll_to)
+        if rolled is not None:  # else the hand comes down as it is, and the closing says what it met
+            glide(gd, q, rolled, ROLL_SECONDS)
+    preshape(gd, stick_half_width(gd.world.scenario.objects[index]))
+    return reach(gd, plan.at + [0.0, 0.0, 0.002], tool=None, orientation=plan.orientation)
 
 
 def held_across(gd, index: int):
@@ -371,7 +470,7 @@ def grasp_for_drawing(gd, index: int, from_end: float) -> tuple[ReachResult | No
     start_x = float(gd.output("base_pose")[0])
     if shift:
         walk_along_x(gd, start_x + shift)
-    r, plan = grasp_stick(gd, index, only=[(plan.along, "across", plan.orientation)])
+    r, plan = grasp_stick(gd, index, only=[plan.candidate])
     if shift:
         walk_along_x(gd, start_x)
     return r, plan
@@ -553,7 +652,7 @@ def regrasp(gd, index: int, prefer=None) -> Regrasp:
     if plan is None:
         raise RuntimeError(f"no way to turn the {name} on the table into a pushing grip was found from here")
     first = plan.first
-    r, got = grasp_stick(gd, index, only=[(first.along, first.family, first.orientation)])
+    r, got = grasp_stick(gd, index, only=[first.candidate])
     if got is None or r.held != index:
         raise RuntimeError(f"the hand did not close on the {name} to turn it ({r.status if r else 'no grasp'})")
     q = np.array(gd.output("arm_position_measured"))
