@@ -641,7 +641,10 @@ class Actor:
                 f"the {step.object} fell into a trap at x={ep.path[-1]:.2f}: the world contradicted the pushing model"
             )
         if not ep.end:
-            raise ActionFailed(f"pushing did not bring the {step.object} within reach ({ep.pushes} pushes)")
+            why = f"pushing did not bring the {step.object} within reach ({ep.pushes} pushes)"
+            if self.held() != stick:  # the pushes went on without it: say what the world did
+                why += f": the {stick} fell from the hand while pushing"
+            raise ActionFailed(why)
         if to_end is not None and ep.end != to_end:
             # Exploration after a contradiction took it to the other end: walk there instead.
             raise ActionFailed(
