@@ -92,10 +92,11 @@ def test_the_short_stick_too_far_in_is_dragged_nearer_in_the_plan(learnt_memory)
     assert "dragged nearer" in plan.reason
 
 
+@pytest.mark.slow
 def test_a_stick_dragged_physically_is_then_grasped_for_drawing():
     """Physical (contact only, no pose writes): from the stand beside the +y side the hand grasps the
     short stick across with the approach pitched, drags it toward the edge, lets go; the drawing
-    grasp then holds it. About 20 s simulated."""
+    grasp then holds it. About 20 s simulated (35 s wall on the quiet machine, 122 s at load 7)."""
     from gnosys_drake.diagram import build_diagram
     from gnosys_drake.robot.mind import Mind
     from gnosys_drake.skills.drag import drag
