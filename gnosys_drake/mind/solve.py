@@ -27,6 +27,7 @@ from ..diagram import build_diagram
 from ..robot.affordance import ACTING, JoinAffordance
 from ..robot.mind import Mind
 from ..skills.couple import ENDS_MET, couple
+from ..skills.drag import drag
 from ..skills.draw import DRAW_GRIP_FROM_END, draw_in
 from ..skills.grip import grasp_for_drawing, grasp_stick, regrasp
 from ..skills.move import move
@@ -487,6 +488,21 @@ class Actor:
         except RuntimeError as exc:
             raise ActionFailed(str(exc)) from None
 
+    def _do_drag(self, step) -> None:
+        """Drag the stick nearer on the table (skills/drag.py: grasped across with the approach
+        pitched, pulled along the arm's radial, let go), where the drawing grasp then works.
+        Planned again from what is perceived now, the imagined pitch first."""
+        name = step.object
+        if self.held() is not None:
+            raise ActionFailed(f"the hand holds the {self.held()}: it cannot drag the {name}")
+        self.gd.command(arm_position=np.array(HOME_POSTURE, float), gripper=[0.0])
+        self.gd.advance(ARM_FOLD_SECONDS)
+        pitch = step.args.get("pitch_deg")
+        try:
+            drag(self.gd, self.scenario.object_names().index(name), None if pitch is None else math.radians(pitch))
+        except RuntimeError as exc:
+            raise ActionFailed(str(exc)) from None
+
     def _stick_use(self, grasp_step) -> tuple[str | None, np.ndarray | None]:
         """What the plan does next with the stick this step grasps: ("push", "draw" or None, the
         perceived far end of the stick it is first joined to, or None)."""
@@ -625,7 +641,10 @@ class Actor:
                 f"the {step.object} fell into a trap at x={ep.path[-1]:.2f}: the world contradicted the pushing model"
             )
         if not ep.end:
-            raise ActionFailed(f"pushing did not bring the {step.object} within reach ({ep.pushes} pushes)")
+            why = f"pushing did not bring the {step.object} within reach ({ep.pushes} pushes)"
+            if self.held() != stick:  # the pushes went on without it: say what the world did
+                why += f": the {stick} fell from the hand while pushing"
+            raise ActionFailed(why)
         if to_end is not None and ep.end != to_end:
             # Exploration after a contradiction took it to the other end: walk there instead.
             raise ActionFailed(
@@ -638,7 +657,10 @@ class Actor:
         tool = step.args["with"]
         if self.held() != tool:
             raise ActionFailed(f"the hand does not hold the {tool}")
-        result = draw_in(self.gd, tool, step.object, step.args["draw_to"], avoid=self.scenario.object_names())
+        try:
+            result = draw_in(self.gd, tool, step.object, step.args["draw_to"], avoid=self.scenario.object_names())
+        except RuntimeError as exc:  # the drawing grip out of reach, or the stick fell while turning into it
+            raise ActionFailed(str(exc)) from None
         self.draws.append(result)
         # Each extra time the tip had to be put down is the world disagreeing with the plan's
         # one smooth draw (the stick slipped away or turned): counted as a contradiction.
