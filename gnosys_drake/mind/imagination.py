@@ -49,6 +49,7 @@ FLOOR_STAND_RADII = (0.15, 0.20, 0.25, 0.30, 0.34, 0.37, 0.40)
 FLOOR_STAND_ANGLES = 24
 FLOOR_STAND_OFFSETS = (0.0, -0.05, 0.05, -0.1, 0.1, -0.15, 0.15, -0.2, 0.2)
 STAND_WALKS = 12  # stands the map puts nearest that best_stand plans a walk to
+THROUGH_CHUNKS = 2  # further sets of STAND_WALKS stands tried for a walk round a kept object
 DRAW_PAST_REACH = 0.20  # m a stick is drawn on past where the hand first reaches it (imagine_draw)
 HAND_ROOM = draw_skill.DRAW_GRIP_FROM_END  # m of stick a grip needs behind the hand
 # The hand field's weight in the pushing-posture relaxation: 100 times the tip's, so the hand keeps
@@ -690,11 +691,22 @@ class Imagination:
             near = np.array([v[self.spatial.map.winner(np.asarray(poses[k][:2]))] for k in order])
             order = order[np.argsort(-near, kind="stable")]
             if self.off_table(point):
+                # A stand whose walk goes through an object the goal names is kept only until the
+                # next THROUGH_CHUNKS sets of stands offer none that goes round: with stands
+                # allowed the walk's 2 cm from floor objects, the 12 nearest to a stack's
+                # cylinder all lay beyond its target (tests/test_generated_layouts.py).
+                through, left = None, THROUGH_CHUNKS
                 for at in range(0, len(order), STAND_WALKS):
                     found = self._walked_stands(from_pose, poses, order[at : at + STAND_WALKS], gaps, point)
-                    if found is not None:
+                    if found is None:
+                        continue
+                    if not self.walk(from_pose, found.pose).through_kept:
                         return found
-                return None
+                    through = through or found
+                    left -= 1
+                    if left < 0:
+                        break
+                return through
             order = order[:STAND_WALKS]
         return self._walked_stands(from_pose, poses, order, gaps, point)
 
