@@ -477,29 +477,26 @@ class Actor:
         ``regrasp``: grasped, swung round the pan axis lifted, laid down level, let go), and walk
         along the table to the stand from which it lies across the arm. Planned again from what
         is perceived now, the imagined swing first."""
-        name = step.object
-        if self.held() is not None:
-            raise ActionFailed(f"the hand holds the {self.held()}: it cannot turn the {name}")
-        self.gd.command(arm_position=np.array(HOME_POSTURE, float), gripper=[0.0])
-        self.gd.advance(ARM_FOLD_SECONDS)
-        swing = step.args.get("swing_deg")
-        try:
-            regrasp(self.gd, self.scenario.object_names().index(name), None if swing is None else math.radians(swing))
-        except RuntimeError as exc:
-            raise ActionFailed(str(exc)) from None
+        self._move_stick_on_table(step, "turn", regrasp, "swing_deg")
 
     def _do_drag(self, step) -> None:
         """Drag the stick nearer on the table (skills/drag.py: grasped across with the approach
         pitched, pulled along the arm's radial, let go), where the drawing grasp then works.
         Planned again from what is perceived now, the imagined pitch first."""
+        self._move_stick_on_table(step, "drag", drag, "pitch_deg")
+
+    def _move_stick_on_table(self, step, verb: str, skill, angle_key: str) -> None:
+        """What the regrasp and the drag share: an empty hand, the arm first brought to the ready
+        posture (both are imagined from it), the skill given the imagined angle (degrees in the
+        plan), and the world's refusal (a RuntimeError of the skill) the step's failure."""
         name = step.object
         if self.held() is not None:
-            raise ActionFailed(f"the hand holds the {self.held()}: it cannot drag the {name}")
+            raise ActionFailed(f"the hand holds the {self.held()}: it cannot {verb} the {name}")
         self.gd.command(arm_position=np.array(HOME_POSTURE, float), gripper=[0.0])
         self.gd.advance(ARM_FOLD_SECONDS)
-        pitch = step.args.get("pitch_deg")
+        angle = step.args.get(angle_key)
         try:
-            drag(self.gd, self.scenario.object_names().index(name), None if pitch is None else math.radians(pitch))
+            skill(self.gd, self.scenario.object_names().index(name), None if angle is None else math.radians(angle))
         except RuntimeError as exc:
             raise ActionFailed(str(exc)) from None
 
