@@ -126,6 +126,7 @@ class Stand:
     walk_neurons: int  # Dist_iter of the walk there from the current pose
     walk_length: float
     reach_distance: float  # PMP: how far short of the target the hand ends (0 = reached)
+    through_kept: int = 0  # objects the goal names that the walk there goes through (Navigation)
 
 
 @dataclass(frozen=True)
@@ -700,7 +701,7 @@ class Imagination:
                     found = self._walked_stands(from_pose, poses, order[at : at + STAND_WALKS], gaps, point)
                     if found is None:
                         continue
-                    if not self.walk(from_pose, found.pose).through_kept:
+                    if not found.through_kept:
                         return found
                     through = through or found
                     left -= 1
@@ -714,15 +715,16 @@ class Imagination:
         """Of the stands ``order`` (indices into ``poses``), the best the body can walk to (and, on
         the floor, arrive at facing its way): least reach distance first (``gaps``), then walks not
         through an object the goal names, then the shortest walk."""
-        stands, through = [], {}
+        stands = []
         for k in order:
             nav = self.walk(from_pose, poses[k])
             if nav.reachable:
-                stands.append(Stand(poses[k], int(len(nav.neurons)), float(nav.length), float(gaps[k])))
-                through[id(stands[-1])] = nav.through_kept
+                stands.append(
+                    Stand(poses[k], int(len(nav.neurons)), float(nav.length), float(gaps[k]), int(nav.through_kept))
+                )
         # A walk that goes through an object the goal names (a stack's target) only if no other
         # stand is as good (skills/spatial_map.py ``keep``); stable: the candidates' order.
-        stands.sort(key=lambda st: (st.reach_distance, through[id(st)], st.walk_neurons))
+        stands.sort(key=lambda st: (st.reach_distance, st.through_kept, st.walk_neurons))
         if not self.off_table(point):
             return stands[0] if stands else None
         # A stand on the floor faces its point from anywhere round it, near walls and objects too:
