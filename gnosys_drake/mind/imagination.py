@@ -30,6 +30,7 @@ from ..pmp.kinematics import Tool
 from ..pmp.relaxation import RelaxResult
 from ..pmp.relaxation import reach as pmp_reach
 from ..robot.memory import MemoryFileError
+from ..skills import drag as drag_skill
 from ..skills import draw as draw_skill
 from ..skills import grip as grip_skill
 from ..skills import move as move_skill
@@ -48,6 +49,7 @@ FLOOR_STAND_RADII = (0.15, 0.20, 0.25, 0.30, 0.34, 0.37, 0.40)
 FLOOR_STAND_ANGLES = 24
 FLOOR_STAND_OFFSETS = (0.0, -0.05, 0.05, -0.1, 0.1, -0.15, 0.15, -0.2, 0.2)
 STAND_WALKS = 12  # stands the map puts nearest that best_stand plans a walk to
+THROUGH_CHUNKS = 2  # further sets of STAND_WALKS stands tried for a walk round a kept object
 DRAW_PAST_REACH = 0.20  # m a stick is drawn on past where the hand first reaches it (imagine_draw)
 HAND_ROOM = draw_skill.DRAW_GRIP_FROM_END  # m of stick a grip needs behind the hand
 # The hand field's weight in the pushing-posture relaxation: 100 times the tip's, so the hand keeps
@@ -130,6 +132,7 @@ class Stand:
     walk_neurons: int  # Dist_iter of the walk there from the current pose
     walk_length: float
     reach_distance: float  # PMP: how far short of the target the hand ends (0 = reached)
+    through_kept: int = 0  # objects the goal names that the walk there goes through (Navigation)
 
 
 @dataclass(frozen=True)
@@ -542,6 +545,17 @@ class Imagination:
         )
         return None if found is None else found[1]
 
+    def drag_nearer(self, stand_pose, spec):
+        """Whether the hand can drag the stick ``spec`` (as perceived) nearer on the table from
+        ``stand_pose`` (skills/drag.py ``plan_drag``: grasped across with the approach pitched,
+        pulled along the arm's radial to DRAG_TO from the pan axis): the :class:`Drag` (its
+        ``laid`` is where the stick is imagined to lie after), or None."""
+        self.trials += 1
+        x, y, yaw = spec.pose
+        z = self.scenario.table.height + spec.rest_height()
+        c, u = np.array([x, y, z]), np.array([math.cos(yaw), math.sin(yaw), 0.0])
+        return drag_skill.plan_drag(self.scenario, spec, c, u, z, tuple(float(v) for v in stand_pose), HOME_POSTURE)
+
     # -- the spatial map --------------------------------------------------------------------
 
     def walk(self, start_pose, goal_pose):
@@ -598,7 +612,7 @@ class Imagination:
             self.spatial.see(saved)
             self._carried = before
 
-    def _clear_of_floor_objects(self, pose, margin: float = 0.04) -> bool:
+    def _clear_of_floor_objects(self, pose, margin: float = FLOOR_OBJECT_CLEARANCE) -> bool:
         """The chassis at ``pose`` keeps ``margin`` from every object lying on the floor (the
         spatial map knows the fixed world; movable objects are seen, not mapped), but the one
         carried (:meth:`carrying`)."""
@@ -714,11 +728,22 @@ class Imagination:
             near = np.array([v[self.spatial.map.winner(np.asarray(poses[k][:2]))] for k in order])
             order = order[np.argsort(-near, kind="stable")]
             if self.off_table(point):
+                # A stand whose walk goes through an object the goal names is kept only until the
+                # next THROUGH_CHUNKS sets of stands offer none that goes round: with stands
+                # allowed the walk's 2 cm from floor objects, the 12 nearest to a stack's
+                # cylinder all lay beyond its target (tests/test_generated_layouts.py).
+                through, left = None, THROUGH_CHUNKS
                 for at in range(0, len(order), STAND_WALKS):
                     found = self._walked_stands(from_pose, poses, order[at : at + STAND_WALKS], gaps, point)
-                    if found is not None:
+                    if found is None:
+                        continue
+                    if not found.through_kept:
                         return found
-                return None
+                    through = through or found
+                    left -= 1
+                    if left < 0:
+                        break
+                return through
             order = order[:STAND_WALKS]
         return self._walked_stands(from_pose, poses, order, gaps, point)
 
@@ -726,15 +751,16 @@ class Imagination:
         """Of the stands ``order`` (indices into ``poses``), the best the body can walk to (and, on
         the floor, arrive at facing its way): least reach distance first (``gaps``), then walks not
         through an object the goal names, then the shortest walk."""
-        stands, through = [], {}
+        stands = []
         for k in order:
             nav = self.walk(from_pose, poses[k])
             if nav.reachable:
-                stands.append(Stand(poses[k], int(len(nav.neurons)), float(nav.length), float(gaps[k])))
-                through[id(stands[-1])] = nav.through_kept
+                stands.append(
+                    Stand(poses[k], int(len(nav.neurons)), float(nav.length), float(gaps[k]), int(nav.through_kept))
+                )
         # A walk that goes through an object the goal names (a stack's target) only if no other
         # stand is as good (skills/spatial_map.py ``keep``); stable: the candidates' order.
-        stands.sort(key=lambda st: (st.reach_distance, through[id(st)], st.walk_neurons))
+        stands.sort(key=lambda st: (st.reach_distance, st.through_kept, st.walk_neurons))
         if not self.off_table(point):
             return stands[0] if stands else None
         # A stand on the floor faces its point from anywhere round it, near walls and objects too:
