@@ -11,7 +11,8 @@ the worst seed's, with ``seeds`` and every seed's own figures (``per_seed``):
   (a fresh exploration with another seed), and the same over the pushes that moved the ball;
 * ``end_reached_rate``: value-field pushing (default reward, no traps) from random starts in
   the mental world (the pushing SMS's own anticipation plays the world) reaches a graspable
-  end; ``cheaper_end_rate``: … the end with less walking (Dist_iter of 17.21);
+  end; ``cheaper_end_rate``: … the end with less walking (Dist_iter of 17.21), among the starts
+  whose two walks differ by more than one neuron spacing of the map (:func:`clear_ends`);
 * ``trap_first_push_correct_rate``: on a held-out grid of single-trap configurations (none of
   the training ones), the first planned push goes away from the trap (mental world, whole
   grid); ``trap_ball_lost_rate`` and ``trap_exploration_rate``: physical episodes on the grid
@@ -212,9 +213,6 @@ def anticipation_stats(model, episodes, moved_threshold: float = 0.005) -> dict:
 # -- (b) pushing to an end without traps ---------------------------------------------------
 
 
-CLEAR_MARGIN = 0.03  # m: within this of the table's middle, both ends cost about the same walk
-
-
 def cheaper_end(su: PushingSetup, x0: float) -> tuple[int, float]:
     """The end with less walking for the robot standing beside the table at the ball's start
     ``x0``, and the difference of the two walks' straight-line lengths (m). The spatial map's
@@ -222,6 +220,18 @@ def cheaper_end(su: PushingSetup, x0: float) -> tuple[int, float]:
     a stand at x = −0.3 counts 13 neurons to either end."""
     d = {e: float(np.hypot(*np.subtract(su.get.stand[e][:2], (x0, su.stand_y)))) for e in (-1, 1)}
     return (-1 if d[-1] < d[1] else 1), abs(d[-1] - d[1])
+
+
+def clear_ends(su: PushingSetup, trials: list[dict]) -> np.ndarray:
+    """Which trials have a cheaper end the robot can tell: its two walks' straight-line lengths
+    differ by more than one neuron spacing of the spatial map. Dist_iter (17.21) counts the map's
+    neurons, so walks closer than one spacing are the same walk to the robot, and the end its
+    learnt reward prefers there says how its map grew, not how far it walks. With the seed-0
+    memory that is a ball within 4.9 cm of the table's middle (spacing 7.6 cm; the walks differ by
+    1.55 cm per cm off the middle). A fixed 3 cm (until session 12) held only while the learnt
+    field happened to split within 1 cm of the middle (docs/decisions.md, "The cheaper end
+    as the robot can tell it")."""
+    return np.array([t["walk_margin"] > su.get.spacing for t in trials])
 
 
 def random_starts(su: PushingSetup, n: int, seed: int) -> np.ndarray:
@@ -500,7 +510,7 @@ def _score(memory, budget: str, quick: bool, learn_seconds: float) -> dict:
 
     def end_rates(trials):
         reached = np.array([r["end"] != 0 and not r["lost"] for r in trials])
-        clear = np.array([abs(r["x0"] - su.scenario.table.center[0]) > CLEAR_MARGIN for r in trials])
+        clear = clear_ends(su, trials)
         cheaper = np.array([r["end"] == r["cheaper"] for r in trials])
         return float(reached.mean()), float(cheaper[clear].mean()) if clear.any() else None
 

@@ -15,7 +15,7 @@ def su(learnt_memory):
 
 def _rates(su, trials):
     reached = np.array([t["end"] != 0 and not t["lost"] for t in trials])
-    clear = np.array([abs(t["x0"] - su.scenario.table.center[0]) > bench.CLEAR_MARGIN for t in trials])
+    clear = bench.clear_ends(su, trials)
     cheaper = np.array([t["end"] == t["cheaper"] for t in trials])
     return reached, cheaper, clear
 
