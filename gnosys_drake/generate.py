@@ -89,6 +89,7 @@ DOWN = (0.0, 0.0, -1.0)  # the approach direction for grasping and placing from 
 # -- the margins that keep ambiguous draws out -------------------------------------------------
 
 MARGIN = 0.03  # m either side of a reach limit
+TOOL_GRID = 0.02  # m between the held-tool lengths whose reach bands are computed (Truth.tool_outer)
 LENGTH_MARGIN = 0.02  # m either side of PUSH_MIN_LENGTH
 TRAP_MARGIN = 0.10  # m beyond a graspable zone's edge a hole may still be met (a push moves ~5.5 cm, then stops)
 BALL_HOLE_GAP = 0.03  # m between the ball and a hole's edge (room for the stick's tip)
@@ -123,6 +124,17 @@ class Truth:
 
     def band(self, height: float, offset=(0.0, 0.0, 0.0), approach=None) -> tuple[float, float]:
         return self.oracle.reach_band(height, GRASP_TOLERANCE, offset=offset, approach=approach)
+
+    def tool_outer(self, height: float, length: float) -> float:
+        """The outer reach radius at ``height`` of the tip of a tool held ``length`` along the
+        TCP's −z (the drawing grip), interpolated linearly between bands on a TOOL_GRID grid of
+        lengths. Each band is ~35 closest-approach solves; drawn per stick length, the two-stick
+        family spent ~10 of the generator's 12 minutes on them (session 12). Measured against
+        the exact band at five lengths from 0.18 to 0.30 m: within 1.5 mm, under the band's own
+        2 mm bisection and far under MARGIN."""
+        lo = math.floor(length / TOOL_GRID + 1e-9) * TOOL_GRID
+        outer = [self.band(height, offset=(0.0, 0.0, -round(g, 4)))[1] for g in (lo, lo + TOOL_GRID)]
+        return float(outer[0] + (outer[1] - outer[0]) * (length - lo) / TOOL_GRID)
 
     @staticmethod
     def classify(rho: float, outer: float, what: str) -> bool:
@@ -277,7 +289,7 @@ class Truth:
             raise Redraw(f"the {long_.name} lies so near the groove that the tip would go into it")
         height = t.height + DRAW_TIP_HEIGHT
         # The drawing grip's tool (skills/draw.py): the stick across the fingers, tip toward −z.
-        outer = self.band(height, offset=(0.0, 0.0, -(short.length - DRAW_GRIP_FROM_END)))[1]
+        outer = self.tool_outer(height, short.length - DRAW_GRIP_FROM_END)
         rho = self.table_rho(scenario, x, far_y)
         return self.classify(rho, outer, f"the {long_.name}'s far face, for the {short.name}'s tip")
 
