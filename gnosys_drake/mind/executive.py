@@ -27,6 +27,8 @@ import numpy as np
 
 from ..learning.play import GRIP_SIDE
 from ..robot.affordance import JoinAffordance
+from ..skills.grip import CLOSING_STEEPEST
+from ..skills.reach import arm_base_pose
 from ..world.scenario import Scenario
 from .imagination import Imagination, ImaginedDraw, Stand
 
@@ -321,7 +323,11 @@ class Executive:
         options = survey.options
         for s in sticks:
             if survey.long_enough(s.name) and survey.in_reach(s.name):
-                options.append(self._pushing_grip_option(start, s, *survey.reach[s.name]))
+                option = self._pushing_grip_option(start, s, *survey.reach[s.name])
+                if option is None:
+                    survey.no_pushing_grasp.append(s)
+                else:
+                    options.append(option)
         for a, b in pairs:
             if survey.long_enough(a.name) or survey.long_enough(b.name):
                 continue  # one alone will do
@@ -329,15 +335,19 @@ class Executive:
                 continue
             if survey.in_reach(a.name) and survey.in_reach(b.name):
                 # Either stick may be the one carried to the other: the first order whose grasp
-                # for coupling the PMP finds (else the first, and the Actor's grasp says why).
-                ways = []
+                # for coupling the Actor's planner finds (else neither is: no way to join them).
+                way = None
                 for x, y in ((a, b), (b, a)):
                     sx, px = survey.reach[x.name]
                     _, py = survey.reach[y.name]
-                    ways.append((x, y, px, py, *self._coupling_stand(start, sx, x, px, py, y)))
-                    if ways[-1][-1]:
+                    found = (x, y, px, py, *self._coupling_stand(start, sx, x, px, py, y))
+                    if found[-1]:
+                        way = found
                         break
-                a, b, pa, pb, grip_pose, grip_walk, _ = ways[-1] if ways[-1][-1] else ways[0]
+                if way is None:
+                    survey.no_coupling_grasp.append((a, b))
+                    continue
+                a, b, pa, pb, grip_pose, grip_walk, _ = way
                 sb = survey.reach[b.name][0]
                 joined = f"{a.name}+{b.name}"
                 options.append(
@@ -394,41 +404,32 @@ class Executive:
             )
         return survey
 
-    def _pushing_grip_option(self, start, stick, stand: Stand, point) -> dict:
+    def _pushing_grip_option(self, start, stick, stand: Stand, point) -> dict | None:
         """The steps that get ``stick`` into a grasp the pushing grip follows from
-        (``Imagination.pushing_grip``): walk to its stand and grasp it; or walk to the stand along
-        the table from which it lies across the arm; or, when no grasp of it as it lies gives the
-        pushing grip (a stick pointing at the arm), turn it on the table first (a ``regrasp``),
-        then grasp it again from where it lies across the arm. If none is found, the grasp from
-        its stand (the Actor's grasp then says why it fails)."""
-        way = self.im.pushing_grip(stand.pose, stick)
-        if way is not None and way.regrasp is None and way.stand != tuple(stand.pose):
-            nav = self.im.walk(start, way.stand)
-            if nav.reachable:
-                steps = [
-                    Step("move", None, {"to": way.stand, "walk_neurons": len(nav.neurons)}),
-                    Step("grasp", stick.name, {"at": way.grasp.at}),
-                ]
-                return {
-                    "name": stick.name,
-                    "length": stick.length,
-                    "stand": way.stand,
-                    "walk": len(nav.neurons),
-                    "steps": steps,
-                }
-            way = None  # the body cannot walk there: the grasp from the stick's own stand
-        if way is None or way.regrasp is None:
-            at = point if way is None else way.grasp.at
-            steps = [
-                Step("move", None, {"to": stand.pose, "walk_neurons": stand.walk_neurons}),
-                Step("grasp", stick.name, {"at": at}),
-            ]
+        (``Imagination.pushing_grip``, the Actor's own grasp planner): walk to its stand and grasp
+        it; or walk to the stand along the table from which it lies across the arm; or, when no
+        grasp of it as it lies gives the pushing grip (a stick pointing at the arm), turn it on the
+        table first (a ``regrasp``), then grasp it again from where it lies across the arm. If
+        none is found from its stand, the same from the other stands beside the table the body
+        can walk to (:meth:`_other_grip_stand`); None if from none (the stick cannot be had)."""
+        way = self._grip_from(start, stick, stand)
+        if way is None:
+            found = self._other_grip_stand(start, stick, stand, point)
+            if found is None:
+                return None
+            stand, way = found
+        if way.regrasp is None:
+            if way.stand != tuple(stand.pose):
+                stand = Stand(way.stand, len(self.im.walk(start, way.stand).neurons), 0.0, 0.0)
             return {
                 "name": stick.name,
                 "length": stick.length,
                 "stand": stand.pose,
                 "walk": stand.walk_neurons,
-                "steps": steps,
+                "steps": [
+                    Step("move", None, {"to": stand.pose, "walk_neurons": stand.walk_neurons}),
+                    Step("grasp", stick.name, {"at": way.grasp.at}),
+                ],
             }
         turn = way.regrasp
         nav = self.im.walk(stand.pose, way.stand)
@@ -458,6 +459,31 @@ class Executive:
             "walk": stand.walk_neurons + along,
             "steps": steps,
         }
+
+    def _grip_from(self, start, stick, stand: Stand):
+        """``Imagination.pushing_grip`` of ``stick`` from ``stand``, if the body can walk from
+        ``start`` to where that way grasps it from (a stand along the table the map connects no
+        path to is no way); else None."""
+        way = self.im.pushing_grip(stand.pose, stick)
+        if way is None or way.regrasp is not None or way.stand == tuple(stand.pose):
+            return way
+        return way if self.im.walk(start, way.stand).reachable else None
+
+    def _other_grip_stand(self, start, stick, stand: Stand, point):
+        """When no grasp of ``stick`` that the pushing grip follows from is found from its own
+        stand, the other stands beside the table round it the body can walk to, nearest walk
+        first, the first from which one is (:meth:`_grip_from`): (Stand, ImaginedGrip), or None.
+        The stand the PMP judged nearest for its middle is not always one from which the Actor's
+        grasp across it exists: a 0.83 m stick 0.43 m in from the +y side, yawed 4°, is reached
+        from there, but the grasp across it would close steeper than the fingers hold
+        (two_traps_018 of seed 15: three attempts "no grasp across")."""
+        hand = hand_point(stick, point)
+        poses = [p for p in self.im.candidate_stands(hand) if not np.allclose(p, stand.pose)]
+        for other in self.im.reaching_stands(start, poses, [hand], math.inf):
+            way = self._grip_from(start, stick, other)
+            if way is not None:
+                return other, way
+        return None
 
     def _drawing_way(self, start, short, long_, survey: "ToolSurvey", point):
         """Where to grasp the short stick for drawing the long one in, and where to draw from:
@@ -554,11 +580,29 @@ class Executive:
         if not survey.sticks:
             return f"{said} and there is no stick to push it with"
         parts = []
-        got = [s for s in survey.sticks if survey.in_reach(s.name)]
+        for s in survey.no_pushing_grasp:
+            parts.append(
+                f"the {_words(s.name)} ({s.length:.2f} m) is long enough and within the hand's reach, but from no "
+                "place the robot can stand is there a grasp across it that the hand can turn into the pushing grip "
+                f"(the fingers across it, closing no steeper than {math.degrees(CLOSING_STEEPEST):.0f}°): its "
+                f"nearest point lies {self._pan_distance(s):.2f} m from the arm's pan axis beside the table (lay it "
+                "nearer the table's edge)"
+            )
+        for a, b in survey.no_coupling_grasp:
+            parts.append(
+                f"the {_words(a.name)} and the {_words(b.name)} would join long enough ({a.length + b.length:.2f} m), "
+                "but from no place the robot can stand is there a grasp across either that keeps the other's far end "
+                f"on the tool's side and the pushing grip after it (the fingers closing no steeper than "
+                f"{math.degrees(CLOSING_STEEPEST):.0f}°; their nearest points lie {self._pan_distance(a):.2f} and "
+                f"{self._pan_distance(b):.2f} m from the arm's pan axis beside the table)"
+            )
+        got = [s for s in survey.sticks if survey.in_reach(s.name) and s not in survey.no_pushing_grasp]
         if got:
             best = min(got, key=lambda s: (survey.short[s.name], -s.length))
+            other = "other " if survey.no_pushing_grasp else ""
+            how = " alone" if survey.no_coupling_grasp else ", alone or joined,"
             parts.append(
-                f"no stick, alone or joined, is long enough to push it: the longest stick it can get, the "
+                f"no {other}stick{how} is long enough to push it: the longest stick it can get, the "
                 f"{_words(best.name)} ({best.length:.2f} m), held in the pushing grip leaves its tip "
                 f"{survey.short[best.name]:.2f} m short of the pushing posture (the PMP of arm + stick from the "
                 "pushing stand)"
@@ -575,7 +619,7 @@ class Executive:
                     f"the {_words(a.name)} and the {_words(b.name)} joined ({a.length + b.length:.2f} m) leave it "
                     f"{survey.pair_short[(a.name, b.name)]:.2f} m short"
                 )
-        else:
+        elif not survey.no_pushing_grasp:
             parts.append("no stick is within the hand's reach from anywhere the robot can stand")
         for s in survey.sticks:
             if not survey.long_enough(s.name) or survey.in_reach(s.name):
@@ -643,6 +687,19 @@ class Executive:
                 f"({a.length + b.length:.2f} m), but {why}"
             )
         return f"{said}; " + "; ".join(parts)
+
+    def _pan_distance(self, stick) -> float:
+        """The least horizontal distance from the arm's pan axis, at the stands beside the table
+        round ``stick``, to any point of it (as perceived)."""
+        x, y, yaw = stick.pose
+        u = np.array([math.cos(yaw), math.sin(yaw)])
+        c = np.array([x, y])
+        best = math.inf
+        for pose in self.im.candidate_stands(hand_point(stick, _object_point(self.scenario, stick.name))):
+            pan = arm_base_pose(pose).translation()[:2]
+            t = float(np.clip(np.dot(pan - c, u), -stick.length / 2, stick.length / 2))
+            best = min(best, float(np.linalg.norm(pan - (c + t * u))))
+        return best
 
     def _join_known(self, a, b) -> bool:
         """Whether the robot expects ``a`` and ``b`` to join end to end: both have every perceived
@@ -790,6 +847,8 @@ class ToolSurvey:
     draws: list = field(default_factory=list)
     ungrippable: list = field(default_factory=list)  # (short, long): the short stick cannot be grasped to draw
     dragged: list = field(default_factory=list)  # (short, long): dragged nearer, the short stick still draws nothing
+    no_pushing_grasp: list = field(default_factory=list)  # in reach, long enough, no grasp the pushing grip follows
+    no_coupling_grasp: list = field(default_factory=list)  # (a, b) expected to join, neither grasped to couple
     options: list = field(default_factory=list)
 
     def in_reach(self, name: str) -> bool:

@@ -486,13 +486,16 @@ class Imagination:
     def coupling_grip(self, stand_pose, spec, toward):
         """Whether the hand can grasp the stick ``spec`` (as perceived) from ``stand_pose`` as the
         Actor grasps a stick to couple it (skills/grip.py ``plan_stick_grasp_at`` with the far end
-        ``toward`` (3,) of the stick it joins on the TCP's −z side): the grasp, or None."""
+        ``toward`` (3,) of the stick it joins on the TCP's −z side, and, as the joined tool pushes
+        next, pushing postures for that tip): the grasp, or None. Asked without the pushing
+        postures, a grasp of magnetic_sticks_002 (seed 15) was found from the stick's own stand
+        where the Actor, asking with them, found none three times."""
         self.trials += 1
         x, y, yaw = spec.pose
         z = self.scenario.table.height + spec.rest_height()
         c, u = np.array([x, y, z]), np.array([math.cos(yaw), math.sin(yaw), 0.0])
         return grip_skill.plan_stick_grasp_at(
-            self.scenario, spec, c, u, z, tuple(float(v) for v in stand_pose), HOME_POSTURE, toward=toward
+            self.scenario, spec, c, u, z, tuple(float(v) for v in stand_pose), HOME_POSTURE, True, toward
         )
 
     def drawing_grip(self, stand_pose, spec):

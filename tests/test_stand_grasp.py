@@ -1,0 +1,91 @@
+"""A stand judged by the grasp the Actor will make from it (issue 15 items 2 and 4; docs/decisions.md,
+"A stand the grasp across is found from"): two layouts of `bench generalize`'s seed 15 whose plans
+walked to a stand from which the Actor's grasp planner (skills/grip.py, the one the imagination now
+asks) finds no grasp across the stick, three attempts each. Imagination only, from the learnt
+memory; the grasp is checked with the planner the Actor uses, at the plan's stand."""
+
+import math
+
+import numpy as np
+import pytest
+
+from gnosys_drake.mind.executive import Executive
+from gnosys_drake.mind.imagination import Imagination
+from gnosys_drake.robot.affordance import JoinAffordance
+from gnosys_drake.skills.grip import plan_stick_grasp_at
+from gnosys_drake.world.examples import sticks_dressed_as
+from gnosys_drake.world.plant import HOME_POSTURE
+from gnosys_drake.world.scenario import parse_scenario
+
+
+def _plan(memory, text: str):
+    s = parse_scenario(text)
+    im = Imagination.from_memory(s, memory)
+    return s, im, Executive(s, im, JoinAffordance.from_memory(memory)).plan()
+
+
+def _axis(scenario, spec):
+    z = scenario.table.height + spec.rest_height()
+    x, y, yaw = spec.pose
+    return np.array([x, y, z]), np.array([math.cos(yaw), math.sin(yaw), 0.0]), z
+
+
+def test_a_stick_no_stand_gives_a_grasp_across_for_the_pushing_grip_is_impossible_with_that_reason(learnt_memory):
+    """two_traps_018: a 0.83 m stick along the groove 0.43 m in from the +y side (0.59 m from the
+    pan axis there). The PMP's reach of its middle accepted the +y stand; the Actor's grasp across
+    found nothing there three times. The Actor's planner finds no pushing grasp from any stand round
+    it, so the plan is impossible and says that, not a failure after walking there."""
+    s, im, plan = _plan(
+        learnt_memory,
+        "name: two_traps_018\n"
+        "traps: [{at: 0.5328, length: 0.0887}, {at: 0.648, length: 0.0739}]\n"
+        "objects:\n"
+        "- {name: green_ball, type: ball, color: green, place: groove, at: 0.4568}\n"
+        "- {name: blue_stick, type: stick, color: blue, length: 0.8314, place: table, pose: [0.0772, 0.1694, 0.0734]}\n"
+        "robot: {pose: [0.1578, -1.023, 1.1234]}\n"
+        "goal: {type: grasp, object: green_ball}\n",
+    )
+    assert not plan.feasible, [st.skill for st in plan.steps]
+    assert "no place the robot can stand is there a grasp across it" in plan.reason, plan.reason
+    assert "blue stick" in plan.reason and "0.47 m from the arm's pan axis" in plan.reason, plan.reason
+    # What the reason says is what the Actor's planner finds, from every stand beside the table.
+    spec = s.object("blue_stick")
+    c, u, z = _axis(s, spec)
+    stands = im.candidate_stands(c)
+    assert len(stands) >= 6
+    assert all(plan_stick_grasp_at(s, spec, c, u, z, p, HOME_POSTURE, for_push=True) is None for p in stands)
+
+
+def test_the_coupling_grasp_is_judged_with_the_pushing_postures_the_actor_asks_for(learnt_memory):
+    """magnetic_sticks_002: two short magnetic sticks 0.44 m in from the +y side. The coupling grasp
+    was imagined without the joined tool's pushing postures, and found from the first stick's own
+    stand; the Actor asks with them (the joined stick pushes next) and found none there, three times.
+    Now the stand the plan grasps from is one from which the Actor's planner finds that grasp."""
+    rule = [f for f in JoinAffordance.from_memory(learnt_memory).rule() if f.startswith("color=")]
+    if not rule:
+        pytest.skip("this memory's play found no colour that predicts joining")
+    text = (
+        "name: magnetic_sticks_002\n"
+        "objects:\n"
+        "- {name: green_ball, type: ball, color: green, place: groove, at: 0.4688}\n"
+        "- {name: red_stick_a, type: stick, color: red, length: 0.2995, place: table, magnetic: true, "
+        "pose: [-0.3177, 0.3217, -0.1199]}\n"
+        "- {name: red_stick_b, type: stick, color: red, length: 0.3538, place: table, magnetic: true, "
+        "pose: [0.3063, 0.3338, -0.1269]}\n"
+        "robot: {pose: [-0.7677, -0.9937, -0.6617]}\n"
+        "goal: {type: grasp, object: green_ball}\n"
+    )
+    s = sticks_dressed_as(parse_scenario(text), rule)
+    im = Imagination.from_memory(s, learnt_memory)
+    plan = Executive(s, im, JoinAffordance.from_memory(learnt_memory)).plan()
+    assert plan.feasible, plan.reason
+    skills = [st.skill for st in plan.steps]
+    assert skills[:3] == ["move", "grasp", "couple"], skills
+    stand, held = plan.steps[0].args["to"], s.object(plan.steps[1].object)
+    other = s.object(plan.steps[2].args["with"])
+    c, u, z = _axis(s, held)
+    co, uo, _ = _axis(s, other)
+    # The Actor's toward (solve.py ``_stick_use``): the other stick's end farther from this one.
+    toward = max((co + e * other.length / 2 * uo for e in (1.0, -1.0)), key=lambda e: np.linalg.norm((e - c)[:2]))
+    grasp = plan_stick_grasp_at(s, held, c, u, z, stand, HOME_POSTURE, for_push=True, toward=toward)
+    assert grasp is not None, f"no coupling grasp of the {held.name} from the plan's stand {stand}"
