@@ -8,11 +8,13 @@ import math
 
 import numpy as np
 import pytest
+from pydrake.math import RigidTransform, RotationMatrix
 
-from gnosys_drake.mind.executive import Executive
+from gnosys_drake.mind.executive import Executive, joined_tip
 from gnosys_drake.mind.imagination import Imagination
 from gnosys_drake.robot.affordance import JoinAffordance
-from gnosys_drake.skills.grip import plan_stick_grasp_at
+from gnosys_drake.skills.couple import end_to_end_pose, facing_ends
+from gnosys_drake.skills.grip import learnt_grip, plan_stick_grasp_at
 from gnosys_drake.world.examples import sticks_dressed_as
 from gnosys_drake.world.plant import HOME_POSTURE
 from gnosys_drake.world.scenario import parse_scenario
@@ -84,8 +86,53 @@ def test_the_coupling_grasp_is_judged_with_the_pushing_postures_the_actor_asks_f
     stand, held = plan.steps[0].args["to"], s.object(plan.steps[1].object)
     other = s.object(plan.steps[2].args["with"])
     c, u, z = _axis(s, held)
-    co, uo, _ = _axis(s, other)
-    # The Actor's toward (solve.py ``_stick_use``): the other stick's end farther from this one.
-    toward = max((co + e * other.length / 2 * uo for e in (1.0, -1.0)), key=lambda e: np.linalg.norm((e - c)[:2]))
+    co, _, _ = _axis(s, other)
+    # The Actor's toward (solve.py ``_stick_use``): the joined tool's far end.
+    toward = joined_tip(c, u, held.length, co, other.length)
     grasp = plan_stick_grasp_at(s, held, c, u, z, stand, HOME_POSTURE, for_push=True, toward=toward)
     assert grasp is not None, f"no coupling grasp of the {held.name} from the plan's stand {stand}"
+
+
+def test_the_joined_tools_tip_is_where_the_couple_puts_the_other_sticks_far_end():
+    """``joined_tip`` (the tip a coupling grasp is judged with) is, in the held stick's frame as it
+    lies, where the other's far end is once the couple has put the two end to end (skills/couple.py
+    ``end_to_end_pose``), not where that end lies now: for magnetic_sticks_002's two sticks, 0.30 m
+    apart, the far end now is 0.30 m farther."""
+    len_h, len_o = 0.2995, 0.3538
+    X_WH = RigidTransform(RotationMatrix.MakeZRotation(-0.1199), [-0.3177, 0.3217, 0.42])
+    X_WO = RigidTransform(RotationMatrix.MakeZRotation(-0.1269), [0.3063, 0.3338, 0.42])
+    held_end, other_end = facing_ends(X_WH, X_WO)
+    after = end_to_end_pose(X_WO, len_o, other_end, len_h, held_end, gap=0.0)
+    far = X_WO @ np.array([-other_end * len_o / 2, 0.0, 0.0])
+    expected = X_WH @ (after.inverse() @ far)  # that far end, carried back with the held stick
+    u = X_WH.rotation().matrix()[:, 0]
+    tip = joined_tip(X_WH.translation(), u, len_h, X_WO.translation(), len_o)
+    assert np.linalg.norm(tip - expected) < 1e-9
+    assert np.linalg.norm(far - X_WH.translation()) - np.linalg.norm(tip - X_WH.translation()) > 0.29
+
+
+def test_a_pushing_grasp_off_the_learnt_grip_gives_way_to_one_at_it_along_the_table(learnt_memory):
+    """two_traps_019: from the stand 0.1 m along the table from the stick's own, the first grasp
+    found held the 0.73 m stick 0.06 m from its end, 0.30 m from where the pushing grip was learnt;
+    it fell from the hand while turning into the pushing grip (the first attempt, every time). From
+    the stand where it is tangential to the arm at the learnt grip the hand grasps it there, and
+    the Actor's planner, asked from the plan's stand, makes that grasp."""
+    s, _, plan = _plan(
+        learnt_memory,
+        "name: two_traps_019\n"
+        "traps: [{at: 0.5032, length: 0.0859}, {at: 0.3912, length: 0.09}]\n"
+        "objects:\n"
+        "- {name: green_ball, type: ball, color: green, place: groove, at: 0.5839}\n"
+        "- {name: blue_stick, type: stick, color: blue, length: 0.7287, place: table, "
+        "pose: [-0.131, 0.3177, -0.2568]}\n"
+        "robot: {pose: [-0.6396, 1.0784, 1.4684]}\n"
+        "goal: {type: grasp, object: green_ball}\n",
+    )
+    assert plan.feasible, plan.reason
+    assert [st.skill for st in plan.steps[:3]] == ["move", "grasp", "push"]
+    spec = s.object("blue_stick")
+    c, u, z = _axis(s, spec)
+    grasp = plan_stick_grasp_at(s, spec, c, u, z, plan.steps[0].args["to"], HOME_POSTURE, for_push=True)
+    assert grasp is not None
+    assert abs(abs(grasp.along) - learnt_grip(spec)) < 0.05, f"held {grasp.along:+.3f} m from its middle"
+    assert np.linalg.norm(grasp.at[:2] - np.asarray(plan.steps[1].args["at"])[:2]) < 1e-6

@@ -94,6 +94,21 @@ def hand_point(spec, centre) -> np.ndarray:
     return centre
 
 
+def joined_tip(centre, axis, length: float, other_centre, other_length: float) -> np.ndarray:
+    """The far end of the tool that holding the stick (``centre``, horizontal unit ``axis``,
+    ``length``) and putting it end to end with the other (``other_centre``, ``other_length``) makes,
+    in the frame of the stick as it lies now (skills/couple.py: the held stick's facing end meets
+    the other's, collinear): along its axis, its length / 2 + the other's length from its centre on
+    the other's side. What a grasp for coupling is judged with (the end on the TCP's −z side, the
+    pushing postures for that tip), by the executive and the Actor alike. The other's far end where
+    it lies now is farther by the gap between the two: two sticks 0.30 m apart gave a tip 0.30 m
+    too far for the pushing postures, and no grasp from where the plan stood (magnetic_sticks_002
+    of seed 15)."""
+    centre, axis = np.asarray(centre, float), np.asarray(axis, float)
+    side = 1.0 if float(np.dot((np.asarray(other_centre, float) - centre)[:2], axis[:2])) >= 0.0 else -1.0
+    return centre + side * (length / 2 + other_length) * axis
+
+
 def approach_points(grip, orientation, table_height: float) -> list[np.ndarray]:
     """Where the hand goes, in order, before it goes straight to ``grip`` (the Actor's grasps and
     placements; the imagination relaxes through the same points from the folded arm): APPROACH_ABOVE
@@ -591,10 +606,11 @@ class Executive:
         for a, b in survey.no_coupling_grasp:
             parts.append(
                 f"the {_words(a.name)} and the {_words(b.name)} would join long enough ({a.length + b.length:.2f} m), "
-                "but from no place the robot can stand is there a grasp across either that keeps the other's far end "
-                f"on the tool's side and the pushing grip after it (the fingers closing no steeper than "
-                f"{math.degrees(CLOSING_STEEPEST):.0f}°; their nearest points lie {self._pan_distance(a):.2f} and "
-                f"{self._pan_distance(b):.2f} m from the arm's pan axis beside the table)"
+                "but from no place the robot can stand with both within the hand's reach is there a grasp across "
+                "either that keeps the other on the tool's side and the pushing grip after it (the fingers closing no "
+                f"steeper than {math.degrees(CLOSING_STEEPEST):.0f}°; their nearest points lie "
+                f"{self._pan_distance(a):.2f} and {self._pan_distance(b):.2f} m from the arm's pan axis beside the "
+                "table)"
             )
         got = [s for s in survey.sticks if survey.in_reach(s.name) and s not in survey.no_pushing_grasp]
         if got:
@@ -714,19 +730,24 @@ class Executive:
         Actor found none three times (magnetic_sticks_003 of seed 101). Returns (pose, walk
         neurons, whether the grasp was found); not found, the first."""
         first = self._couple_stand(start, stand, a, point_a, point_b)
-        half = b.length / 2
-        axis = np.array([math.cos(b.pose[2]), math.sin(b.pose[2]), 0.0])
-        ends = [np.asarray(point_b, float) + e * axis for e in (half, -half)]
-        toward = max(ends, key=lambda e: float(np.linalg.norm((e - np.asarray(point_a, float))[:2])))
+        axis = np.array([math.cos(a.pose[2]), math.sin(a.pose[2]), 0.0])
+        toward = joined_tip(point_a, axis, a.length, point_b, b.length)
         if self.im.coupling_grip(first[0], a, toward) is not None:
             return (*first, True)
         # From the stand the couple is made from the hand must reach b's end too (no walk between).
         hand, hand_b = hand_point(a, point_a), hand_point(b, point_b)
         poses = [p for p in self.im.candidate_stands(hand) if not np.allclose(p, stand.pose)]
-        for other in self.im.reaching_stands(start, poses, [hand, hand_b], REACH_TOLERANCE):
+        others = self.im.reaching_stands(start, poses, [hand, hand_b], REACH_TOLERANCE)
+        for other in others:
             found = self._couple_stand(start, other, a, point_a, point_b)
             if self.im.coupling_grip(found[0], a, toward) is not None:
                 return (*found, True)
+        # Then the stands themselves, the grip not GRIP_SIDE to the arm's side: a grasp across
+        # with the pushing grip after it is found from some stands round a stick but from none
+        # moved along its line (magnetic_sticks_022, 045 of seed 15).
+        for other in [stand, *others]:
+            if not np.allclose(other.pose, first[0]) and self.im.coupling_grip(other.pose, a, toward) is not None:
+                return (other.pose, other.walk_neurons, True)
         return (*first, False)
 
     def _couple_stand(self, start, stand, a, point_a, point_b) -> tuple[tuple, int]:

@@ -57,6 +57,10 @@ HAND_ROOM = draw_skill.DRAW_GRIP_FROM_END  # m of stick a grip needs behind the 
 HAND_HOLD = 100.0
 DRAW_STEP = 0.02  # m between the imagined positions of a stick being drawn in
 STAND_GAP = 0.025  # the chassis this far from the table when standing beside it
+# m a pushing grasp may hold a stick off the learnt grip before a stand along the table that grasps
+# it there is preferred (Imagination.pushing_grip): in seed 15's two_traps and groove_ball plans
+# every grasp was at the learnt grip but two, 0.21 and 0.29 m off.
+LEARNT_GRIP_SLACK = 0.05
 FLOOR_OBJECT_CLEARANCE = 0.02  # m a walk keeps from the objects it sees lying on the floor
 REACH_FAR = 1.0  # m: the gap given to a posture that strikes the table (never a reach)
 # m the links from the elbow to the TCP keep from the chassis box: their radius. Judged on the posture
@@ -455,7 +459,9 @@ class Imagination:
         moving the arm (skills/grip.py, the PMP from the ready posture the Actor grasps from):
         from ``stand_pose``; else from a stand 0.1 m along the table, or one where it lies
         across the arm 0.32–0.40 m out; else
-        after turning it on the table (a regrasp, from ``stand_pose``). None: no way found."""
+        after turning it on the table (a regrasp, from ``stand_pose``). None: no way found. A
+        grasp found so off the learnt grip gives way to one at it from the stand along the table
+        where the stick is tangential to the arm there (:meth:`_learnt_grip_stand`)."""
         self.trials += 1
         x, y, yaw = spec.pose
         z = self.scenario.table.height + spec.rest_height()
@@ -463,25 +469,54 @@ class Imagination:
         u = np.array([math.cos(yaw), math.sin(yaw), 0.0])
         stand_pose = tuple(float(v) for v in stand_pose)
         args = (self.scenario, spec, c, u, z)
-        grasp = grip_skill.plan_stick_grasp_at(*args, stand_pose, HOME_POSTURE, for_push=True)
-        if grasp is not None:
-            return ImaginedGrip(stand_pose, grasp)
         # The stands 0.1 m either way along the table (where candidate_stands puts the
         # robot for an object on the table), then those where the stick lies across the arm.
         nearby = [(stand_pose[0] + d, stand_pose[1], stand_pose[2]) for d in (-0.1, 0.1)]
         tangential = grip_skill.regrasp_stands(*args[:4], stand_pose)[: grip_skill.REGRASP_STANDS]
         hx = self.scenario.table.half_extents()[0]
         nearby = [p for p in nearby if abs(p[0] - self.scenario.table.center[0]) <= hx]
-        for stand in nearby + tangential:
-            if not self.free.is_free(np.array([stand]))[0]:
+        for k, stand in enumerate([stand_pose, *nearby, *tangential]):
+            if k and not self.free.is_free(np.array([stand]))[0]:
                 continue
             grasp = grip_skill.plan_stick_grasp_at(*args, stand, HOME_POSTURE, for_push=True)
-            if grasp is not None:
-                return ImaginedGrip(tuple(stand), grasp)
+            if grasp is None:
+                continue
+            found = ImaginedGrip(tuple(float(v) for v in stand), grasp)
+            if self._at_learnt_grip(spec, grasp):
+                return found
+            return self._learnt_grip_stand(spec, c, u, z, stand_pose) or found
         turn = grip_skill.plan_regrasp(*args, stand_pose, HOME_POSTURE)
         if turn is None or not self.free.is_free(np.array([turn.stand]))[0]:
             return None
         return ImaginedGrip(tuple(turn.stand), turn.then, turn, stand_pose)
+
+    def _learnt_grip_stand(self, spec, c, u, z: float, stand_pose) -> ImaginedGrip | None:
+        """The grasp for the pushing grip at the learnt grip (:meth:`_at_learnt_grip`) from the
+        stand along the table where the stick is tangential to the arm there (skills/grip.py
+        ``tangential_shift``, as the drawing grasp walks), if the hand finds it; else None. Held
+        0.06 m from its end (0.30 m from its middle), a 0.73 m stick fell from the hand as it
+        turned into the pushing grip; grasped 0.14 m from its middle it held (two_traps_019 of
+        seed 15); every other pushing grasp of that set's two_traps and groove_ball plans was at
+        the learnt grip but one."""
+        hx = self.scenario.table.half_extents()[0]
+        learnt = grip_skill.learnt_grip(spec)
+        for s in dict.fromkeys((learnt, -learnt)):
+            shift = grip_skill.tangential_shift(stand_pose, c, u, s)
+            stand = (stand_pose[0] + shift, stand_pose[1], stand_pose[2])
+            if shift == 0.0 or abs(stand[0] - self.scenario.table.center[0]) > hx:
+                continue
+            if not self.free.is_free(np.array([stand]))[0]:
+                continue
+            grasp = grip_skill.plan_stick_grasp_at(self.scenario, spec, c, u, z, stand, HOME_POSTURE, for_push=True)
+            if grasp is not None and self._at_learnt_grip(spec, grasp):
+                return ImaginedGrip(tuple(float(v) for v in stand), grasp)
+        return None
+
+    @staticmethod
+    def _at_learnt_grip(spec, grasp) -> bool:
+        """Whether ``grasp`` holds the stick where the pushing grip was learnt with (skills/grip.py
+        ``learnt_grip``: GRIP_FROM_TIP from an end), within LEARNT_GRIP_SLACK."""
+        return abs(abs(grasp.along) - grip_skill.learnt_grip(spec)) <= LEARNT_GRIP_SLACK
 
     def coupling_grip(self, stand_pose, spec, toward):
         """Whether the hand can grasp the stick ``spec`` (as perceived) from ``stand_pose`` as the

@@ -37,7 +37,17 @@ from ..skills.reach import BLOCKED, ball_half_gap, object_pose, preshape, reach,
 from ..world.plant import HOME_POSTURE
 from ..world.ports import object_positions
 from ..world.scenario import RobotStart, Scenario
-from .executive import DOWN, REACH_ABOVE, Executive, Plan, _object_point, approach_points, hand_point, plan_to_dicts
+from .executive import (
+    DOWN,
+    REACH_ABOVE,
+    Executive,
+    Plan,
+    _object_point,
+    approach_points,
+    hand_point,
+    joined_tip,
+    plan_to_dicts,
+)
 from .ghost import ImaginedGhost
 from .imagination import FLOOR_REACH_START, Imagination, floor_object_boxes, goal_places
 from .outcomes import physical_outcome, step_record
@@ -508,13 +518,17 @@ class Actor:
         name, toward = grasp_step.object, None
         for s in after:
             if s.skill == "couple" and s.object == name and toward is None:
+                # The joined tool's far end (executive.py ``joined_tip``), as the plan judged it.
                 other = s.args["with"]
-                k = self.scenario.object_names().index(other)
-                X = object_pose(self.gd, k)
-                half = self.scenario.object(other).length / 2
-                ends = [X @ np.array([e, 0.0, 0.0]) for e in (half, -half)]
-                mine = self.positions()[name]
-                toward = max(ends, key=lambda e: float(np.linalg.norm((e - mine)[:2])))
+                X = object_pose(self.gd, self.scenario.object_names().index(name))
+                axis = X.rotation().matrix()[:, 0] * [1.0, 1.0, 0.0]
+                toward = joined_tip(
+                    X.translation(),
+                    axis / np.linalg.norm(axis),
+                    self.scenario.object(name).length,
+                    self.positions()[other],
+                    self.scenario.object(other).length,
+                )
             tool = s.args.get("with", "") if s.skill == "push" else ""
             if tool == name or name in tool.split("+"):
                 return ("draw" if "draw_to" in s.args else "push"), toward
