@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import yaml
 
-from gnosys_drake.mind.executive import Executive
+from gnosys_drake.mind.executive import Executive, joined_tip
 from gnosys_drake.mind.imagination import Imagination, floor_object_boxes
 from gnosys_drake.mind.solve import solve
 from gnosys_drake.robot.affordance import JoinAffordance
@@ -164,18 +164,22 @@ def test_the_benchmark_recolours_only_the_magnetic_sticks(tmp_path):
     assert colours == {"green_ball": "green", "red_stick_a": "green", "white_stick_b": "white"}
 
 
-def test_a_stick_along_the_arms_reach_is_not_the_one_carried_to_couple(learnt_memory):
+def test_a_stick_along_the_arms_reach_is_not_grasped_to_couple_where_it_points_at_the_arm(learnt_memory):
     """From the table's end stick a points at the arm: no grasp across it (the Actor found none,
-    three attempts). The coupling grasp is imagined, and the other stick is carried to it."""
+    three attempts). The coupling grasp is imagined as the Actor makes it (with the joined tool's
+    tip and the pushing postures after it: executive.py ``joined_tip``): from the plan's stand it
+    exists, and a is grasped, if at all, from beside the table, where it lies across the arm."""
     s, im, plan = _plan(learnt_memory, MAGNETIC_ALONG_THE_ARM)
     assert plan.feasible, plan.reason
     grasp, couple = plan.steps[1], plan.steps[2]
-    assert couple.skill == "couple" and grasp.object == couple.object == "green_stick_b"
-    b, a = s.object("green_stick_b"), s.object("green_stick_a")
-    toward = np.array(
-        [a.pose[0] - a.length / 2 * np.cos(a.pose[2]), a.pose[1] - a.length / 2 * np.sin(a.pose[2]), 0.41]
-    )
-    assert im.coupling_grip(plan.steps[0].args["to"], b, toward) is not None
+    assert couple.skill == "couple" and grasp.object == couple.object
+    held, other = s.object(grasp.object), s.object(couple.args["with"])
+    stand = plan.steps[0].args["to"]
+    if held.name == "green_stick_a":
+        assert abs(np.sin(stand[2])) > 0.99, f"a grasped from the table's end ({stand})"
+    axis = np.array([np.cos(held.pose[2]), np.sin(held.pose[2]), 0.0])
+    toward = joined_tip([*held.pose[:2], 0.41], axis, held.length, [*other.pose[:2], 0.41], other.length)
+    assert im.coupling_grip(stand, held, toward) is not None
 
 
 # The two-stick layout by the table's end is solved physically by `gnosys-drake bench generalize`'s
