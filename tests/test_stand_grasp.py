@@ -11,7 +11,7 @@ import pytest
 from pydrake.math import RigidTransform, RotationMatrix
 
 from gnosys_drake.mind.executive import Executive, joined_tip
-from gnosys_drake.mind.imagination import Imagination
+from gnosys_drake.mind.imagination import LEARNT_GRIP_FARTHEST, Imagination
 from gnosys_drake.robot.affordance import JoinAffordance
 from gnosys_drake.skills.couple import end_to_end_pose, facing_ends
 from gnosys_drake.skills.grip import learnt_grip, plan_stick_grasp_at
@@ -136,3 +136,31 @@ def test_a_pushing_grasp_off_the_learnt_grip_gives_way_to_one_at_it_along_the_ta
     assert grasp is not None
     assert abs(abs(grasp.along) - learnt_grip(spec)) < 0.05, f"held {grasp.along:+.3f} m from its middle"
     assert np.linalg.norm(grasp.at[:2] - np.asarray(plan.steps[1].args["at"])[:2]) < 1e-6
+
+
+def test_a_pushing_grasp_far_off_the_learnt_grip_is_not_taken(learnt_memory):
+    """groove_ball_020: a 0.62 m stick at −56°, 0.30 m in from the +y side. On main no grasp was found
+    from its stand and the plan grasped there anyway (three attempts "no grasp across"); the grasp
+    found from the table's end held it 0.21 m off the learnt grip, and it fell from the hand while
+    turning into the pushing grip. The plan's grasp is one the Actor's planner finds from the plan's
+    stand, within LEARNT_GRIP_FARTHEST of the learnt grip."""
+    s, _, plan = _plan(
+        learnt_memory,
+        "name: groove_ball_020\n"
+        "traps: [{at: 0.938, length: 0.117}]\n"
+        "objects:\n"
+        "- {name: green_ball, type: ball, color: green, place: groove, at: 0.3891}\n"
+        "- {name: blue_stick, type: stick, color: blue, length: 0.6238, place: table, "
+        "pose: [-0.4555, 0.3003, -0.9821]}\n"
+        "robot: {pose: [-0.9796, -1.0452, 1.2709]}\n"
+        "goal: {type: grasp, object: green_ball}\n",
+    )
+    assert plan.feasible, plan.reason
+    assert [st.skill for st in plan.steps[:3]] == ["move", "grasp", "push"]
+    spec = s.object("blue_stick")
+    c, u, z = _axis(s, spec)
+    grasp = plan_stick_grasp_at(s, spec, c, u, z, plan.steps[0].args["to"], HOME_POSTURE, for_push=True)
+    assert grasp is not None, "no grasp from the plan's stand"
+    assert abs(abs(grasp.along) - learnt_grip(spec)) <= LEARNT_GRIP_FARTHEST, (
+        f"held {grasp.along:+.3f} m off its middle"
+    )

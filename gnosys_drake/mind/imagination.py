@@ -61,6 +61,10 @@ STAND_GAP = 0.025  # the chassis this far from the table when standing beside it
 # it there is preferred (Imagination.pushing_grip): in seed 15's two_traps and groove_ball plans
 # every grasp was at the learnt grip but two, 0.21 and 0.29 m off.
 LEARNT_GRIP_SLACK = 0.05
+# m off the learnt grip beyond which a pushing grasp is not taken at all (the next stand is
+# asked, then a turn on the table): held so, sticks fell from the hand while turning into the
+# pushing grip at 0.29 m (two_traps_019) and 0.21 m (groove_ball_020 of seed 15); at 0.13 m one held.
+LEARNT_GRIP_FARTHEST = 0.15
 FLOOR_OBJECT_CLEARANCE = 0.02  # m a walk keeps from the objects it sees lying on the floor
 REACH_FAR = 1.0  # m: the gap given to a posture that strikes the table (never a reach)
 # m the links from the elbow to the TCP keep from the chassis box: their radius. Judged on the posture
@@ -484,7 +488,9 @@ class Imagination:
             found = ImaginedGrip(tuple(float(v) for v in stand), grasp)
             if self._at_learnt_grip(spec, grasp):
                 return found
-            return self._learnt_grip_stand(spec, c, u, z, stand_pose) or found
+            found = self._learnt_grip_stand(spec, c, u, z, stand_pose) or found
+            if abs(abs(found.grasp.along) - grip_skill.learnt_grip(spec)) <= LEARNT_GRIP_FARTHEST:
+                return found
         turn = grip_skill.plan_regrasp(*args, stand_pose, HOME_POSTURE)
         if turn is None or not self.free.is_free(np.array([turn.stand]))[0]:
             return None
