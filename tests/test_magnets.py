@@ -61,6 +61,17 @@ def test_magnetic_ends_a_few_centimetres_apart_are_drawn_together_and_bond(pmr, 
     assert join["event"] == "join" and join["gap"] < 0.001 and join["angle"] < np.deg2rad(1.5)
 
 
+def test_a_bonded_pair_at_rest_carries_no_load(pmr):
+    """Bonded and lying still on the table, nothing loads the joint: the end faces' contact is
+    the joint's own (magnets.py ``bond_load``), not a push the links must hold against."""
+    gd, pp, ctx = _laid_end_to_end(pmr, 0.01)
+    gd.advance(1.0)
+    assert gd.world.joined == {("stick_a", "stick_b")}
+    loads = list(gd.world.bond_loads(gd.world_context).values())
+    print("at rest:", loads)
+    assert all(abs(load.pull) < 1.0 and load.moment < 0.05 for load in loads), loads
+
+
 def test_plain_sticks_are_not_drawn_nor_bonded(pmr):
     gd, pp, ctx = _laid_end_to_end(pmr, 0.02, magnetic=False)
     gd.advance(0.5)
@@ -154,3 +165,11 @@ def test_a_bonded_pair_lifted_by_one_stick_holds(pmr):
     assert np.linalg.norm(X_ab2.translation() - X_ab.translation()) < 1e-3, "the tool kept its shape"
     assert rise > 0.05 and peak < BREAK_MOMENT
     assert gd.world.peak_bond_load["held_pull"] < BREAK_PULL
+    # Held still, the level tool's joint carries b's weight across its axis, not along it: the
+    # end faces' contact is the joint's (magnets.py ``bond_load``); counted as a push on b, it
+    # read as pull the links held against: 1.37 N here, 15–16 N in Betty's hook's hand, 53 N
+    # while pushing the ball, where it broke the bond (docs/decisions.md).
+    gd.advance(0.5)
+    pulls = [load.pull for load in gd.world.bond_loads(gd.world_context).values()]
+    print(f"held still: pull {pulls} N")
+    assert all(abs(p) < 0.5 for p in pulls), pulls  # b's weight ~1 N, the tool level

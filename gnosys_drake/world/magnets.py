@@ -226,8 +226,9 @@ class BondLoad:
 def bond_load(plant, context, bond: Bond, pair: MagnetPair, on: str | None = None, applied=()) -> BondLoad:
     """The load ``bond`` (formed for ``pair``) carried in the plant's last step, from the motion
     of one of its sticks (``on``, default b; the one the hand does not hold): Newton–Euler, the
-    force and moment it took to move that stick as it moved, less gravity, its contacts (from the
-    plant's contact results) and the ``applied`` forces (ExternallyAppliedSpatialForce and the
+    force and moment it took to move that stick as it moved, less gravity, its contacts with all
+    but its partner (from the plant's contact results; the end faces' contact is the joint's) and
+    the ``applied`` forces (ExternallyAppliedSpatialForce and the
     plant's generalized force input, if set), is what the bond exerted on it.
 
     (The links' own law, stiffness × stretch + damping × rate, does not give it: at these
@@ -249,9 +250,18 @@ def bond_load(plant, context, bond: Bond, pair: MagnetPair, on: str | None = Non
         force = force - f
         moment = moment - np.cross(at - origin, f)
 
+    # The two end faces touch while bonded: their contact and the bond's links carry the joint's
+    # load together (SAP shares it between them), so it is the joint's, not an external force.
+    # Taken off as external, a push with the joined tool, which presses the faces together, read
+    # as the links' tension alone: 15–16 N "pull" at rest in the hand, 53 N while pushing the
+    # ball, and the bond broke by BREAK_PULL during the push (docs/decisions.md, "The bond's
+    # load with its faces in contact").
+    partner = plant.GetBodyByName(bond.a if on == bond.b else bond.b).index()
     results = plant.get_contact_results_output_port().Eval(context)
     for i in range(results.num_point_pair_contacts()):
         info = results.point_pair_contact_info(i)
+        if partner in (info.bodyA_index(), info.bodyB_index()):
+            continue
         if body.index() in (info.bodyA_index(), info.bodyB_index()):
             sign = 1.0 if info.bodyB_index() == body.index() else -1.0  # contact_force is on B
             external(sign * info.contact_force(), info.contact_point())
@@ -260,6 +270,8 @@ def bond_load(plant, context, bond: Bond, pair: MagnetPair, on: str | None = Non
         surface = info.contact_surface()
         ids = (surface.id_M(), surface.id_N())
         bodies = [plant.GetBodyFromFrameId(_frame_of(plant, context, g)) for g in ids]
+        if any(b is not None and b.index() == partner for b in bodies):
+            continue
         if any(b is not None and b.index() == body.index() for b in bodies):
             F = info.F_Ac_W()  # on the body of geometry M, at the centroid
             sign = 1.0 if bodies[0] is not None and bodies[0].index() == body.index() else -1.0
