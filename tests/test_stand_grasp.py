@@ -32,6 +32,18 @@ def _axis(scenario, spec):
     return np.array([x, y, z]), np.array([math.cos(yaw), math.sin(yaw), 0.0]), z
 
 
+def _pushing_grasp_from_plans_stand(s, plan):
+    """The blue stick and the grasp the Actor's planner finds for the pushing grip from the stand
+    of a feasible move–grasp–push plan (asserted)."""
+    assert plan.feasible, plan.reason
+    assert [st.skill for st in plan.steps[:3]] == ["move", "grasp", "push"]
+    spec = s.object("blue_stick")
+    c, u, z = _axis(s, spec)
+    grasp = plan_stick_grasp_at(s, spec, c, u, z, plan.steps[0].args["to"], HOME_POSTURE, for_push=True)
+    assert grasp is not None, "no grasp from the plan's stand"
+    return spec, grasp
+
+
 def test_a_stick_no_stand_gives_a_grasp_across_for_the_pushing_grip_is_impossible_with_that_reason(learnt_memory):
     """two_traps_018: a 0.83 m stick along the groove 0.43 m in from the +y side (0.59 m from the
     pan axis there). The PMP's reach of its middle accepted the +y stand; the Actor's grasp across
@@ -128,12 +140,7 @@ def test_a_pushing_grasp_off_the_learnt_grip_gives_way_to_one_at_it_along_the_ta
         "robot: {pose: [-0.6396, 1.0784, 1.4684]}\n"
         "goal: {type: grasp, object: green_ball}\n",
     )
-    assert plan.feasible, plan.reason
-    assert [st.skill for st in plan.steps[:3]] == ["move", "grasp", "push"]
-    spec = s.object("blue_stick")
-    c, u, z = _axis(s, spec)
-    grasp = plan_stick_grasp_at(s, spec, c, u, z, plan.steps[0].args["to"], HOME_POSTURE, for_push=True)
-    assert grasp is not None
+    spec, grasp = _pushing_grasp_from_plans_stand(s, plan)
     assert abs(abs(grasp.along) - learnt_grip(spec)) < 0.05, f"held {grasp.along:+.3f} m from its middle"
     assert np.linalg.norm(grasp.at[:2] - np.asarray(plan.steps[1].args["at"])[:2]) < 1e-6
 
@@ -155,12 +162,7 @@ def test_a_pushing_grasp_far_off_the_learnt_grip_is_not_taken(learnt_memory):
         "robot: {pose: [-0.9796, -1.0452, 1.2709]}\n"
         "goal: {type: grasp, object: green_ball}\n",
     )
-    assert plan.feasible, plan.reason
-    assert [st.skill for st in plan.steps[:3]] == ["move", "grasp", "push"]
-    spec = s.object("blue_stick")
-    c, u, z = _axis(s, spec)
-    grasp = plan_stick_grasp_at(s, spec, c, u, z, plan.steps[0].args["to"], HOME_POSTURE, for_push=True)
-    assert grasp is not None, "no grasp from the plan's stand"
+    spec, grasp = _pushing_grasp_from_plans_stand(s, plan)
     assert abs(abs(grasp.along) - learnt_grip(spec)) <= LEARNT_GRIP_FARTHEST, (
         f"held {grasp.along:+.3f} m off its middle"
     )
