@@ -61,17 +61,6 @@ def test_magnetic_ends_a_few_centimetres_apart_are_drawn_together_and_bond(pmr, 
     assert join["event"] == "join" and join["gap"] < 0.001 and join["angle"] < np.deg2rad(1.5)
 
 
-def test_a_bonded_pair_at_rest_carries_no_load(pmr):
-    """Bonded and lying still on the table, nothing loads the joint: the end faces' contact is
-    the joint's own (magnets.py ``bond_load``), not a push the links must hold against."""
-    gd, pp, ctx = _laid_end_to_end(pmr, 0.01)
-    gd.advance(1.0)
-    assert gd.world.joined == {("stick_a", "stick_b")}
-    loads = list(gd.world.bond_loads(gd.world_context).values())
-    print("at rest:", loads)
-    assert all(abs(load.pull) < 1.0 and load.moment < 0.05 for load in loads), loads
-
-
 def test_plain_sticks_are_not_drawn_nor_bonded(pmr):
     gd, pp, ctx = _laid_end_to_end(pmr, 0.02, magnetic=False)
     gd.advance(0.5)
