@@ -129,7 +129,7 @@ class Truth:
         """The outer reach radius at ``height`` of the tip of a tool held ``length`` along the
         TCP's −z (the drawing grip), interpolated linearly between bands on a TOOL_GRID grid of
         lengths. Each band is ~35 closest-approach solves; drawn per stick length, the two-stick
-        family spent ~10 of the generator's 12 minutes on them (session 12). Measured against
+        family took 605 s for 8 scenarios, every other family together under a minute (session 12). Measured against
         the exact band at five lengths from 0.18 to 0.30 m: within 1.5 mm, under the band's own
         2 mm bisection and far under MARGIN."""
         lo = math.floor(length / TOOL_GRID + 1e-9) * TOOL_GRID

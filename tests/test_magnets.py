@@ -156,7 +156,7 @@ def test_a_bonded_pair_lifted_by_one_stick_holds(pmr):
     assert gd.world.peak_bond_load["held_pull"] < BREAK_PULL
     # Held still, the level tool's joint carries b's weight across its axis, not along it: the
     # end faces' contact is the joint's (magnets.py ``bond_load``); counted as a push on b, it
-    # read as pull the links held against: 1.37 N here, 15–16 N in Betty's hook's hand, 53 N
+    # read as pull the links held against: 1.37 N here, 15–16 N through Betty's hook's push step, 53 N
     # while pushing the ball, where it broke the bond (docs/decisions.md).
     gd.advance(0.5)
     pulls = [load.pull for load in gd.world.bond_loads(gd.world_context).values()]

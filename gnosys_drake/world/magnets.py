@@ -253,7 +253,7 @@ def bond_load(plant, context, bond: Bond, pair: MagnetPair, on: str | None = Non
     # The two end faces touch while bonded: their contact and the bond's links carry the joint's
     # load together (SAP shares it between them), so it is the joint's, not an external force.
     # Taken off as external, a push with the joined tool, which presses the faces together, read
-    # as the links' tension alone: 15–16 N "pull" at rest in the hand, 53 N while pushing the
+    # as the links' tension alone: 15–16 N "pull" for seconds at a time in the push step, 53 N pressing the
     # ball, and the bond broke by BREAK_PULL during the push (docs/decisions.md, "The bond's
     # load with its faces in contact").
     partner = plant.GetBodyByName(bond.a if on == bond.b else bond.b).index()
